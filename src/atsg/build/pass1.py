@@ -1,0 +1,50 @@
+"""Pass 1: read the instruction images in order and expand each into units (spec, "Pass 1")."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..catalog import Catalog
+from ..model import ImageRecord, Instance, Manual
+from .expand import expand
+from .presence import see
+from .state import ImageTrace, Join, Live, Units
+
+
+@dataclass(frozen=True, slots=True)
+class Pass1:
+    """Units in execution order, every part instance, what each image saw, and the live assemblies
+    left at the end: ``lone`` never took part in a unit, ``chains`` did."""
+
+    joins: tuple[Join, ...]
+    instances: tuple[Instance, ...]
+    traces: tuple[ImageTrace, ...]
+    records: tuple[ImageRecord, ...]
+    lone: tuple[int, ...]
+    chains: tuple[int, ...]
+
+
+def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -> Pass1:
+    """Run pass 1 over the instruction images of ``manual`` (numbered from 1).
+
+    ``below`` gives, per instruction image, how many detections ``min_score`` dropped (for the record).
+    """
+    live = Live()
+    units = Units()
+    instances: list[Instance] = []
+    traces: list[ImageTrace] = []
+    records: list[ImageRecord] = []
+    for i, img in enumerate(manual.steps, start=1):
+        seen = see(live, catalog, i, img.detections, instances)
+        moved = expand(live, units, catalog, i, seen)
+        present = tuple((a.root, seen.main_position.get(a.root, -1)) for a, _ in seen.present)
+        traces.append(ImageTrace(i, present, tuple(seen.incorporated), tuple(moved)))
+        records.append(ImageRecord(i, img.name, tuple(seen.records), below[i - 1] if below else 0))
+    return Pass1(
+        tuple(units.flat()),
+        tuple(instances),
+        tuple(traces),
+        tuple(records),
+        tuple(a.root for a in live.lone()),
+        tuple(a.root for a in live.with_units()),
+    )

@@ -1,0 +1,145 @@
+"""Pass-1 state: the live assemblies, indexed so that each detection costs O(1) amortised.
+
+Everything here is mutable and private to one build; what leaves the build is frozen (:class:`Join`,
+:class:`ImageTrace`, and the values of :mod:`atsg.model`). A naive build rescans every live assembly
+and the whole unit list for each detection and is quadratic; these indexes keep it linear.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..model import Instance, UnitOrigin
+
+
+@dataclass(frozen=True, slots=True)
+class Join:
+    """A unit as the passes see it: the assembly rooted at ``main_root`` takes the one rooted at
+    ``part_root``. ``image`` is where it runs (after any regrouping); ``note`` says why it exists."""
+
+    seq: int
+    image: int
+    main_root: int
+    part_root: int
+    main: str
+    part: str
+    origin: UnitOrigin
+    note: str
+
+
+@dataclass(frozen=True, slots=True)
+class ImageTrace:
+    """What pass 1 saw in one image, for Table III: the present assemblies (root, position of their
+    matched main detection or -1), the step-2 matches and the parts regrouped out, as (root, type)."""
+
+    image: int
+    present: tuple[tuple[int, int], ...]
+    incorporated: tuple[tuple[int, str], ...]
+    regrouped: tuple[tuple[int, str], ...]
+
+
+@dataclass(slots=True, eq=False)
+class Assembly:
+    """A live assembly: its root (main) instance, the subordinate parts it holds, and its recency."""
+
+    root: int
+    type: str
+    stamp: int
+    holdings: dict[str, int] = field(default_factory=dict)
+    size: int = 1
+    has_units: bool = False
+    joined_types: set[str] = field(default_factory=set)
+
+
+class Live:
+    """The live assemblies, indexed by main type and by the subordinate types they hold."""
+
+    def __init__(self) -> None:
+        self.by_main: dict[str, dict[int, Assembly]] = {}
+        self.holders: dict[str, dict[int, Assembly]] = {}
+        self.clock = 0
+        self.last_changed: Assembly | None = None  # main of the latest unit; always live
+
+    def tick(self) -> int:
+        self.clock += 1
+        return self.clock
+
+    def add(self, inst: Instance) -> Assembly:
+        asm = Assembly(inst.id, inst.type, self.tick())
+        self.by_main.setdefault(inst.type, {})[inst.id] = asm
+        return asm
+
+    def most_recent_first(self, index: dict[str, dict[int, Assembly]], type_: str) -> list[Assembly]:
+        found = index.get(type_)
+        if not found:
+            return []
+        return sorted(found.values(), key=lambda a: -a.stamp)
+
+    def join(self, main: Assembly, part: Assembly) -> None:
+        """Move ``part`` into ``main``: it leaves the live set and its parts become ``main``'s."""
+        del self.by_main[part.type][part.root]
+        for t in part.holdings:
+            del self.holders[t][part.root]
+        gained = dict(part.holdings)
+        gained[part.type] = gained.get(part.type, 0) + 1
+        for t, n in gained.items():
+            held = main.holdings.get(t, 0)
+            if held == 0:
+                self.holders.setdefault(t, {})[main.root] = main
+            main.holdings[t] = held + n
+        main.size += part.size
+        main.has_units = True
+        main.joined_types.add(part.type)
+        main.stamp = self.tick()
+        self.last_changed = main
+
+    def lone(self) -> list[Assembly]:
+        """The live assemblies that never took part in a unit, in creation order."""
+        out = [a for group in self.by_main.values() for a in group.values() if not a.has_units]
+        return sorted(out, key=lambda a: a.root)
+
+    def with_units(self) -> list[Assembly]:
+        out = [a for group in self.by_main.values() for a in group.values() if a.has_units]
+        return sorted(out, key=lambda a: a.root)
+
+
+class Units:
+    """The units of pass 1 in execution order, with O(1) insertion after any unit (for regrouping).
+
+    Units appended at the end form ``order``; a unit inserted after another hangs off it in ``after``.
+    The unit after which a regrouped one goes is always the last of its (assembly, type), so it never
+    has a follower yet, and one follower per unit suffices.
+    """
+
+    def __init__(self) -> None:
+        self.order: list[Join] = []
+        self.after: dict[int, Join] = {}
+        self.last_of: dict[tuple[int, str], Join] = {}  # (main root, joined type) -> last such unit
+        self.seq = 0
+
+    def next_seq(self) -> int:
+        self.seq += 1
+        return self.seq
+
+    def append(self, join: Join) -> None:
+        self.order.append(join)
+        self.last_of[(join.main_root, join.part)] = join
+
+    def insert_after(self, anchor: Join, join: Join) -> None:
+        assert anchor.seq not in self.after, "a regroup anchor is the last unit of its type"
+        self.after[anchor.seq] = join
+        key = (join.main_root, join.part)
+        if self.last_of.get(key) is anchor:
+            self.last_of[key] = join
+
+    def flat(self) -> list[Join]:
+        """Return every unit in execution order."""
+        out: list[Join] = []
+        after = self.after
+        for join in self.order:
+            out.append(join)
+            nxt = after.get(join.seq)
+            while nxt is not None:
+                out.append(nxt)
+                nxt = after.get(nxt.seq)
+        return out

@@ -1,0 +1,81 @@
+"""The paper's Table II (nodes per image) and Table III (complemented parts), on the final units.
+
+Per image, the node figures count the nodes that touch that image's units, so a node shared by two
+images (the assembly carried from one to the next, a holding hand) counts in both; the entire ATSG
+counts distinct nodes. The part-information and count columns of the entire ATSG are sums.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+from ..model import (
+    Correction,
+    CorrectionKind,
+    ImageRecord,
+    ImageStats,
+    Node,
+    NodeKind,
+    Stats,
+    Totals,
+    Unit,
+    counts,
+)
+from .rebuild import absorb
+from .state import ImageTrace
+
+
+def _part_info(trace: ImageTrace, held: dict[int, dict[str, int]], took_part: set[int],
+               types: dict[int, str]) -> tuple[Counter[str], Counter[str]]:
+    standing: Counter[tuple[int, str]] = Counter(trace.incorporated)
+    standing.update(trace.regrouped)
+    added: Counter[str] = Counter()
+    for root, _ in trace.present:
+        for t, n in held.get(root, {}).items():
+            added[t] += max(0, n - standing[(root, t)])
+    removed: Counter[str] = Counter(t for _, t in trace.incorporated)
+    for root, main_pos in trace.present:
+        if main_pos >= 0 and root not in took_part:
+            removed[types[root]] += 1
+    return added, removed
+
+
+def tabulate(units: tuple[Unit, ...], nodes: tuple[Node, ...], traces: tuple[ImageTrace, ...],
+             records: tuple[ImageRecord, ...], corrections: tuple[Correction, ...],
+             types: dict[int, str]) -> Stats:
+    """Return the per-image rows and the entire-ATSG row of Tables II and III.
+
+    ``types`` maps each present assembly's root instance to its type.
+    """
+    by_image: dict[int, list[Unit]] = {}
+    for u in units:
+        by_image.setdefault(u.image, []).append(u)
+    fixes: dict[tuple[int, CorrectionKind], Counter[str]] = {}
+    for c in corrections:
+        fixes.setdefault((c.image, c.kind), Counter())[c.type] += 1
+
+    held: dict[int, dict[str, int]] = {}  # root -> subordinate parts after the units applied so far
+    rows: list[ImageStats] = []
+    for trace, record in zip(traces, records, strict=True):
+        i = trace.image
+        mine = by_image.get(i, [])
+        took_part = {u.main_root for u in mine} | {u.part_root for u in mine}
+        added, removed = _part_info(trace, held, took_part, types)
+        for u in mine:
+            absorb(held, u.main_root, u.part_root, u.part)
+        objects = {n for u in mine for n in (u.main_input, u.part_input, u.output)}
+        hands = {n for u in mine for n in (u.hand_node, u.holding_node)}
+        c_add = fixes.get((i, CorrectionKind.ADDED), Counter())
+        c_rem = fixes.get((i, CorrectionKind.REMOVED), Counter())
+        rows.append(ImageStats(
+            i, record.name,
+            Totals(len(objects), len(mine), len(hands), added.total(), removed.total(), c_add.total(),
+                   c_rem.total()),
+            counts(added), counts(removed), counts(c_add), counts(c_rem)))
+
+    kinds = Counter(n.kind for n in nodes)
+    entire = Totals(
+        kinds[NodeKind.OBJECT], kinds[NodeKind.MOTION], kinds[NodeKind.HAND],
+        sum(r.totals.part_info_added for r in rows), sum(r.totals.part_info_removed for r in rows),
+        sum(r.totals.count_added for r in rows), sum(r.totals.count_removed for r in rows))
+    return Stats(tuple(rows), entire)

@@ -1,0 +1,194 @@
+"""The product catalog: part types, the action relationship, and its validation.
+
+A catalog is read from YAML (see ``examples/office-chair/catalog.yaml``)::
+
+    product: office-chair
+    regroup: true                 # optional, pass 1 step 5
+    parts:
+      seat:  {role: body, rank: 6, count: 1, hand: gripper, aliases: ["Seat"]}
+      screw: {role: fastener, rank: 1, count: 8, hand: wrench}
+    actions:
+      - {main: seat, part: screw, motion: screw}     # "*" matches any type
+
+:func:`parse_catalog` validates a loaded mapping (pydantic) and returns a frozen :class:`Catalog`;
+reading the file is :mod:`atsg.io.files`' job.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from .errors import CatalogError, LabelError, MissingActionError
+from .model import Role
+
+WILDCARD = "*"
+
+
+@dataclass(frozen=True, slots=True)
+class PartType:
+    """One kind of part; ``count`` is how many the finished product holds."""
+
+    name: str
+    role: Role
+    rank: int
+    count: int
+    hand: str
+    aliases: tuple[str, ...] = ()
+    # Template images of this part (paths relative to the catalog), for the template detector.
+    templates: tuple[str, ...] = ()
+
+    @property
+    def is_fastener(self) -> bool:
+        return self.role is Role.FASTENER
+
+    @property
+    def precedence(self) -> tuple[bool, int]:
+        """Sort key for "more main": any body part outranks any fastener, then the rank decides."""
+        return (self.role is Role.BODY, self.rank)
+
+
+@dataclass(frozen=True, slots=True)
+class ActionRule:
+    main: str
+    part: str
+    motion: str
+
+
+@dataclass(frozen=True, slots=True)
+class Catalog:
+    """A validated catalog. Lookups are precomputed; they are derived data, so not compared."""
+
+    product: str
+    parts: tuple[PartType, ...]
+    actions: tuple[ActionRule, ...]
+    regroup: bool = True
+    _types: Mapping[str, PartType] = field(init=False, repr=False, compare=False, hash=False)
+    _labels: Mapping[str, str] = field(init=False, repr=False, compare=False, hash=False)
+    _rules: Mapping[tuple[str, str], str] = field(init=False, repr=False, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        types = {p.name: p for p in self.parts}
+        labels = {p.name: p.name for p in self.parts}
+        for p in self.parts:
+            labels.update((a, p.name) for a in p.aliases)
+        object.__setattr__(self, "_types", MappingProxyType(types))
+        object.__setattr__(self, "_labels", MappingProxyType(labels))
+        object.__setattr__(self, "_rules", MappingProxyType({(r.main, r.part): r.motion for r in self.actions}))
+
+    def __getitem__(self, name: str) -> PartType:
+        return self._types[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._types
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parts)
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Every label a detection may carry: type names, then aliases."""
+        return tuple(self._labels)
+
+    def resolve(self, label: str) -> str:
+        """Return the type a detection label stands for; raise :class:`LabelError` naming the choices."""
+        try:
+            return self._labels[label]
+        except KeyError:
+            choices = ", ".join(repr(x) for x in self._labels)
+            raise LabelError(f"unknown label {label!r}; the catalog knows {choices}") from None
+
+    def motion(self, main: str, part: str) -> str:
+        """Return the motion joining ``part`` onto ``main``: the most specific rule wins (exact pair,
+        then exact part, then exact main, then ``*``/``*``)."""
+        rules = self._rules
+        for key in ((main, part), (WILDCARD, part), (main, WILDCARD), (WILDCARD, WILDCARD)):
+            found = rules.get(key)
+            if found is not None:
+                return found
+        raise MissingActionError(main, part)
+
+
+# --- schema ---------------------------------------------------------------------------------------
+
+
+class _Part(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    role: Literal["body", "fastener"]
+    rank: int
+    count: int = Field(ge=1)
+    hand: str = Field(min_length=1)
+    aliases: list[str] = []
+    templates: list[str] = []
+
+
+class _Rule(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    main: str = Field(min_length=1)
+    part: str = Field(min_length=1)
+    motion: str = Field(min_length=1)
+
+
+class _Catalog(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    product: str = Field(min_length=1)
+    parts: dict[str, _Part] = Field(min_length=1)
+    actions: list[_Rule] = Field(min_length=1)
+    regroup: bool = True
+
+    @field_validator("parts")
+    @classmethod
+    def _names(cls, parts: dict[str, _Part]) -> dict[str, _Part]:
+        if WILDCARD in parts:
+            raise ValueError(f"{WILDCARD!r} is reserved for action rules and cannot name a part type")
+        return parts
+
+
+def _where(loc: tuple[int | str, ...]) -> str:
+    return ".".join(str(x) for x in loc) or "(top level)"
+
+
+def parse_catalog(data: object) -> Catalog:
+    """Validate a loaded YAML mapping and return the :class:`Catalog`.
+
+    Raises :class:`CatalogError` naming the key and the fault (the caller adds the file name).
+    """
+    try:
+        raw = _Catalog.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+        msg = first["msg"]
+        if first["type"] == "missing":
+            msg = "missing"
+        raise CatalogError(f"{_where(first['loc'])}: {msg}{more}") from None
+
+    labels: dict[str, str] = {name: name for name in raw.parts}
+    parts: list[PartType] = []
+    for name, p in raw.parts.items():
+        for alias in p.aliases:
+            owner = labels.get(alias)
+            if owner is not None and owner != name:
+                raise CatalogError(f"parts.{name}.aliases: {alias!r} already names {owner!r}")
+            labels[alias] = name
+        aliases = tuple(dict.fromkeys(p.aliases))
+        parts.append(PartType(name, Role(p.role), p.rank, p.count, p.hand, aliases, tuple(p.templates)))
+
+    seen: dict[tuple[str, str], int] = {}
+    for i, rule in enumerate(raw.actions):
+        for key in ("main", "part"):
+            value = getattr(rule, key)
+            if value != WILDCARD and value not in raw.parts:
+                known = ", ".join(raw.parts)
+                raise CatalogError(f"actions.{i}.{key}: unknown part type {value!r} (known: {known})")
+        pair = (rule.main, rule.part)
+        if pair in seen:
+            raise CatalogError(f"actions.{i}: the pair {rule.main}/{rule.part} already has rule {seen[pair]}")
+        seen[pair] = i
+    actions = tuple(ActionRule(r.main, r.part, r.motion) for r in raw.actions)
+    return Catalog(raw.product, tuple(parts), actions, raw.regroup)

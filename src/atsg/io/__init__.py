@@ -1,0 +1,1 @@
+"""Readers and writers: catalogs, detections, atsg.json and its JSON Schema; atomic output."""

@@ -1,0 +1,100 @@
+"""The detections file: the ordered images of a manual and what was detected in each.
+
+    {"source": "...",                                  optional
+     "images": [
+       {"image": "page-3-step-1",                      optional name
+        "kind": "step",                                "step" (default) or "parts" (skipped)
+        "detections": ["seat", {"label": "screw", "score": 0.91, "box": [x1, y1, x2, y2]}]}]}
+
+A bare string is a detection with score 1.0 and no box. Labels are catalog types or aliases.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from ..catalog import Catalog
+from ..errors import AtsgError, FileFormatError
+from ..model import Detection, Image, Manual
+from .files import read_json
+
+
+class _Det(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    label: str = Field(min_length=1)
+    score: Annotated[float, Field(ge=0.0, le=1.0)] = 1.0
+    box: tuple[float, float, float, float] | None = None
+
+    @model_validator(mode="after")
+    def _box_order(self) -> _Det:
+        if self.box is not None and (self.box[2] < self.box[0] or self.box[3] < self.box[1]):
+            raise ValueError("box must be [x1, y1, x2, y2] with x1 <= x2 and y1 <= y2")
+        return self
+
+
+class _Image(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    image: str | None = None
+    kind: Literal["step", "parts"] = "step"
+    detections: list[str | _Det] = []
+
+
+class _File(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+    source: str = ""
+    images: list[_Image]
+
+
+def parse_detections(data: object, catalog: Catalog) -> Manual:
+    """Validate loaded JSON against the format and the catalog's labels; return the :class:`Manual`."""
+    try:
+        raw = _File.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        # Drop pydantic's union branch names ("str", "_Det") from the location.
+        loc = ".".join(str(x) for x in first["loc"] if x not in ("str", "_Det")) or "(top level)"
+        msg = "missing" if first["type"] == "missing" else first["msg"]
+        more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+        raise FileFormatError(f"{loc}: {msg}{more}") from None
+    images: list[Image] = []
+    for i, im in enumerate(raw.images):
+        dets: list[Detection] = []
+        for k, d in enumerate(im.detections):
+            label = d if isinstance(d, str) else d.label
+            try:
+                name = catalog.resolve(label)
+            except AtsgError as exc:
+                raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
+            dets.append(Detection(name) if isinstance(d, str) else Detection(name, d.score, d.box))
+        images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind))
+    return Manual(tuple(images), raw.source)
+
+
+def read_detections(path: str | Path, catalog: Catalog) -> Manual:
+    """Read a detections file; every fault is raised naming ``path``."""
+    data = read_json(path)
+    try:
+        manual = parse_detections(data, catalog)
+    except AtsgError as exc:
+        raise exc.with_path(path) from None
+    return Manual(manual.images, manual.source or str(path))
+
+
+def dump_detections(manual: Manual) -> dict[str, Any]:
+    """Return the JSON value of ``manual`` in the detections format (labels as catalog types)."""
+    def det(d: Detection) -> Any:
+        if d.score == 1.0 and d.box is None:
+            return d.label
+        out: dict[str, Any] = {"label": d.label, "score": d.score}
+        if d.box is not None:
+            out["box"] = list(d.box)
+        return out
+
+    return {
+        "source": manual.source,
+        "images": [{"image": im.name, "kind": im.kind, "detections": [det(d) for d in im.detections]}
+                   for im in manual.images],
+    }

@@ -1,0 +1,87 @@
+"""Reading structured files with one-line errors, and writing outputs atomically.
+
+A failed run must leave no half-written file: :class:`AtomicDir` stages every output in a temporary
+folder beside the target and moves the files into place only when all of them were written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import yaml
+
+from ..errors import FileFormatError
+
+
+def read_text(path: str | Path) -> str:
+    """Return the text of ``path``; raise :class:`FileFormatError` if it is missing or unreadable."""
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileFormatError("no such file", p) from None
+    except IsADirectoryError:
+        raise FileFormatError("is a folder, not a file", p) from None
+    except UnicodeDecodeError:
+        raise FileFormatError("not a UTF-8 text file", p) from None
+    except OSError as exc:
+        raise FileFormatError(f"cannot read: {exc.strerror}", p) from None
+
+
+def read_json(path: str | Path) -> Any:
+    """Return the parsed JSON of ``path``, with the line and column of a syntax error."""
+    text = read_text(path)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
+                              path) from None
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Return the parsed YAML of ``path``, with the line of a syntax error."""
+    text = read_text(path)
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "syntax error"
+        raise FileFormatError(f"not valid YAML: {problem}{where}", path) from None
+
+
+class AtomicDir:
+    """Stage files for ``target``; on a clean exit move them in, on an error leave ``target`` untouched.
+
+    Use as ``with AtomicDir(out) as stage: (stage / "atsg.json").write_text(...)``.
+    """
+
+    def __init__(self, target: str | Path) -> None:
+        self.target = Path(target)
+        self.stage: Path | None = None
+
+    def __enter__(self) -> Path:
+        parent = self.target.parent
+        parent.mkdir(parents=True, exist_ok=True)
+        self.stage = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", dir=parent))
+        return self.stage
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        assert self.stage is not None
+        try:
+            if kind is None:
+                self.target.mkdir(parents=True, exist_ok=True)
+                for item in sorted(self.stage.iterdir()):
+                    dest = self.target / item.name
+                    if dest.is_dir() and not dest.is_symlink():
+                        shutil.rmtree(dest)
+                    os.replace(item, dest)
+        finally:
+            shutil.rmtree(self.stage, ignore_errors=True)

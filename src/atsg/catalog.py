@@ -25,6 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .errors import CatalogError, LabelError, MissingActionError
 from .model import Role
+from .validation import describe
 
 WILDCARD = "*"
 
@@ -149,10 +150,6 @@ class _Catalog(BaseModel):
         return parts
 
 
-def _where(loc: tuple[int | str, ...]) -> str:
-    return ".".join(str(x) for x in loc) or "(top level)"
-
-
 def parse_catalog(data: object) -> Catalog:
     """Validate a loaded YAML mapping and return the :class:`Catalog`.
 
@@ -161,12 +158,7 @@ def parse_catalog(data: object) -> Catalog:
     try:
         raw = _Catalog.model_validate(data)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-        msg = first["msg"]
-        if first["type"] == "missing":
-            msg = "missing"
-        raise CatalogError(f"{_where(first['loc'])}: {msg}{more}") from None
+        raise CatalogError(describe(exc)) from None
 
     labels: dict[str, str] = {name: name for name in raw.parts}
     parts: list[PartType] = []

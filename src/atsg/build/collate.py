@@ -64,6 +64,8 @@ def collate(catalog: Catalog, p1: Pass1) -> Collated:
                             f"{part.count}, and {excess - len(candidates)} of them root an assembly chain; "
                             "not removing a chain root")
     joins = [j for j in p1.joins if j.part_root not in removed]
+    corrections.extend(Correction(CorrectionKind.REGROUPED, j.part, j.image, j.part_root, j.note)
+                       for j in joins if j.origin is UnitOrigin.REGROUPED)
 
     # Shortage: add units right after the last unit that joins the type, else onto the final product.
     last_of: dict[str, int] = {j.part: k for k, j in enumerate(joins)}

@@ -14,11 +14,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..catalog import Catalog
 from ..errors import AtsgError, FileFormatError
 from ..model import Detection, Image, Manual
+from ..validation import describe
 from .files import read_json
 
 
@@ -26,7 +27,7 @@ class _Det(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
     label: str = Field(min_length=1)
     score: Annotated[float, Field(ge=0.0, le=1.0)] = 1.0
-    box: tuple[float, float, float, float] | None = None
+    box: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
 
     @model_validator(mode="after")
     def _box_order(self) -> _Det:
@@ -39,7 +40,16 @@ class _Image(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
     image: str | None = None
     kind: Literal["step", "parts"] = "step"
-    detections: list[str | _Det] = []
+    detections: list[_Det] = []
+
+    @field_validator("detections", mode="before")
+    @classmethod
+    def _bare_labels(cls, value: object) -> object:
+        # A bare string is a detection of that label; turning it into a mapping first keeps the
+        # error messages about one shape instead of a union of two.
+        if isinstance(value, list):
+            return [{"label": d} if isinstance(d, str) else d for d in value]
+        return value
 
 
 class _File(BaseModel):
@@ -53,22 +63,17 @@ def parse_detections(data: object, catalog: Catalog) -> Manual:
     try:
         raw = _File.model_validate(data)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        # Drop pydantic's union branch names ("str", "_Det") from the location.
-        loc = ".".join(str(x) for x in first["loc"] if x not in ("str", "_Det")) or "(top level)"
-        msg = "missing" if first["type"] == "missing" else first["msg"]
-        more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-        raise FileFormatError(f"{loc}: {msg}{more}") from None
+        raise FileFormatError(describe(exc)) from None
     images: list[Image] = []
     for i, im in enumerate(raw.images):
         dets: list[Detection] = []
         for k, d in enumerate(im.detections):
-            label = d if isinstance(d, str) else d.label
             try:
-                name = catalog.resolve(label)
+                name = catalog.resolve(d.label)
             except AtsgError as exc:
                 raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
-            dets.append(Detection(name) if isinstance(d, str) else Detection(name, d.score, d.box))
+            box = None if d.box is None else (d.box[0], d.box[1], d.box[2], d.box[3])
+            dets.append(Detection(name, d.score, box))
         images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind))
     return Manual(tuple(images), raw.source)
 

@@ -1,0 +1,151 @@
+"""``atsg.json``: the ATSG as a versioned JSON document (schema ``atsg/1``), written and read back.
+
+The document holds every field of :class:`~atsg.model.Atsg`, so ``read(dump(x)) == x``; its shape is
+pinned by ``atsg.schema.json`` beside this module (JSON Schema 2020-12), which the tests check our
+own output against. Multisets are written as ``{type: n}`` objects, edges as ``[source, target]``.
+"""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import FileFormatError, SchemaVersionError
+from ..model import (
+    SCHEMA,
+    Atsg,
+    Correction,
+    CorrectionKind,
+    DetectionRecord,
+    Fate,
+    Final,
+    ImageRecord,
+    ImageStats,
+    Instance,
+    Node,
+    NodeKind,
+    Stats,
+    Totals,
+    Unit,
+    UnitOrigin,
+    counts,
+)
+from .files import read_json
+
+_TOTALS = ("object_nodes", "motion_nodes", "hand_nodes", "part_info_added", "part_info_removed",
+           "count_added", "count_removed")
+_PARTS = ("part_info_added_parts", "part_info_removed_parts", "count_added_parts", "count_removed_parts")
+_UNIT = ("id", "image", "motion", "main", "part", "hand", "origin", "main_root", "part_root", "main_input",
+         "part_input", "output", "motion_node", "hand_node", "holding_node", "provenance")
+
+
+def schema() -> dict[str, Any]:
+    """Return the JSON Schema of ``atsg.json``."""
+    text = resources.files("atsg.io").joinpath("atsg.schema.json").read_text(encoding="utf-8")
+    result: dict[str, Any] = json.loads(text)
+    return result
+
+
+def _totals(t: Totals) -> dict[str, int]:
+    return {k: getattr(t, k) for k in _TOTALS}
+
+
+def _row(r: ImageStats) -> dict[str, Any]:
+    return {"image": r.image, "name": r.name, **_totals(r.totals),
+            **{k: dict(v) for k, v in zip(_PARTS, (r.added_parts, r.removed_parts, r.count_added_parts,
+                                                   r.count_removed_parts), strict=True)}}
+
+
+def _node(n: Node) -> dict[str, Any]:
+    out: dict[str, Any] = {"id": n.id, "kind": n.kind.value, "name": n.name, "image": n.image}
+    if n.kind is NodeKind.OBJECT:
+        out["parts"] = dict(n.parts)
+    if n.instance is not None:
+        out["instance"] = n.instance
+    out["origin"] = n.origin
+    out["note"] = n.note
+    return out
+
+
+def dump(graph: Atsg) -> dict[str, Any]:
+    """Return the JSON value of ``graph``."""
+    return {
+        "schema": graph.schema,
+        "product": graph.product,
+        "consistent": graph.consistent,
+        "min_score": graph.min_score,
+        "final": None if graph.final is None else {"main": graph.final.main, "parts": dict(graph.final.parts)},
+        "warnings": list(graph.warnings),
+        "stats": {"images": [_row(r) for r in graph.stats.images], "entire": _totals(graph.stats.entire)},
+        "units": [{k: (v.value if isinstance(v, UnitOrigin) else v)
+                   for k, v in zip(_UNIT, (getattr(u, f) for f in _UNIT), strict=True)} for u in graph.units],
+        "corrections": [{"kind": c.kind.value, "type": c.type, "image": c.image, "instance": c.instance,
+                         "reason": c.reason} for c in graph.corrections],
+        "images": [{"image": im.image, "name": im.name, "below_min_score": im.below_min_score,
+                    "detections": [{"position": d.position, "label": d.label, "score": d.score,
+                                    "box": None if d.box is None else list(d.box), "fate": d.fate.value,
+                                    "instance": d.instance} for d in im.detections]}
+                   for im in graph.images],
+        "instances": [{"id": s.id, "type": s.type, "image": s.image, "position": s.position, "score": s.score,
+                       "origin": s.origin.value} for s in graph.instances],
+        "nodes": [_node(n) for n in graph.nodes],
+        "edges": [list(e) for e in graph.edges],
+    }
+
+
+def dumps(graph: Atsg) -> str:
+    """Return ``atsg.json``'s text: indented when small enough to read, compact when large."""
+    value = dump(graph)
+    if len(graph.nodes) <= 5000:
+        return json.dumps(value, indent=1) + "\n"
+    return json.dumps(value, separators=(",", ":")) + "\n"
+
+
+def load(data: Any) -> Atsg:
+    """Return the :class:`Atsg` of a parsed ``atsg.json``; raise if its schema version is not ours."""
+    if not isinstance(data, dict) or "schema" not in data:
+        raise FileFormatError("not an atsg.json: no 'schema' field")
+    if data["schema"] != SCHEMA:
+        raise SchemaVersionError(f"schema {data['schema']!r} is not {SCHEMA!r}, the version this atsg reads")
+    try:
+        stats = data["stats"]
+        rows = tuple(
+            ImageStats(r["image"], r["name"], Totals(*(r[k] for k in _TOTALS)),
+                       *(counts(r[k]) for k in _PARTS)) for r in stats["images"])
+        final = data["final"]
+        return Atsg(
+            product=data["product"],
+            consistent=data["consistent"],
+            units=tuple(Unit(**{**{k: u[k] for k in _UNIT}, "origin": UnitOrigin(u["origin"])})
+                        for u in data["units"]),
+            nodes=tuple(Node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], counts(n.get("parts", {})),
+                             n.get("instance"), n["origin"], n["note"]) for n in data["nodes"]),
+            edges=tuple((s, t) for s, t in data["edges"]),
+            instances=tuple(Instance(s["id"], s["type"], s["image"], s["position"], s["score"],
+                                     UnitOrigin(s["origin"])) for s in data["instances"]),
+            images=tuple(ImageRecord(im["image"], im["name"], tuple(
+                DetectionRecord(d["position"], d["label"], d["score"],
+                                None if d["box"] is None else tuple(d["box"]), Fate(d["fate"]), d["instance"])
+                for d in im["detections"]), im["below_min_score"]) for im in data["images"]),
+            stats=Stats(rows, Totals(*(stats["entire"][k] for k in _TOTALS))),
+            final=None if final is None else Final(final["main"], counts(final["parts"])),
+            corrections=tuple(Correction(CorrectionKind(c["kind"]), c["type"], c["image"], c["instance"],
+                                         c["reason"]) for c in data["corrections"]),
+            warnings=tuple(data["warnings"]),
+            min_score=data["min_score"],
+        )
+    except KeyError as exc:
+        raise FileFormatError(f"not an atsg.json: missing field {exc.args[0]!r}") from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise FileFormatError(f"not an atsg.json: {exc}") from None
+
+
+def read(path: str | Path) -> Atsg:
+    """Read ``atsg.json`` at ``path``; every fault is raised naming ``path``."""
+    data = read_json(path)
+    try:
+        return load(data)
+    except (FileFormatError, SchemaVersionError) as exc:
+        raise exc.with_path(path) from None

@@ -1,0 +1,70 @@
+"""Readers and writers round-trip; atsg.json follows its JSON Schema."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from atsg.errors import FileFormatError
+from atsg.io import atsg_json
+from atsg.io.detections import dump_detections, parse_detections, read_detections
+from atsg.io.files import AtomicDir
+from tests.corpus import CORPUS, built, load
+
+
+@pytest.mark.parametrize("name", list(CORPUS))
+def test_atsg_json_round_trips_and_follows_its_schema(name: str, tmp_path: Path) -> None:
+    graph = built(name)
+    text = atsg_json.dumps(graph)
+    jsonschema.Draft202012Validator(atsg_json.schema()).validate(json.loads(text))
+    (tmp_path / "atsg.json").write_text(text)
+    assert atsg_json.read(tmp_path / "atsg.json") == graph
+
+
+def test_atsg_json_holds_the_spec_contract() -> None:
+    data = atsg_json.dump(built("office-chair"))
+    assert data["schema"] == "atsg/1" and data["product"] == "office-chair"
+    assert set(data["units"][0]) >= {"id", "image", "motion", "main", "part", "hand", "origin"}
+    keys = {"image", "object_nodes", "motion_nodes", "hand_nodes", "part_info_added", "part_info_removed",
+            "count_added", "count_removed", "count_added_parts", "count_removed_parts"}
+    assert set(data["stats"]["images"][0]) >= keys
+    assert set(data["stats"]["entire"]) == keys - {"image", "count_added_parts", "count_removed_parts"}
+    assert {"nodes", "edges", "warnings", "final"} <= set(data)
+
+
+def test_the_schema_rejects_a_broken_document() -> None:
+    data = atsg_json.dump(built("office-chair"))
+    data["units"][0]["origin"] = "guessed"
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.Draft202012Validator(atsg_json.schema()).validate(data)
+
+
+@pytest.mark.parametrize("name", list(CORPUS))
+def test_detections_round_trip(name: str, tmp_path: Path) -> None:
+    catalog, manual = load(name)
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(dump_detections(manual)))
+    assert read_detections(path, catalog) == manual
+    assert parse_detections(dump_detections(manual), catalog) == manual
+
+
+def test_not_an_atsg_json(tmp_path: Path) -> None:
+    (tmp_path / "x.json").write_text('{"schema": "atsg/1", "product": "p"}')
+    with pytest.raises(FileFormatError, match=r"x\.json: not an atsg\.json: missing field"):
+        atsg_json.read(tmp_path / "x.json")
+
+
+def test_atomic_dir_writes_all_or_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    with AtomicDir(out) as stage:
+        (stage / "a.txt").write_text("1")
+    assert (out / "a.txt").read_text() == "1"
+    with pytest.raises(RuntimeError), AtomicDir(out) as stage:
+        (stage / "a.txt").write_text("2")
+        (stage / "b.txt").write_text("2")
+        raise RuntimeError("half-way")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt"] and (out / "a.txt").read_text() == "1"

@@ -155,3 +155,12 @@ def test_a_pair_without_rule_names_the_pair() -> None:
     c = catalog(actions=[{"main": "side", "part": "shelf", "motion": "attach"}])
     with pytest.raises(MissingActionError, match="'top' onto 'side'"):
         build(c, manual("side top"))
+
+
+def test_a_fastener_only_image_fastens_the_assembly_shown_last() -> None:
+    # Image 3 shows the side assembly again after image 2 built the door assembly: "most recently
+    # changed" counts an assembly's own detection, so image 4's screws go onto the side assembly.
+    c = catalog(parts={**CABINET["parts"], "door": {**CABINET["parts"]["door"], "rank": 6}})
+    g = build(c, manual("side side top", "door shelf shelf", "side", "screw screw screw screw", "side door"))
+    screwed = {u.main for u in g.units if u.part == "screw"}
+    assert screwed == {"side"}

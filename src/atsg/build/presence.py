@@ -42,6 +42,7 @@ def see(live: Live, catalog: Catalog, image: int, dets: tuple[Detection, ...], i
             fate[pos] = (Fate.PRESENT, asm.root)
             present[asm.root] = (asm, pos)
             seen.main_position[asm.root] = pos
+            live.seen(asm)
 
     # Step 2: a body detection of a part that a live assembly already holds is that part, up to the
     # number it holds; an assembly matched only here is present too.

@@ -58,7 +58,10 @@ class Live:
         self.by_main: dict[str, dict[int, Assembly]] = {}
         self.holders: dict[str, dict[int, Assembly]] = {}
         self.clock = 0
-        self.last_changed: Assembly | None = None  # main of the latest unit; always live
+        # The live assembly with units whose stamp is latest: every tick given to such an assembly
+        # passes through join() or seen(), and an assembly leaves the live set only by a join that
+        # stamps another one later.
+        self.last_changed: Assembly | None = None
 
     def tick(self) -> int:
         self.clock += 1
@@ -68,6 +71,12 @@ class Live:
         asm = Assembly(inst.id, inst.type, self.tick())
         self.by_main.setdefault(inst.type, {})[inst.id] = asm
         return asm
+
+    def seen(self, asm: Assembly) -> None:
+        """Stamp ``asm`` as changed now: its own (main) detection is the latest thing seen of it."""
+        asm.stamp = self.tick()
+        if asm.has_units:
+            self.last_changed = asm
 
     def most_recent_first(self, index: dict[str, dict[int, Assembly]], type_: str) -> list[Assembly]:
         found = index.get(type_)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass
 
 from ..catalog import Catalog
@@ -50,9 +51,9 @@ def collate(catalog: Catalog, p1: Pass1) -> Collated:
         excess = len(have) - part.count
         if excess <= 0:
             continue
-        candidates = sorted((insts[x] for x in have if x not in roots),
-                            key=lambda s: (s.score, -s.image, -s.position))
-        for inst in candidates[:excess]:
+        candidates = [insts[x] for x in have if x not in roots]
+        # The same as sorted(...)[:excess], without sorting every screw of the product to drop a few.
+        for inst in heapq.nsmallest(excess, candidates, key=lambda s: (s.score, -s.image, -s.position)):
             removed.add(inst.id)
             corrections.append(Correction(
                 CorrectionKind.REMOVED, part.name, inst.image, inst.id,

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..catalog import Catalog
-from ..model import Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts
+from ..model import Counts, Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts
 from .state import Join
 
 
@@ -32,6 +32,39 @@ def absorb(held: dict[int, dict[str, int]], main_root: int, part_root: int, part
     held[main_root] = sub
 
 
+class _Holdings:
+    """One assembly's subordinate parts, kept ready to be copied out as canonical ``Counts``.
+
+    Each unit changes one or a few types of a multiset that may hold thousands (a product with many
+    distinct panels), and every output node needs its own ``Counts``. Sorting the whole multiset again
+    for each node made long chains on large assemblies the build's largest cost; keeping the
+    ``(type, n)`` pairs and the sorted order of the types makes each node's ``Counts`` a plain copy,
+    and the order is sorted again only when a new type arrives.
+    """
+
+    __slots__ = ("order", "pairs", "unsorted")
+
+    def __init__(self) -> None:
+        self.pairs: dict[str, tuple[str, int]] = {}
+        self.order: list[str] = []  # the keys of ``pairs``, sorted unless ``unsorted``
+        self.unsorted = False
+
+    def add(self, type_: str, n: int) -> None:
+        old = self.pairs.get(type_)
+        if old is None:
+            self.order.append(type_)
+            self.unsorted = True
+            self.pairs[type_] = (type_, n)
+        else:
+            self.pairs[type_] = (type_, old[1] + n)
+
+    def counts(self) -> Counts:
+        if self.unsorted:
+            self.order.sort()  # a sorted run plus a few new types: about one pass for timsort
+            self.unsorted = False
+        return tuple(map(self.pairs.__getitem__, self.order))
+
+
 def _leaf_note(inst: Instance) -> str:
     if inst.origin is UnitOrigin.COUNT_ADDED:
         return "added by the count check"
@@ -44,8 +77,9 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
     edges: list[tuple[str, str]] = []
     units: list[Unit] = []
     current: dict[int, str] = {}  # root -> its assembly's latest object node
-    held: dict[int, dict[str, int]] = {}  # root -> subordinate parts, as in that node
+    held: dict[int, _Holdings] = {}  # root -> subordinate parts, as in that node
     holding: dict[int, str] = {}  # root -> its chain's holding hand node
+    actions: dict[tuple[str, str], tuple[str, str]] = {}  # (main, part) -> (motion, hand), looked up once
     objects = 0
 
     def new_object() -> str:
@@ -64,8 +98,10 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
         return node
 
     for k, j in enumerate(joins, start=1):
-        motion = catalog.motion(j.main, j.part)
-        hand = catalog[j.part].hand
+        action = actions.get((j.main, j.part))
+        if action is None:
+            action = actions[(j.main, j.part)] = (catalog.motion(j.main, j.part), catalog[j.part].hand)
+        motion, hand = action
         main_in = object_node(j.main_root, j.image, j.origin)
         part_in = object_node(j.part_root, j.image, j.origin)
         hold = holding.get(j.main_root)
@@ -77,8 +113,15 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
         nodes.append(Node(m_id, NodeKind.MOTION, motion, j.image, origin=j.origin.value, note=j.note))
         nodes.append(Node(h_id, NodeKind.HAND, hand, j.image, origin="joined", note=f"handles the {j.part}"))
 
-        absorb(held, j.main_root, j.part_root, j.part)
-        nodes.append(Node(out, NodeKind.OBJECT, j.main, j.image, counts(held[j.main_root]), None, "built",
+        sub = held.get(j.main_root)
+        if sub is None:
+            sub = held[j.main_root] = _Holdings()
+        gained = held.pop(j.part_root, None)
+        if gained is not None:
+            for t, n in gained.pairs.values():
+                sub.add(t, n)
+        sub.add(j.part, 1)
+        nodes.append(Node(out, NodeKind.OBJECT, j.main, j.image, sub.counts(), None, "built",
                           f"{j.main} after unit u{k}"))
         del current[j.part_root]
         current[j.main_root] = out
@@ -92,7 +135,7 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
         root = joins[-1].main_root
         open_chains.remove(root)
         open_chains.append(root)
-        parts = dict(held[root])
+        parts = dict(held[root].pairs.values())
         parts[instances[root].type] = parts.get(instances[root].type, 0) + 1
         final = Final(instances[root].type, counts(parts))
     return Graph(tuple(units), tuple(nodes), tuple(edges), final, tuple(open_chains))

@@ -7,7 +7,9 @@ own output against. Multisets are written as ``{type: n}`` objects, edges as ``[
 
 from __future__ import annotations
 
+import gc
 import json
+import operator
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -39,6 +41,7 @@ _TOTALS = ("object_nodes", "motion_nodes", "hand_nodes", "part_info_added", "par
 _PARTS = ("part_info_added_parts", "part_info_removed_parts", "count_added_parts", "count_removed_parts")
 _UNIT = ("id", "image", "motion", "main", "part", "hand", "origin", "main_root", "part_root", "main_input",
          "part_input", "output", "motion_node", "hand_node", "holding_node", "provenance")
+_unit_fields = operator.attrgetter(*_UNIT)  # one call returns a unit's fields in _UNIT order
 
 
 def schema() -> dict[str, Any]:
@@ -56,6 +59,12 @@ def _row(r: ImageStats) -> dict[str, Any]:
     return {"image": r.image, "name": r.name, **_totals(r.totals),
             **{k: dict(v) for k, v in zip(_PARTS, (r.added_parts, r.removed_parts, r.count_added_parts,
                                                    r.count_removed_parts), strict=True)}}
+
+
+def _unit(u: Unit) -> dict[str, Any]:
+    out = dict(zip(_UNIT, _unit_fields(u), strict=True))
+    out["origin"] = u.origin.value
+    return out
 
 
 def _node(n: Node) -> dict[str, Any]:
@@ -79,8 +88,7 @@ def dump(graph: Atsg) -> dict[str, Any]:
         "final": None if graph.final is None else {"main": graph.final.main, "parts": dict(graph.final.parts)},
         "warnings": list(graph.warnings),
         "stats": {"images": [_row(r) for r in graph.stats.images], "entire": _totals(graph.stats.entire)},
-        "units": [{k: (v.value if isinstance(v, UnitOrigin) else v)
-                   for k, v in zip(_UNIT, (getattr(u, f) for f in _UNIT), strict=True)} for u in graph.units],
+        "units": [_unit(u) for u in graph.units],
         "corrections": [{"kind": c.kind.value, "type": c.type, "image": c.image, "instance": c.instance,
                          "reason": c.reason} for c in graph.corrections],
         "images": [{"image": im.image, "name": im.name, "below_min_score": im.below_min_score,
@@ -97,10 +105,23 @@ def dump(graph: Atsg) -> dict[str, Any]:
 
 def dumps(graph: Atsg) -> str:
     """Return ``atsg.json``'s text: indented when small enough to read, compact when large."""
-    value = dump(graph)
-    if len(graph.nodes) <= 5000:
-        return json.dumps(value, indent=1) + "\n"
-    return json.dumps(value, separators=(",", ":")) + "\n"
+    # dump() makes a dict for every unit, node, detection and instance, all alive until the text is
+    # made: CPython's cyclic collector would traverse them again and again as they pile up (half the
+    # time of a large dump). None of it is cyclic, so the collector waits until they are freed again.
+    # The value is a tree by construction, so the encoder need not check it for cycles either.
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        value = dump(graph)
+        if len(graph.nodes) <= 5000:
+            text = json.dumps(value, indent=1, check_circular=False)
+        else:
+            text = json.dumps(value, separators=(",", ":"), check_circular=False)
+        del value
+    finally:
+        if enabled:
+            gc.enable()
+    return text + "\n"
 
 
 def load(data: Any) -> Atsg:

@@ -17,6 +17,8 @@ demo: $(STAMP)
 	$(BIN)/atsg build --catalog examples/office-chair/catalog.yaml \
 	    --detections examples/office-chair/detections-yolo.json --out out/office-chair
 	$(BIN)/atsg tables out/office-chair/atsg.json
+	$(BIN)/atsg plan out/office-chair/atsg.json --cell dual-arm --out out/office-chair
+	$(BIN)/atsg report out/office-chair
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

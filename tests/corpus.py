@@ -31,6 +31,9 @@ CORPUS: dict[str, Example] = {
                                        EXAMPLES / "office-chair/detections-undetected.json"),
     "color-box": Example(EXAMPLES / "color-box/catalog.yaml", EXAMPLES / "color-box/detections.json"),
     "steel-rack": Example(EXAMPLES / "steel-rack/catalog.yaml", EXAMPLES / "steel-rack/detections.json"),
+    # The generated chair manual's ground truth (what a perfect detector would report).
+    "office-chair-synth": Example(EXAMPLES / "office-chair-manual/catalog.yaml",
+                                  EXAMPLES / "office-chair-manual/truth-detections.json"),
 }
 
 

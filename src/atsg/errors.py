@@ -6,8 +6,13 @@
     │   ├── CatalogError            a catalog that breaks its schema or its own rules
     │   ├── LabelError              a detection label that names no catalog type or alias
     │   ├── MissingActionError      a pair of types that must be joined but has no action rule
-    │   └── EmptyManualError        a manual with no instruction image
-    └── SchemaVersionError(ValueError)  an atsg.json of a schema version this code does not read
+    │   ├── EmptyManualError        a manual with no instruction image
+    │   ├── ProductError            a synth product description that breaks its schema or its steps
+    │   ├── CellError               a robot cell that breaks its schema or lacks a tool or motion a unit needs
+    │   ├── ManualError             a manual whose pages cannot be read or split (PDF, folder, manifest)
+    │   └── DetectorError           a detector's own input that cannot be used (template, ONNX, labels)
+    ├── SchemaVersionError(ValueError)  an atsg.json of a schema version this code does not read
+    └── PlanViolationError          a robot plan that breaks a constraint: exit code 1 from the CLI
 
 The library raises these; only :mod:`atsg.cli` prints them (one line, ``file: fault``) and exits.
 A result that was built but is not consistent (no single product, a count conflict) is not an
@@ -76,5 +81,25 @@ class EmptyManualError(InputError):
     """A manual without any instruction (assembly-step) image."""
 
 
+class ProductError(InputError):
+    """A product description for ``atsg synth`` that breaks its schema or cannot be assembled as written."""
+
+
+class ManualError(InputError):
+    """A manual that cannot be read: an unreadable or encrypted PDF, an empty folder, a blank page."""
+
+
+class DetectorError(InputError):
+    """A detector input that cannot be used: a missing template, a non-detector ONNX, unknown categories."""
+
+
 class SchemaVersionError(AtsgError, ValueError):
     """An ``atsg.json`` written for a schema version this code does not read."""
+
+
+class CellError(InputError):
+    """A robot cell that breaks its schema, or lacks a tool or a motion duration that some unit needs."""
+
+
+class PlanViolationError(AtsgError):
+    """A robot plan that breaks a constraint (precedence, arm overlap, tool, part use); the CLI exits 1."""

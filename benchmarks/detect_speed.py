@@ -1,0 +1,170 @@
+"""How fast the template detector reads generated manuals, and how well: images per second at 150 dpi
+with 1 and 2 jobs, precision and recall per part type at IoU 0.5, and whether the ATSG built from its
+detections is exactly the true one.
+
+    .venv/bin/python benchmarks/detect_speed.py                          # office-chair, stool, bookshelf, seed 0
+    .venv/bin/python benchmarks/detect_speed.py --products stool --seeds 0 1 2 --jobs 1
+    .venv/bin/python benchmarks/detect_speed.py --json out/detect_speed.json
+
+Each manual is drawn by ``atsg synth`` into a temporary folder; its pages are split into instruction
+images (not timed), the detector is made from the manual's catalog and template crops (timed apart:
+it calibrates the per-type thresholds once per manual), then every instruction image is detected and
+scored against the truth. Speed is then measured on a larger batch, so that starting the worker
+processes weighs less: the instruction images of ``--speed-seeds`` manuals of the first product, all
+read by the first manual's detector, with each number of ``--jobs``. The machine is shared and noisy:
+the figures are wall-clock, of one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+
+ROOT = Path(__file__).resolve().parents[1]
+ATSG = Path(sys.executable).with_name("atsg")
+
+from atsg.build import build  # noqa: E402
+from atsg.detect import DetectorInput, classify, detect_all  # noqa: E402
+from atsg.detect.template import create  # noqa: E402
+from atsg.errors import AtsgError  # noqa: E402
+from atsg.eval.detection import RunImage, Tally, pair_images, score_detections  # noqa: E402
+from atsg.eval.truth import read_truth  # noqa: E402
+from atsg.eval.units import compare_units  # noqa: E402
+from atsg.ingest import PARTS, instruction_images  # noqa: E402
+from atsg.io.catalog import read_catalog  # noqa: E402
+from atsg.model import Image, Manual  # noqa: E402
+
+
+@dataclass
+class Result:
+    product: str
+    seed: int
+    images: int
+    setup: float
+    seconds: dict[int, float]
+    tallies: dict[str, Tally]
+    exact: bool | None
+    note: str
+
+
+def synth(product: str, seed: int, folder: Path) -> Path:
+    out = folder / f"{product}-{seed}"
+    if (out / "truth.json").exists():
+        return out
+    subprocess.run([str(ATSG), "synth", product, "--out", str(out), "--seed", str(seed)], check=True,
+                   capture_output=True, text=True)
+    return out
+
+
+def measure(product: str, seed: int, folder: Path, jobs: list[int]) -> Result:
+    """Return the figures of one manual (detected with each number of ``jobs``; none: one job, untimed)."""
+    manual = synth(product, seed, folder)
+    catalog_path = manual / "catalog.yaml"
+    cat = read_catalog(catalog_path)
+    images = instruction_images(manual / "manual.pdf", 150)
+    cv2.setNumThreads(1)  # one job, one core: what --jobs N means
+    t0 = time.perf_counter()
+    detector = create(DetectorInput(cat, catalog_path))
+    setup = time.perf_counter() - t0
+    seconds: dict[int, float] = {}
+    found = detect_all(detector, images, 1) if not jobs else []
+    for n in jobs:
+        fresh = create(DetectorInput(cat, catalog_path)) if n != jobs[0] else detector
+        t0 = time.perf_counter()
+        found = detect_all(fresh, images, n)
+        seconds[n] = time.perf_counter() - t0
+    ims, dets, kinds = classify(images, found, cat)
+    truth = read_truth(manual / "truth.json")
+    run, step = [], 0
+    for im, d, k in zip(ims, dets, kinds, strict=True):
+        step += k != PARTS
+        run.append(RunImage(im.name, im.page, im.region, k, step if k != PARTS else None, d))
+    score = score_detections(truth, run)
+    exact: bool | None = None
+    note = ""
+    try:
+        graph = build(cat, Manual(tuple(Image(im.name, d, k) for im, d, k in zip(ims, dets, kinds, strict=True))))
+        steps = {id(t): n for n, t in enumerate(truth.steps, start=1)}
+        step_map = {run[j].step: steps[id(truth.images[i])] for i, j in pair_images(truth.images, run)
+                    if run[j].step is not None and id(truth.images[i]) in steps}
+        exact = compare_units(graph, truth.units, step_map).exact  # type: ignore[arg-type]
+    except AtsgError as exc:
+        note = exc.message[:70]
+    return Result(product, seed, len(images), setup, seconds, {t.label: t for t in score.classes}, exact, note)
+
+
+def measure_speed(product: str, seeds: list[int], folder: Path, jobs: list[int]) -> tuple[int, dict[int, float]]:
+    """Return how many instruction images the ``seeds`` manuals of ``product`` have, and the seconds
+    the first manual's template detector takes to read them all with each number of ``jobs``."""
+    manuals = [synth(product, s, folder) for s in seeds]
+    images = [im for m in manuals for im in instruction_images(m / "manual.pdf", 150)]
+    cat = read_catalog(manuals[0] / "catalog.yaml")
+    cv2.setNumThreads(1)
+    seconds: dict[int, float] = {}
+    for n in jobs:
+        detector = create(DetectorInput(cat, manuals[0] / "catalog.yaml"))
+        t0 = time.perf_counter()
+        detect_all(detector, images, n)
+        seconds[n] = time.perf_counter() - t0
+    return len(images), seconds
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--products", nargs="+", default=["office-chair", "stool", "bookshelf"])
+    ap.add_argument("--seeds", nargs="+", type=int, default=[0])
+    ap.add_argument("--jobs", nargs="+", type=int, default=[1, 2])
+    ap.add_argument("--speed-seeds", nargs="+", type=int, default=[0, 1, 2])
+    ap.add_argument("--json", type=Path, help="also write the figures here")
+    args = ap.parse_args()
+    results: list[Result] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for product in args.products:
+            for seed in args.seeds:
+                r = measure(product, seed, Path(tmp), [])
+                results.append(r)
+                total = Tally("all", sum(t.tp for t in r.tallies.values()), sum(t.fp for t in r.tallies.values()),
+                              sum(t.fn for t in r.tallies.values()))
+                verdict = {True: "exact", False: "differs", None: f"not built ({r.note})"}[r.exact]
+                print(f"{product} seed {seed}: {r.images} images, setup {r.setup:.1f} s; "
+                      f"P {total.precision:.2f} R {total.recall:.2f}; ATSG {verdict}", flush=True)
+        n_images, seconds = measure_speed(args.products[0], args.speed_seeds, Path(tmp), args.jobs)
+
+    per: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
+    for r in results:
+        for label, t in r.tallies.items():
+            per[label][0] += t.tp
+            per[label][1] += t.fp
+            per[label][2] += t.fn
+    print("\nper part type (assembly-step images, IoU 0.5)")
+    print(f"{'type':14s} {'TP':>4s} {'FP':>4s} {'FN':>4s} {'precision':>9s} {'recall':>6s}")
+    rows = [Tally(k, *v) for k, v in sorted(per.items())]
+    rows.append(Tally("all", sum(t.tp for t in rows), sum(t.fp for t in rows), sum(t.fn for t in rows)))
+    for t in rows:
+        print(f"{t.label:14s} {t.tp:4d} {t.fp:4d} {t.fn:4d} {t.precision:9.2f} {t.recall:6.2f}")
+    print("\nspeed at 150 dpi: " + ", ".join(f"{n} job{'s' if n > 1 else ''} {n_images / s:.2f} images/s"
+                                         for n, s in seconds.items())
+          + f" over {n_images} instruction images ({args.products[0]}, seeds {args.speed_seeds}); "
+          f"detector setup {sum(r.setup for r in results) / len(results):.1f} s per manual")
+    print(f"ATSG exactly true: {sum(bool(r.exact) for r in results)}/{len(results)} manuals")
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({
+            "manuals": [{"product": r.product, "seed": r.seed, "images": r.images, "setup_s": r.setup,
+                         "exact": r.exact, "note": r.note} for r in results],
+            "speed": {"images": n_images, "images_per_s": {str(n): n_images / s for n, s in seconds.items()}},
+            "classes": [{"label": t.label, "tp": t.tp, "fp": t.fp, "fn": t.fn, "precision": t.precision,
+                         "recall": t.recall} for t in rows]}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()

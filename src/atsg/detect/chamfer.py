@@ -1,0 +1,288 @@
+"""Chamfer matching of line-art templates: where, at which scale and in which of eight poses (four
+right-angle rotations, each optionally mirrored) a part's drawing appears in an instruction image.
+
+Raw-pixel correlation fails on line art: a drawing is a few thin lines, and a one-pixel shift of a
+line makes it miss entirely. Both the image and the template are therefore compared through their
+*distance transforms*. Every template line pixel is scored ``g(d) = max(0, 1 - d / tolerance)`` by
+the distance ``d`` to the nearest drawn pixel of the image (**coverage**: how much of the template
+is there); every drawn image pixel inside the template's silhouette is scored by its distance to the
+nearest template line (**precision**: how much of what is drawn there the template explains). The
+score is their harmonic mean, so a part drawn inside clutter (high coverage, low precision) and a
+fragment of a part (high precision, low coverage) both score low.
+
+Comparing through line *directions* as well (four bins of 45 degrees) keeps a screw's shaft from
+matching any straight edge. This module prepares templates, their poses and the distance maps;
+:mod:`atsg.detect.search` runs the coarse-to-fine search, where a larger pooling factor for larger
+templates widens the tolerance in step with the error a coarse scale (every other one of a ladder of
+about 5% steps) makes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import DetectorError
+
+Floats = npt.NDArray[np.float32]
+Mask = npt.NDArray[np.bool_]
+
+PoseCache = dict[tuple[int, int, tuple[int, bool]], "Pose | None"]
+POSES = tuple((a, m) for m in (False, True) for a in (0, 90, 180, 270))  # (degrees, mirrored)
+_MIN_COARSE = 10  # smallest side (pixels) of a template at its coarse level
+_LEVELS = (4, 2, 1)
+
+
+@dataclass(frozen=True, slots=True)
+class MatchOptions:
+    """``scales``: the ladder of template scales tried; ``tolerance``: the distance at which a line no
+    longer counts as matched, as a share of the template's size (a view that differs a little moves
+    the lines of a big part further; see :func:`tolerance_for`); ``ink``: grey level below which a
+    pixel is drawn; ``poses``: the (degrees counter-clockwise, mirrored) poses tried; ``candidates``: how many
+    coarse candidates per part type are rescored; ``coarse``: the share of the threshold a coarse
+    candidate must reach."""
+
+    scales: tuple[float, ...] = field(default_factory=lambda: scale_ladder(0.5, 2.0))
+    tolerance: float = 0.03
+    ink: int = 170
+    poses: tuple[tuple[int, bool], ...] = POSES
+    candidates: int = 40
+    coarse: float = 0.75
+    ring: float = 0.12
+
+
+def scale_ladder(lo: float, hi: float, step: float = 1.05) -> tuple[float, ...]:
+    """Return scales from ``lo`` to ``hi`` in geometric steps of ``step``, always including 1.0."""
+    if not 0 < lo <= 1.0 <= hi:
+        raise ValueError("the scale range must hold 1.0")
+    down = math.floor(math.log(1.0 / lo) / math.log(step) + 1e-9)
+    up = math.floor(math.log(hi) / math.log(step) + 1e-9)
+    return tuple(round(step**k, 6) for k in range(-down, up + 1))
+
+
+def ink_of(grey: npt.NDArray[np.uint8], level: int) -> Mask:
+    """Return where ``grey`` is drawn."""
+    return np.asarray(grey < level, dtype=np.bool_)
+
+
+TOLERANCES = (1.5, 3.0, 6.0, 12.0)  # pixels; a few levels, so that image maps can be shared
+
+
+def tolerance_for(shape: tuple[int, int], share: float) -> float:
+    """Return the tolerance (full-resolution pixels) for a template of ``shape``: ``share`` of its
+    size, rounded down to one of ``TOLERANCES``."""
+    want = share * float(np.sqrt(shape[0] * shape[1]))
+    return max([TOLERANCES[0], *(v for v in TOLERANCES if v <= want)])
+
+
+def closeness(ink: Mask, tolerance: float) -> Floats:
+    """Return ``g(d)`` for every pixel: 1 on a drawn pixel, falling linearly to 0 at ``tolerance``."""
+    if not ink.any():
+        return np.zeros(ink.shape, np.float32)
+    d = cv2.distanceTransform((~ink).astype(np.uint8), cv2.DIST_L2, 3)
+    return np.asarray(np.clip(1.0 - d / tolerance, 0.0, 1.0), dtype=np.float32)
+
+
+def pool(ink: Mask, f: int) -> Mask:
+    """Return ``ink`` max-pooled by ``f`` (a coarse pixel is drawn when any of its pixels is)."""
+    if f == 1:
+        return ink
+    h, w = ink.shape
+    hp, wp = -(-h // f) * f, -(-w // f) * f
+    padded = np.zeros((hp, wp), np.bool_)
+    padded[:h, :w] = ink
+    return np.asarray(padded.reshape(hp // f, f, wp // f, f).any(axis=(1, 3)), dtype=np.bool_)
+
+
+def silhouette(ink: Mask) -> Mask:
+    """Return the part's filled outline: its lines and every white area they enclose."""
+    closed = cv2.dilate(ink.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    _, labels = cv2.connectedComponents((~closed).astype(np.uint8), connectivity=4)
+    border = np.unique(np.concatenate((labels[0], labels[-1], labels[:, 0], labels[:, -1])))
+    outside = np.isin(labels, border) & ~closed
+    return np.asarray(~outside, dtype=np.bool_)
+
+
+def main_drawing(ink: Mask) -> Mask:
+    """Return ``ink`` without the separate marks beside the part (a count such as "8x", a caption):
+    the largest blob and whatever touches its bounding box are kept."""
+    blobs = cv2.dilate(ink.astype(np.uint8), np.ones((5, 5), np.uint8))
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(blobs, connectivity=8)
+    if n <= 2:
+        return ink
+    big = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    x, y, w, h = (int(v) for v in stats[big, :4])
+    keep = np.zeros(n, np.bool_)
+    for i in range(1, n):
+        xi, yi, wi, hi = (int(v) for v in stats[i, :4])
+        keep[i] = xi < x + w and x < xi + wi and yi < y + h and y < yi + hi
+    return np.asarray(ink & keep[labels], dtype=np.bool_)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Template:
+    """One prepared template: the grey crop tight around the part's drawing (white-padded)."""
+
+    label: str
+    grey: npt.NDArray[np.uint8]
+
+    @staticmethod
+    def prepare(label: str, grey: npt.NDArray[np.uint8], ink: int) -> Template:
+        """Return the template of ``grey``; raise :class:`DetectorError` when nothing is drawn on it."""
+        drawn = ink_of(grey, ink)
+        if not drawn.any():
+            raise DetectorError("the template is empty: nothing is drawn on it")
+        drawn = main_drawing(drawn)
+        rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
+        crop = np.where(drawn, grey, 255).astype(np.uint8)[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+        return Template(label, np.pad(crop, 2, constant_values=255))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Pose:
+    """A template at one scale and pose: its line pixels weighted ``1 / n`` (so that a correlation
+    gives the mean closeness, the coverage), their count ``n``, and, made when first rescored, the
+    oriented split. Arrays are padded by ``pad`` pixels on each side, to hold the precision ring."""
+
+    points: Floats
+    n: float
+    tolerance: float
+    pad: int = 0
+    oriented: dict[float, OrientedPose] = field(default_factory=dict)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return int(self.points.shape[0]), int(self.points.shape[1])
+
+    @property
+    def nbytes(self) -> int:
+        """The memory its arrays take, the oriented split included."""
+        return self.points.nbytes + sum(sum(a.nbytes for a in (*o.points, *o.near, o.mask))
+                                        for o in self.oriented.values())
+
+
+def posed(grey: npt.NDArray[np.uint8], angle: int, mirrored: bool) -> npt.NDArray[np.uint8]:
+    """Return ``grey`` mirrored (left to right) if asked, then turned ``angle`` degrees
+    counter-clockwise on a white canvas large enough to hold it."""
+    g = np.fliplr(grey) if mirrored else grey
+    if angle % 90 == 0:
+        return np.ascontiguousarray(np.rot90(g, (angle // 90) % 4))
+    h, w = g.shape
+    m = cv2.getRotationMatrix2D((w / 2, h / 2), angle, 1.0)
+    c, s = abs(m[0, 0]), abs(m[0, 1])
+    nw, nh = int(np.ceil(w * c + h * s)), int(np.ceil(w * s + h * c))
+    m[0, 2] += nw / 2 - w / 2
+    m[1, 2] += nh / 2 - h / 2
+    out = cv2.warpAffine(np.ascontiguousarray(g), m, (nw, nh), flags=cv2.INTER_LINEAR, borderValue=255)
+    return np.asarray(out, dtype=np.uint8)
+
+
+def _tight(lines: Mask) -> Mask:
+    rows, cols = np.flatnonzero(lines.any(axis=1)), np.flatnonzero(lines.any(axis=0))
+    if rows.size == 0:
+        return lines
+    return np.ascontiguousarray(lines[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1])
+
+
+def make_pose(t: Template, scale: float, angle: int, mirrored: bool, f: int, options: MatchOptions) -> Pose | None:
+    """Return the template at ``scale``, turned and mirrored, pooled by ``f``; None if it is too small."""
+    h, w = t.grey.shape
+    size = (max(1, round(w * scale)), max(1, round(h * scale)))
+    if min(size) < 4:
+        return None
+    interp = cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR
+    g = np.asarray(cv2.resize(t.grey, size, interpolation=interp), dtype=np.uint8)
+    # Shrunk lines turn grey: a lenient level keeps them drawn, as they are in a smaller drawing.
+    lines = _tight(ink_of(posed(g, angle, mirrored), max(options.ink, 220) if scale < 1 else options.ink))
+    tolerance = tolerance_for((lines.shape[0], lines.shape[1]), options.tolerance)
+    if f > 1:
+        lines = pool(lines, f)
+    n = float(lines.sum())
+    if n == 0:
+        return None
+    # Precision looks at the silhouette and a thin ring around it (see orient): room for the ring.
+    ring = int(np.clip(round(options.ring * min(lines.shape)), 1, 6))
+    points = np.pad(lines, ring).astype(np.float32) / np.float32(n)
+    return Pose(points, n, tolerance, ring)
+
+
+def distinct_poses(t: Template, options: MatchOptions) -> tuple[tuple[int, bool], ...]:
+    """Return the poses of ``options`` that draw the template differently (a circle needs one, a
+    rectangle two or four), so that symmetric parts are not searched eight times over."""
+    kept: list[tuple[tuple[int, bool], Mask]] = []
+    for angle, mirrored in options.poses:
+        lines = _tight(ink_of(posed(t.grey, angle, mirrored), options.ink))
+        thick = cv2.dilate(lines.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+        same = False
+        for _, other in kept:
+            if other.shape == thick.shape:
+                inter = float((other & thick).sum())
+                if inter / max(1.0, float((other | thick).sum())) > 0.9:
+                    same = True
+                    break
+        if not same:
+            kept.append(((angle, mirrored), thick))
+    return tuple(p for p, _ in kept)
+
+
+def level_for(t: Template, scale: float) -> int:
+    """Return the pooling factor for the coarse search of ``t`` at ``scale``."""
+    side = min(t.grey.shape) * scale
+    return next((f for f in _LEVELS if side / f >= _MIN_COARSE), 1)
+
+
+BINS = 4
+
+
+def direction_bins(ink: Mask) -> tuple[tuple[Mask, ...], tuple[Mask, ...]]:
+    """Split drawn pixels by the direction of their line (modulo 180 degrees), from the structure
+    tensor of the blurred drawing, which is stable at a line's centre where the gradient vanishes.
+
+    Returns, per bin of ``180 / BINS`` degrees, the pixels within 45 degrees of the bin's centre
+    (each pixel lands in its two nearest bins) and the pixels whose nearest bin it is.
+    """
+    f = cv2.GaussianBlur(ink.astype(np.float32), (0, 0), 1.0)
+    gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
+    jxx = cv2.boxFilter(gx * gx, -1, (5, 5))
+    jyy = cv2.boxFilter(gy * gy, -1, (5, 5))
+    jxy = cv2.boxFilter(gx * gy, -1, (5, 5))
+    # The dominant gradient direction is normal to the line; the line runs 90 degrees from it.
+    angle = (np.degrees(0.5 * np.arctan2(2 * jxy, jxx - jyy)) + 90.0) % 180.0
+    width = 180.0 / BINS
+    nearest = np.round(angle / width).astype(np.int64) % BINS
+    loose: list[Mask] = []
+    strict: list[Mask] = []
+    for k in range(BINS):
+        diff = np.abs((angle - k * width + 90.0) % 180.0 - 90.0)
+        loose.append(np.asarray(ink & (diff < 45.0), dtype=np.bool_))
+        strict.append(np.asarray(ink & (nearest == k), dtype=np.bool_))
+    return tuple(loose), tuple(strict)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OrientedPose:
+    """A full-resolution pose split by line direction, for the oriented rescoring."""
+
+    points: tuple[Floats, ...]
+    near: tuple[Floats, ...]
+    mask: Floats
+    n: float
+    tolerance: float
+
+
+def orient(p: Pose, tolerance: float) -> OrientedPose:
+    """Return ``p`` split by line direction: its line pixels per nearest bin, and per bin the
+    closeness to its lines within 45 degrees of that bin, inside the silhouette and a ring around it
+    (precision looks there: a part drawn loose has white space around it, a look-alike shape inside
+    another drawing has lines right beside it)."""
+    lines = p.points > 0
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * p.pad + 1, 2 * p.pad + 1))
+    mask = np.asarray(cv2.dilate(silhouette(lines).astype(np.uint8), kernel), dtype=np.float32)
+    loose, strict = direction_bins(lines)
+    return OrientedPose(tuple(m.astype(np.float32) / p.n for m in strict),
+                        tuple(closeness(m, tolerance) * mask for m in loose), mask, p.n, tolerance)

@@ -1,0 +1,181 @@
+"""The training-free default detector: each part type's template images (crops from the manual's
+parts-list page, named by the catalog) matched by :mod:`atsg.detect.chamfer` in every instruction
+image, with non-maximum suppression across part types and a threshold per part type.
+
+The threshold of a type is raised above the base one when its template also fits *another* part's
+template well (a plain rectangle fits inside many drawings): such a type needs a clearer match. And no
+image shows more parts of a type than the catalog counts (one more, for an inset): past that, the
+weakest matches of the type are dropped.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from ..errors import AtsgError, DetectorError
+from ..ingest.folder import read_image
+from ..ingest.model import InstructionImage, grey
+from ..model import Detection
+from .base import DetectorInput
+from .chamfer import MatchOptions, Pose, Template, distinct_poses
+from .nms import nms, reading_order
+from .search import Hit, Scene, coarse_candidates, refine
+
+BASE_THRESHOLD = 0.5
+_CONFUSION_MARGIN = 0.05
+_MAX_THRESHOLD = 0.75
+_PAD = 8
+_KEEP_BYTES = 8 * 2**20  # bytes of one pose kept between images
+_BUDGET = 384 * 2**20  # bytes of poses kept in all
+
+
+class TemplateDetector:
+    """Chamfer template matching over scales and poses; see the module's docstring."""
+
+    def __init__(self, templates: tuple[Template, ...], thresholds: Mapping[str, float],
+                 options: MatchOptions | None = None, overlap: float = 0.5,
+                 limits: Mapping[str, int] | None = None) -> None:
+        self.templates = templates
+        self.thresholds = dict(thresholds)
+        self.limits = dict(limits or {})
+        self.options = options or MatchOptions()
+        self.overlap = overlap
+        self.poses = tuple(distinct_poses(t, self.options) for t in templates)
+        self._cache: dict[tuple[int, int, int, tuple[int, bool]], Pose | None] = {}
+        self._kept = 0
+
+    def __getstate__(self) -> dict[str, object]:
+        # The coarse poses go along, so that a worker process starts warm (a few MB, pickled once per worker).
+        coarse = {k: p for k, p in self._cache.items() if k[2] > 1 or p is None or p.nbytes <= 2**18}
+        return {"templates": self.templates, "thresholds": self.thresholds, "options": self.options,
+                "overlap": self.overlap, "limits": self.limits, "cache": coarse}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__init__(state["templates"], state["thresholds"], state["options"], state["overlap"],  # type: ignore[misc]
+                      state.get("limits"))
+        for key, pose in (state.get("cache") or {}).items():  # type: ignore[attr-defined]
+            self._cache[key] = pose
+            self._kept += 0 if pose is None else pose.nbytes
+
+    def hits(self, grey_pixels: npt.NDArray[np.uint8], within: tuple[float, float] = (0.0, math.inf)) -> list[Hit]:
+        """Return every match (at scales ``within`` the range given) scoring at least its type's
+        threshold, before suppression across types."""
+        scene = Scene(grey_pixels, self.options)
+        found: list[Hit] = []
+        for i, t in enumerate(self.templates):
+            threshold = self.thresholds.get(t.label, BASE_THRESHOLD)
+            cache: dict[tuple[int, int, tuple[int, bool]], Pose | None] = {}
+            for (ti, si, f, pose), p in self._cache.items():
+                if ti == i:
+                    cache[(si, f, pose)] = p
+            coarse = coarse_candidates(scene, t, i, self.poses[i], threshold, cache, within)
+            for hit in coarse:
+                fine = refine(scene, t, hit, threshold, cache)
+                if fine.score >= threshold:
+                    found.append(fine)
+            for (si, f, pose), p in cache.items():
+                # Poses are kept for the next image while they fit the budget; past it a big part's
+                # full-resolution poses are made again, or the cache would grow to gigabytes.
+                key = (i, si, f, pose)
+                if key in self._cache:
+                    continue
+                size = 0 if p is None else p.nbytes
+                if size <= _KEEP_BYTES and self._kept + size <= _BUDGET:
+                    self._cache[key] = p
+                    self._kept += size
+        return found
+
+    def __call__(self, image: InstructionImage) -> tuple[Detection, ...]:
+        # White padding lets a part touching the image's edge be matched with its ring of white.
+        found = self.hits(np.pad(grey(image.pixels), _PAD, constant_values=255))
+        if not found:
+            return ()
+        boxes = np.array([h.box for h in found], np.float32)
+        keep = nms(boxes, np.array([h.score for h in found], np.float32), self.overlap)
+        w, h = image.size
+        dets = []
+        shown: dict[str, int] = {}
+        for i in keep:  # best first: past its limit a type's weaker matches are dropped
+            label = self.templates[found[i].template].label
+            shown[label] = shown.get(label, 0) + 1
+            if label in self.limits and shown[label] > self.limits[label]:
+                continue
+            x1, y1, x2, y2 = (v - _PAD for v in found[i].box)
+            box = (round(max(0.0, x1), 1), round(max(0.0, y1), 1), round(min(w, x2), 1), round(min(h, y2), 1))
+            dets.append(Detection(label, round(found[i].score, 4), box))
+        return reading_order(dets)
+
+
+def load_template(label: str, path: Path, ink: int) -> Template:
+    """Read one template image; raise :class:`DetectorError` naming it if missing, unreadable or empty."""
+    if not path.exists():
+        raise DetectorError(f"template of {label!r}: no such file", path)
+    if path.is_file() and path.stat().st_size == 0:
+        raise DetectorError(f"template of {label!r}: the file is empty", path)
+    try:
+        pixels = read_image(path)
+    except AtsgError as exc:
+        raise DetectorError(f"template of {label!r}: {exc.message}", path) from None
+    try:
+        return Template.prepare(label, grey(pixels), ink)
+    except DetectorError as exc:
+        raise DetectorError(f"template of {label!r}: {exc.message}", path) from None
+
+
+def calibrate(detector: TemplateDetector, base: float) -> dict[str, float]:
+    """Return each type's threshold: ``base``, raised to a margin above the best score its templates
+    reach on *another* type's template where that part's own match does not suppress it (capped, so
+    that a type stays detectable). Matching the templates against each other also fills the
+    detector's cache of template poses."""
+    templates = detector.templates
+    labels = {t.label for t in templates}
+    out = dict.fromkeys(labels, base)
+    if len(labels) < 2:
+        return out
+    saved = detector.thresholds
+    detector.thresholds = dict.fromkeys(labels, base * 0.8)
+    try:
+        for t in templates:
+            pad = max(8, max(t.grey.shape) // 4)
+            canvas = np.pad(t.grey, pad, constant_values=255)
+            hits = detector.hits(canvas)
+            if not hits:
+                continue
+            # What suppression across types removes (a fit inside the part, beaten by the part's own
+            # match) is no danger in a manual either: only the fits that survive it count.
+            keep = nms(np.array([h.box for h in hits], np.float32), np.array([h.score for h in hits], np.float32),
+                       detector.overlap)
+            for i in keep:
+                other = templates[hits[i].template].label
+                if other != t.label:
+                    out[other] = min(_MAX_THRESHOLD, max(out[other], hits[i].score + _CONFUSION_MARGIN))
+    finally:
+        detector.thresholds = saved
+    return out
+
+
+def create(config: DetectorInput, options: MatchOptions | None = None,
+           auto_thresholds: bool = True) -> TemplateDetector:
+    """Return the template detector of the catalog's ``templates``; raise :class:`DetectorError` when
+    the catalog names none, or one is missing, unreadable or blank."""
+    opts = options or MatchOptions()
+    templates: list[Template] = []
+    for part in config.catalog.parts:
+        for rel in part.templates:
+            templates.append(load_template(part.name, config.catalog_dir / rel, opts.ink))
+    if not templates:
+        where = config.catalog_path or "the catalog"
+        raise DetectorError("the template detector needs template images: give parts 'templates:' "
+                            "(crops of the parts-list page, relative to the catalog)", where)
+    base = config.threshold if config.threshold is not None else BASE_THRESHOLD
+    # No image shows more of a type than the product holds, and one more in an inset.
+    limits = {p.name: p.count + 1 for p in config.catalog.parts}
+    detector = TemplateDetector(tuple(templates), {t.label: base for t in templates}, opts, limits=limits)
+    if auto_thresholds and config.threshold is None:
+        detector.thresholds = calibrate(detector, base)
+    return detector

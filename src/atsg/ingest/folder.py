@@ -1,0 +1,57 @@
+"""Folders of page images (PNG, JPEG) in natural order: ``page-2.png`` before ``page-10.png``."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+from PIL import Image, UnidentifiedImageError
+
+from ..errors import ManualError
+from .model import Page, Pixels, as_rgb
+
+SUFFIXES = (".png", ".jpg", ".jpeg")
+_DIGITS = re.compile(r"(\d+)")
+
+
+def natural_key(name: str) -> tuple[tuple[int, int | str], ...]:
+    """Return a sort key that orders the digit runs of ``name`` as numbers (``a2`` before ``a10``)."""
+    return tuple((0, int(part)) if part.isdigit() else (1, part.lower()) for part in _DIGITS.split(name) if part)
+
+
+def read_image(path: Path) -> Pixels:
+    """Return the RGB pixels of an image file; raise :class:`ManualError` naming it if unreadable."""
+    try:
+        with Image.open(path) as opened:
+            opened.load()
+            im: Image.Image = opened
+            if im.mode not in ("RGB", "RGBA", "L"):
+                im = im.convert("RGBA" if "A" in im.getbands() else "RGB")
+            return as_rgb(np.asarray(im, dtype=np.uint8))
+    except FileNotFoundError:
+        raise ManualError("no such file", path) from None
+    except (UnidentifiedImageError, OSError, ValueError) as exc:
+        reason = "not a readable PNG or JPEG image" if isinstance(exc, UnidentifiedImageError) else str(exc)
+        raise ManualError(reason, path) from None
+
+
+class FolderPages:
+    """The image files of one folder, read lazily, in natural order of their names."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.is_dir():
+            raise ManualError("no such folder", self.path)
+        files = [p for p in self.path.iterdir() if p.is_file() and p.suffix.lower() in SUFFIXES]
+        if not files:
+            raise ManualError("the folder holds no PNG or JPEG page image", self.path)
+        self.files = tuple(sorted(files, key=lambda p: natural_key(p.name)))
+
+    def __len__(self) -> int:
+        return len(self.files)
+
+    def __iter__(self) -> Iterator[Page]:
+        for i, f in enumerate(self.files):
+            yield Page(i + 1, f.stem, read_image(f), str(f))

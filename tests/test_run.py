@@ -1,0 +1,230 @@
+"""``atsg run`` from pixels to the ATSG on a generated manual with known truth, ``atsg eval`` against that
+truth, and every bad detector input as a one-line error with exit code 2 and nothing written."""
+
+from __future__ import annotations
+
+import json
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+import pytest
+from typer.testing import CliRunner
+
+from atsg.cli import app
+from atsg.detect.labelfmt import dump_coco
+from atsg.io import atsg_json
+from atsg.model import Detection, Image, Manual
+from tests.test_detect import catalog, draw, onnx_model, paste, posed, v8_output, write_catalog
+from tests.test_ingest import write_pdf
+
+runner = CliRunner()
+W, H = 1240, 1754
+COUNTS = {"star": 1, "wheel": 4, "tube": 1, "plate": 1, "screw": 4}
+UNITS = [[1, "insert", "star", "wheel"]] * 4 + [[2, "insert", "star", "tube"], [3, "place", "star", "plate"]] + \
+    [[3, "screw", "star", "screw"]] * 4
+
+
+def run_cli(*args: str | Path) -> tuple[int, str, str]:
+    result = runner.invoke(app, [str(a) for a in args])
+    return result.exit_code, result.stdout, result.stderr
+
+
+def arrow(c: npt.NDArray[np.uint8], a: tuple[int, int], b: tuple[int, int]) -> None:
+    cv2.arrowedLine(c, a, b, 0, 2, cv2.LINE_AA, tipLength=0.05)
+
+
+@cache
+def manual_dir(root: Path) -> Path:
+    """Draw a three-page manual (parts list; steps 1 and 2; step 3), its catalog and its truth.json."""
+    folder = root / "cart"
+    write_catalog(folder)
+    pages = []
+    truth_images: list[dict[str, Any]] = []
+
+    def add(page: int, objects: list[tuple[str, tuple[int, int, int, int]]], kind: str) -> None:
+        x1 = min(b[0] for _, b in objects) - 10
+        y1 = min(b[1] for _, b in objects) - 10
+        x2 = max(b[2] for _, b in objects) + 10
+        y2 = max(b[3] for _, b in objects) + 10
+        truth_images.append({"image": f"image-{len(truth_images) + 1}", "page": page, "region": [x1, y1, x2, y2],
+                             "kind": kind, "objects": [{"label": k, "box": [b[0] - x1, b[1] - y1, b[2] - x1, b[3] - y1],
+                                                        "visible": True, "inset": False} for k, b in objects]})
+
+    c = np.full((H, W), 255, np.uint8)
+    objects = []
+    y = 120
+    for kind, n in COUNTS.items():
+        box = paste(c, draw(kind), 150, y)
+        objects.append((kind, box))
+        cv2.putText(c, f"{n}x", (box[2] + 40, (box[1] + box[3]) // 2), cv2.FONT_HERSHEY_SIMPLEX, 1.0, 0, 2, cv2.LINE_AA)
+        y = box[3] + 70
+    add(1, objects, "parts")
+    pages.append(c)
+
+    c = np.full((H, W), 255, np.uint8)
+    cv2.putText(c, "1", (80, 130), cv2.FONT_HERSHEY_SIMPLEX, 2, 0, 4, cv2.LINE_AA)
+    objects = [("star", paste(c, posed(draw("star"), 1.3), 330, 150))]
+    for i in range(4):
+        objects.append(("wheel", paste(c, posed(draw("wheel"), 0.8), 170 + 230 * i, 560)))
+        arrow(c, (206 + 230 * i, 555), (460, 400))
+    add(2, objects, "step")
+    cv2.putText(c, "2", (80, 1000), cv2.FONT_HERSHEY_SIMPLEX, 2, 0, 4, cv2.LINE_AA)
+    objects = [("star", paste(c, posed(draw("star"), 1.0, 1), 250, 1100)),
+               ("tube", paste(c, posed(draw("tube"), 1.2), 720, 1050))]
+    arrow(c, (710, 1150), (460, 1190))
+    add(2, objects, "step")
+    pages.append(c)
+
+    c = np.full((H, W), 255, np.uint8)
+    cv2.putText(c, "3", (80, 130), cv2.FONT_HERSHEY_SIMPLEX, 2, 0, 4, cv2.LINE_AA)
+    objects = [("tube", paste(c, draw("tube"), 300, 300)),
+               ("plate", paste(c, posed(draw("plate"), 1.5, 0, True), 500, 180))]
+    for i in range(4):
+        objects.append(("screw", paste(c, posed(draw("screw"), 1.0, 2), 520 + 70 * i, 480)))
+    arrow(c, (480, 380), (380, 400))
+    add(3, objects, "step")
+    pages.append(c)
+
+    write_pdf(folder / "manual.pdf", [np.repeat(p[:, :, None], 3, axis=2) for p in pages])
+    (folder / "truth.json").write_text(json.dumps({"schema": "atsg-truth/1", "dpi": 150, "images": truth_images,
+                                                   "units": UNITS}))
+    return folder
+
+
+@pytest.fixture(scope="module")
+def cart(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return manual_dir(tmp_path_factory.mktemp("manual"))
+
+
+@pytest.fixture(scope="module")
+def ran(cart: Path) -> tuple[Path, int, str, str]:
+    out = cart.parent / "run"
+    code, stdout, stderr = run_cli("run", cart / "manual.pdf", "--catalog", cart / "catalog.yaml", "--out", out,
+                                   "--no-render")
+    return out, code, stdout, stderr
+
+
+def test_run_goes_from_pixels_to_the_true_atsg(ran: tuple[Path, int, str, str]) -> None:
+    out, code, stdout, stderr = ran
+    assert code == 0, stderr
+    assert "1 parts list" in stdout and "consistent" in stdout
+    graph = atsg_json.read(out / "atsg.json")
+    assert [[u.image, u.motion, u.main, u.part] for u in graph.units] == UNITS
+
+
+def test_run_writes_images_overlays_and_detections_for_a_person_to_check(ran: tuple[Path, int, str, str]) -> None:
+    out, *_ = ran
+    names = ["page-001", "page-002-1", "page-002-2", "page-003"]
+    assert sorted(p.stem for p in (out / "images").iterdir()) == names
+    assert sorted(p.stem for p in (out / "overlays").iterdir()) == names
+    dets = json.loads((out / "detections.json").read_text())
+    assert [im["image"] for im in dets["images"]] == names
+    assert [im["kind"] for im in dets["images"]] == ["parts", "step", "step", "step"]
+    images = json.loads((out / "images.json").read_text())
+    assert [im["step"] for im in images["images"]] == [None, 1, 2, 3]
+    assert (out / "report.md").exists() and not (out / "atsg.svg").exists()
+
+
+def test_eval_scores_the_run_against_the_truth(ran: tuple[Path, int, str, str], cart: Path, tmp_path: Path) -> None:
+    out, *_ = ran
+    code, stdout, stderr = run_cli("eval", out, "--truth", cart / "truth.json", "--json", tmp_path / "e.json")
+    assert code == 0, stderr
+    assert "exact match" in stdout
+    figures = json.loads((tmp_path / "e.json").read_text())
+    assert figures["atsg"]["exact"] and figures["detection"]["all"]["recall"] >= 0.9
+    assert figures["detection"]["all"]["precision"] >= 0.8
+    assert figures["step_map"] == {"1": 1, "2": 2, "3": 3}
+
+
+def test_eval_lists_the_differences_and_exits_1(ran: tuple[Path, int, str, str], cart: Path, tmp_path: Path) -> None:
+    out, *_ = ran
+    truth = json.loads((cart / "truth.json").read_text())
+    truth["units"] = truth["units"][:4] + truth["units"][5:]
+    (tmp_path / "t.json").write_text(json.dumps(truth))
+    code, stdout, _ = run_cli("eval", out, "--truth", tmp_path / "t.json")
+    assert code == 1
+    assert "extra: image 2: insert star <- tube" in stdout
+
+
+def test_the_run_detections_feed_the_labels_detector_and_give_the_same_atsg(ran: tuple[Path, int, str, str],
+                                                                          cart: Path, tmp_path: Path) -> None:
+    out, *_ = ran
+    code, _, stderr = run_cli("run", cart / "manual.pdf", "--catalog", cart / "catalog.yaml", "--out", tmp_path / "o",
+                              "--detector", "labels", "--labels", out / "detections.json", "--no-render")
+    assert code == 0, stderr
+    assert atsg_json.read(tmp_path / "o/atsg.json").units == atsg_json.read(out / "atsg.json").units
+
+
+def test_bundled_office_chair_manual_with_its_true_detections(tmp_path: Path) -> None:
+    example = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
+    if not (example / "truth-detections.json").exists():
+        pytest.skip("the generated office chair manual is not bundled")
+    code, _, stderr = run_cli("run", example / "manual.pdf", "--catalog", example / "catalog.yaml", "--out",
+                              tmp_path / "o", "--detector", "labels", "--labels", example / "truth-detections.json",
+                              "--no-render")
+    assert code == 0, stderr
+    code, stdout, _ = run_cli("eval", tmp_path / "o", "--truth", example / "truth.json")
+    assert code == 0 and "exact match" in stdout
+
+
+# --- bad input ----------------------------------------------------------------------------------------
+
+
+def _coco_unknown(folder: Path) -> Path:
+    data = dump_coco(Manual((Image("page-001", (Detection("star", 1.0, (0, 0, 5, 5)),)),)), {"page-001": (9, 9)},
+                     catalog())
+    data["categories"].append({"id": 99, "name": "sofa"})
+    (folder / "coco.json").write_text(json.dumps(data))
+    return folder / "coco.json"
+
+
+@pytest.mark.parametrize(("case", "message"), [
+    ("unknown-detector", "unknown detector 'magic'"),
+    ("parts-pages", "--parts-pages"),
+    ("missing-template", "template of 'wheel': no such file"),
+    ("empty-template", "template of 'wheel': the file is empty"),
+    ("not-a-detector", "not a YOLO detector"),
+    ("class-count", "is for 9 classes, but 5 class names were given"),
+    ("no-model", "needs --model"),
+    ("coco-unknown", "COCO category 99 'sofa' is not a part type"),
+    ("no-labels", "needs --labels"),
+])
+def test_bad_detector_input_exits_2_with_one_line_and_writes_nothing(cart: Path, tmp_path: Path, case: str,
+                                                                     message: str) -> None:
+    cat = write_catalog(tmp_path / "cat")
+    args: list[str | Path] = ["run", cart / "manual.pdf", "--catalog", cat, "--out", tmp_path / "out"]
+    if case == "unknown-detector":
+        args += ["--detector", "magic"]
+    elif case == "parts-pages":
+        args += ["--parts-pages", "first"]
+    elif case == "missing-template":
+        (tmp_path / "cat/templates/wheel.png").unlink()
+    elif case == "empty-template":
+        (tmp_path / "cat/templates/wheel.png").write_bytes(b"")
+    elif case == "not-a-detector":
+        args += ["--detector", "onnx", "--model", onnx_model(tmp_path / "m.onnx", np.zeros((1, 10), np.float32))]
+    elif case == "class-count":
+        args += ["--detector", "onnx", "--model", onnx_model(tmp_path / "m.onnx", v8_output(9, []))]
+    elif case == "no-model":
+        args += ["--detector", "onnx"]
+    elif case == "coco-unknown":
+        args += ["--detector", "labels", "--labels", _coco_unknown(tmp_path)]
+    else:
+        args += ["--detector", "labels"]
+    code, _, stderr = run_cli(*args)
+    assert code == 2, stderr
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("atsg: error: ") and message in lines[0], lines
+    assert not (tmp_path / "out").exists()
+
+
+def test_eval_of_a_folder_that_is_not_a_run_is_bad_input(cart: Path, tmp_path: Path) -> None:
+    code, _, stderr = run_cli("eval", tmp_path, "--truth", cart / "truth.json")
+    assert code == 2 and "images.json: no such file" in stderr
+    (tmp_path / "t.json").write_text(json.dumps({"schema": "other"}))
+    code, _, stderr = run_cli("eval", tmp_path, "--truth", tmp_path / "t.json")
+    assert code == 2 and "not an atsg-truth/1 file" in stderr

@@ -124,9 +124,16 @@ def run(
         help="Pages that are parts lists: 'auto' (leading pages showing most part types), 'none', or 1,2.")] = "auto",
     render: Annotated[bool | None, typer.Option(
         "--render/--no-render", help=f"Write {RENDERED} (default: only up to {RENDER_LIMIT} nodes).")] = None,
+    cell: Annotated[str, typer.Option(
+        "--cell", help="Plan the built ATSG for this robot cell (as 'atsg plan --cell'), or 'none'.")] = "dual-arm",
 ) -> None:
-    """Read a manual's pages, detect the parts in each instruction image, and build the ATSG."""
+    """Read a manual's pages, detect the parts in each instruction image, build the ATSG and plan it."""
     from rich.console import Console
+
+    from .plan_cmd import read_cell
+
+    # Read the cell first: a bad cell is bad input, found before any work is done or written.
+    the_cell = None if cell == "none" else read_cell(cell)
 
     from ..detect import DETECTORS, DetectorInput, classify, detect_all
     from ..ingest import PARTS, instruction_images
@@ -161,6 +168,14 @@ def run(
     except EmptyManualError as exc:
         raise EmptyManualError(f"{exc.message}; {len(images)} image(s) were all taken as parts lists "
                                "(see --parts-pages)", manual) from None
+    prob = None
+    if the_cell is not None and graph.consistent:
+        from ..plan import problem
+
+        try:
+            prob = problem(graph, the_cell[0])
+        except InputError as exc:
+            raise exc.with_path(the_cell[1]) from None
     if render is None and not should_render(graph, None):
         typer.echo(not_rendered(graph))
     files = run_files(graph, the_manual, images, manual, dpi)
@@ -183,4 +198,13 @@ def run(
         typer.echo(f"warning: {w}", err=True)
     if not graph.consistent:
         raise typer.Exit(EXIT_INCONSISTENT)
+    if prob is not None:
+        from ..plan import Options, schedule
+        from .plan_cmd import summary, write_plan
+        from .report_cmd import write_report
+
+        planned = schedule(prob, "cpsat", Options())
+        typer.echo(f"{summary(planned)}; wrote {', '.join(write_plan(prob, planned, out))}")
+        if (out / "report.html").exists():
+            typer.echo(f"updated {write_report(out)}")
 

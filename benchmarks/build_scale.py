@@ -9,7 +9,8 @@ build is consistent and reports exactly the corrections the generator planted (i
 if not), then times the in-process build (best of a few runs) and the whole CLI process. Because the
 machine is shared and noisy, it also times a baseline in the same run, ``json.loads`` of the detections
 file (with the cyclic collector paused, as the build pauses it), and prints the build time as a multiple
-of it. For the largest size it then splits one CLI run into its stages. Targets (issue 2): 10,000 images
+of it. For the largest size it then splits one CLI run into its stages (and times reading its atsg.json
+back, as the commands after ``atsg build`` do). Targets (issue 2): 10,000 images
 / ~100,000 parts built in under 2 s, the whole CLI under 4 s, at most 12x the time for 10x the input.
 """
 
@@ -161,12 +162,12 @@ def phases(images: int, seed: int, tmp: Path) -> list[tuple[str, float]]:
     t = time.perf_counter()
     graph = atsg.build(catalog, manual)
     out.append(("build", time.perf_counter() - t))
-    text = ""
+    text: str | bytes = ""
     for name, fn in EXPORTERS.items():
         t = time.perf_counter()
         try:
             data = fn(graph)
-            text = data if name == "atsg.json" and isinstance(data, str) else text
+            text = data if name == "atsg.json" else text
             label = name
         except Exception as exc:  # another helper's exporter may be unfinished: say so, go on
             label = f"{name} (failed: {type(exc).__name__})"
@@ -180,7 +181,10 @@ def phases(images: int, seed: int, tmp: Path) -> list[tuple[str, float]]:
         out.append((f"render {', '.join(RENDERERS)}: skipped by default, over {RENDER_LIMIT} nodes", 0.0))
     t = time.perf_counter()
     written = tmp / f"phases-{images}-atsg.json"
-    written.write_text(text, encoding="utf-8")
+    if isinstance(text, bytes):
+        written.write_bytes(text)
+    else:
+        written.write_text(text, encoding="utf-8")
     out.append((f"write atsg.json ({len(text) / 1e6:.0f} MB)", time.perf_counter() - t))
     t = time.perf_counter()
     atsg_json.read(written)

@@ -38,7 +38,7 @@ def _drawings(graph: Atsg) -> dict[str, str | bytes]:
 
 
 EXPORTERS: dict[str, Exporter] = {
-    "atsg.json": atsg_json.dumps,
+    "atsg.json": atsg_json.encode,
     "report.md": _report,
 }
 

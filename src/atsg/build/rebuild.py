@@ -3,6 +3,11 @@
 Each unit has its own motion node and a hand node for its joined input; every root chain (the
 assembly held while parts are joined to it) shares one holding hand node. So a tree of L parts has
 L - 1 units, 2L - 1 object nodes, L - 1 motion nodes and L - 1 + (root chains) hand nodes.
+
+A node's ``note`` says what its unit does not: where a lone part was detected (or that the count check
+added it) and what a holding hand holds. A unit's motion, joined hand and output nodes leave it empty:
+their unit says what they are and why (its ``provenance``), and saying it again on three nodes per
+unit made a large atsg.json 8% larger.
 """
 
 from __future__ import annotations
@@ -110,8 +115,8 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
             nodes.append(Node(hold, NodeKind.HAND, catalog[j.main].hand, j.image, origin="holding",
                               note=f"holds the {j.main} assembly while parts are joined to it"))
         m_id, h_id, out = f"m{k}", f"h{k}", new_object()
-        nodes.append(Node(m_id, NodeKind.MOTION, motion, j.image, origin=j.origin.value, note=j.note))
-        nodes.append(Node(h_id, NodeKind.HAND, hand, j.image, origin="joined", note=f"handles the {j.part}"))
+        nodes.append(Node(m_id, NodeKind.MOTION, motion, j.image, origin=j.origin.value))
+        nodes.append(Node(h_id, NodeKind.HAND, hand, j.image, origin="joined"))
 
         sub = held.get(j.main_root)
         if sub is None:
@@ -121,8 +126,7 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
             for t, n in gained.pairs.values():
                 sub.add(t, n)
         sub.add(j.part, 1)
-        nodes.append(Node(out, NodeKind.OBJECT, j.main, j.image, sub.counts(), None, "built",
-                          f"{j.main} after unit u{k}"))
+        nodes.append(Node(out, NodeKind.OBJECT, j.main, j.image, sub.counts(), None, "built"))
         del current[j.part_root]
         current[j.main_root] = out
         edges.extend(((main_in, m_id), (part_in, m_id), (h_id, m_id), (hold, m_id), (m_id, out)))

@@ -7,19 +7,22 @@ own output against. Multisets are written as ``{type: n}`` objects, edges as ``[
 
 from __future__ import annotations
 
-import gc
 import json
 import operator
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import pydantic_core
+
 from ..errors import FileFormatError, SchemaVersionError
+from ..gcpause import collector_paused
 from ..model import (
     SCHEMA,
     Atsg,
     Correction,
     CorrectionKind,
+    Counts,
     DetectionRecord,
     Fate,
     Final,
@@ -103,25 +106,44 @@ def dump(graph: Atsg) -> dict[str, Any]:
     }
 
 
-def dumps(graph: Atsg) -> str:
-    """Return ``atsg.json``'s text: indented when small enough to read, compact when large."""
+def encode(graph: Atsg) -> bytes:
+    """Return ``atsg.json`` as UTF-8 bytes, ready to write: indented when small enough to read, compact
+    when large."""
     # dump() makes a dict for every unit, node, detection and instance, all alive until the text is
-    # made: CPython's cyclic collector would traverse them again and again as they pile up (half the
-    # time of a large dump). None of it is cyclic, so the collector waits until they are freed again.
-    # The value is a tree by construction, so the encoder need not check it for cycles either.
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
+    # made: the collector is paused meanwhile (see collector_paused). pydantic-core's encoder writes
+    # the same JSON as the json module (UTF-8 left as is; a float may be spelled 1e-5 for 1e-05), in
+    # a quarter of the time, and as bytes: at 100,000 parts the file is over 100 MB, and a str would
+    # only be encoded again to be written.
+    with collector_paused():
         value = dump(graph)
-        if len(graph.nodes) <= 5000:
-            text = json.dumps(value, indent=1, check_circular=False)
-        else:
-            text = json.dumps(value, separators=(",", ":"), check_circular=False)
+        data = pydantic_core.to_json(value, indent=1 if len(graph.nodes) <= 5000 else None)
         del value
-    finally:
-        if enabled:
-            gc.enable()
-    return text + "\n"
+    return data + b"\n"
+
+
+def dumps(graph: Atsg) -> str:
+    """Return ``atsg.json``'s text (see :func:`encode`)."""
+    return encode(graph).decode()
+
+
+def _counts(value: dict[str, int]) -> Counts:
+    """Return ``counts(value)`` of a multiset as read. The ones we write are canonical (sorted, every
+    n > 0): one ``min`` over the values and a sort of a sorted list, both in C, give the same result, where
+    :func:`~atsg.model.counts` filters pair by pair in Python (a large share of reading 400,000 nodes)."""
+    if min(value.values(), default=1) > 0:
+        return tuple(sorted(value.items()))
+    return counts(value)
+
+
+def _load_unit(u: dict[str, Any]) -> Unit:
+    return Unit(u["id"], u["image"], u["motion"], u["main"], u["part"], u["hand"], UnitOrigin(u["origin"]),
+                u["main_root"], u["part_root"], u["main_input"], u["part_input"], u["output"], u["motion_node"],
+                u["hand_node"], u["holding_node"], u["provenance"])
+
+
+def _load_node(n: dict[str, Any]) -> Node:
+    parts = _counts(n["parts"]) if "parts" in n else ()
+    return Node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], parts, n.get("instance"), n["origin"], n["note"])
 
 
 def load(data: Any) -> Atsg:
@@ -139,10 +161,8 @@ def load(data: Any) -> Atsg:
         return Atsg(
             product=data["product"],
             consistent=data["consistent"],
-            units=tuple(Unit(**{**{k: u[k] for k in _UNIT}, "origin": UnitOrigin(u["origin"])})
-                        for u in data["units"]),
-            nodes=tuple(Node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], counts(n.get("parts", {})),
-                             n.get("instance"), n["origin"], n["note"]) for n in data["nodes"]),
+            units=tuple(map(_load_unit, data["units"])),
+            nodes=tuple(map(_load_node, data["nodes"])),
             edges=tuple((s, t) for s, t in data["edges"]),
             instances=tuple(Instance(s["id"], s["type"], s["image"], s["position"], s["score"],
                                      UnitOrigin(s["origin"])) for s in data["instances"]),
@@ -165,8 +185,8 @@ def load(data: Any) -> Atsg:
 
 def read(path: str | Path) -> Atsg:
     """Read ``atsg.json`` at ``path``; every fault is raised naming ``path``."""
-    data = read_json(path)
     try:
-        return load(data)
+        with collector_paused():  # a value per unit, node, detection and instance: see there
+            return load(read_json(path))
     except (FileFormatError, SchemaVersionError) as exc:
         raise exc.with_path(path) from None

@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from ..catalog import Catalog
 from ..errors import AtsgError, FileFormatError
+from ..gcpause import collector_paused
 from ..model import Detection, Image, Manual
 from ..validation import describe
 from .files import read_json
@@ -80,9 +81,9 @@ def parse_detections(data: object, catalog: Catalog) -> Manual:
 
 def read_detections(path: str | Path, catalog: Catalog) -> Manual:
     """Read a detections file; every fault is raised naming ``path``."""
-    data = read_json(path)
     try:
-        manual = parse_detections(data, catalog)
+        with collector_paused():  # a value per detection, a few hundred thousand in all: see there
+            manual = parse_detections(read_json(path), catalog)
     except AtsgError as exc:
         raise exc.with_path(path) from None
     return Manual(manual.images, manual.source or str(path))

@@ -17,6 +17,7 @@ from typing import Any
 import yaml
 
 from ..errors import FileFormatError
+from ..gcpause import collector_paused
 
 
 def read_text(path: str | Path) -> str:
@@ -38,15 +39,28 @@ def read_json(path: str | Path) -> Any:
     """Return the parsed JSON of ``path``, with the line and column of a syntax error."""
     text = read_text(path)
     try:
-        return json.loads(text)
+        with collector_paused():
+            return json.loads(text)
     except json.JSONDecodeError as exc:
         raise FileFormatError(f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
                               path) from None
 
 
+# libyaml's parser is about five times faster than PyYAML's own on a large catalog; both feed the same
+# SafeConstructor, so a valid file gives the same value either way.
+_FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def read_yaml(path: str | Path) -> Any:
-    """Return the parsed YAML of ``path``, with the line of a syntax error."""
+    """Return the parsed YAML of ``path``, with the line and column of a syntax error."""
     text = read_text(path)
+    try:
+        with collector_paused():
+            return yaml.load(text, Loader=_FAST_LOADER)
+    except yaml.YAMLError:
+        pass
+    # libyaml words its faults differently and marks some elsewhere: parse again with PyYAML's own
+    # parser, which gives the message and position we always gave (and decides what is an error).
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -8,12 +8,9 @@
 
 from __future__ import annotations
 
-import gc
-from collections.abc import Iterator
-from contextlib import contextmanager
-
 from ..catalog import Catalog
 from ..errors import EmptyManualError
+from ..gcpause import collector_paused
 from ..model import Atsg, Manual, counts
 from .collate import collate
 from .pass1 import read_images
@@ -23,31 +20,6 @@ from .stats import tabulate
 __all__ = ["build"]
 
 
-@contextmanager
-def _collector_paused() -> Iterator[None]:
-    """Keep CPython's cyclic garbage collector off the objects the build makes.
-
-    A build allocates a few dozen small objects per part (nodes, units, records, tuples), none of them
-    in a cycle, and returns most of them. Left on, the collector would traverse the growing heap again
-    and again (a fifth of the build time at 100,000 parts); paused, it would still traverse all of them
-    once in its next young-generation pass. So the collector is paused for the build, and what the
-    build returns is then handed straight to the oldest generation (``gc.freeze`` + ``gc.unfreeze``),
-    where a long-lived result ends up anyway. A caller's own frozen objects are left alone: with any,
-    the result stays young.
-    """
-    if not gc.isenabled():
-        yield
-        return
-    gc.disable()
-    try:
-        yield
-    finally:
-        if gc.get_freeze_count() == 0:
-            gc.freeze()
-            gc.unfreeze()
-        gc.enable()
-
-
 def build(catalog: Catalog, manual: Manual, *, min_score: float = 0.0) -> Atsg:
     """Build and correct the ATSG of ``manual``.
 
@@ -55,7 +27,7 @@ def build(catalog: Catalog, manual: Manual, *, min_score: float = 0.0) -> Atsg:
     exactly ``count`` times. Raises :class:`~atsg.errors.EmptyManualError` for a manual without
     instruction images and :class:`~atsg.errors.MissingActionError` for a needed pair with no rule.
     """
-    with _collector_paused():
+    with collector_paused():
         return _build(catalog, manual, min_score)
 
 

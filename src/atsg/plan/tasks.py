@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from ..errors import CellError, FileFormatError
+from ..gcpause import collector_paused
 from ..model import Atsg, NodeKind
-from ._gc import paused_gc
 from .cell import Cell, Holding
 
 
@@ -100,7 +100,7 @@ def _topological(n: int, preds: list[tuple[int, ...]], succs: list[list[int]]) -
     return order
 
 
-@paused_gc()
+@collector_paused()
 def problem(graph: Atsg, cell: Cell) -> Problem:
     """Return the tasks of ``graph`` in ``cell``.
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import NamedTuple
 
-from ._gc import paused_gc
+from ..gcpause import collector_paused
 from .cell import Holding
 from .schedule import Role, Schedule
 from .tasks import Problem, Task
@@ -113,7 +113,7 @@ def hold_primitive(task: Task, start: int) -> Primitive:
                      task.part_instance, task.main, task.target_node)
 
 
-@paused_gc()
+@collector_paused()
 def expand(problem: Problem, schedule: Schedule, scheduler: str) -> Plan:
     """Return the plan of ``schedule``: primitives per arm, tool changes inserted, measured."""
     cell = problem.cell

@@ -1,0 +1,37 @@
+"""Pausing CPython's cyclic garbage collector around passes that make values by the hundred thousand.
+
+The builder, the readers and writers, and the planner each create hundreds of thousands of small values
+with no reference cycle among them; left on, the collector walks the growing heap again and again, which
+cost more than the passes themselves at 100,000 parts. One context manager (also usable as a decorator)
+serves them all.
+"""
+
+from __future__ import annotations
+
+import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Keep CPython's cyclic garbage collector off the values a reader or writer makes by the hundred thousand.
+
+    Parsed JSON and YAML, validated records and the model values made from them hold no reference cycle,
+    but each collection the allocations trigger walks every young object again: with it on, reading a
+    100,000-detection file took three to four times as long. When the block ends, what it made is handed straight
+    to the oldest generation (``gc.freeze`` + ``gc.unfreeze``), where a value that is kept ends up
+    anyway, instead of being walked once more by each younger generation. Nested blocks, a collector
+    already off, and a caller's own frozen objects are left as they are.
+    """
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        if gc.get_freeze_count() == 0:
+            gc.freeze()
+            gc.unfreeze()
+        gc.enable()

@@ -60,7 +60,7 @@ def _mark_line(node: Node, detected_in: dict[str, int]) -> str:
     return "(count-added)"
 
 
-def _node_stmt(node: Node, detected_in: dict[str, int]) -> str:
+def _node_stmt(node: Node, detected_in: dict[str, int], tips: dict[str, str]) -> str:
     shape, border, fill = STYLES[node.kind]
     lines = [node.name]
     if node.kind is NodeKind.OBJECT:
@@ -80,7 +80,7 @@ def _node_stmt(node: Node, detected_in: dict[str, int]) -> str:
         styles.append("rounded")
     attrs = [f"id={_q(node.id)}", f"class={_q(' '.join(classes))}", f"shape={shape}", f"color={_q(border)}",
              f"fillcolor={_q(fill)}", f"style={_q(','.join(styles))}", *extra, f'label="{_label(lines)}"',
-             f"tooltip={_q(node.note or node.name)}"]
+             f"tooltip={_q(tips.get(node.id) or node.note or node.name)}"]
     return f"{_q(node.id)} [{', '.join(attrs)}];"
 
 
@@ -127,6 +127,7 @@ def dot_source(graph: Atsg, *, leave_out: frozenset[tuple[str, str]] = frozenset
     names = {im.image: im.name for im in graph.images}
     names.update((row.image, row.name) for row in graph.stats.images if row.image not in names)
     detected_in = _detected_in(graph)
+    tips = {u.motion_node: u.provenance for u in graph.units}  # a motion says why its unit is here
     by_image: dict[int, list[Node]] = {}
     for node in graph.nodes:
         by_image.setdefault(node.image, []).append(node)
@@ -147,9 +148,9 @@ def dot_source(graph: Atsg, *, leave_out: frozenset[tuple[str, str]] = frozenset
         out.append(f"subgraph cluster_{image} {{")
         out.append(f'graph [label={_q(label)}, labelloc=t, labeljust=l, style=rounded, color="#9e9e9e", '
                    f'id={_q(f"image{image}")}, class="image"];')
-        out.extend(_node_stmt(node, detected_in) for node in by_image[image])
+        out.extend(_node_stmt(node, detected_in, tips) for node in by_image[image])
         out.append("}")
-    out.extend(_node_stmt(node, detected_in) for node in loose)
+    out.extend(_node_stmt(node, detected_in, tips) for node in loose)
     holding = {node.id for node in graph.nodes if node.origin == HOLDING}
     hands = {node.id for node in graph.nodes if node.kind is NodeKind.HAND}
     for edge in graph.edges:

@@ -11,7 +11,7 @@ from ..build import build as build_atsg
 from ..errors import EmptyManualError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import read_detections
-from ..io.files import AtomicDir
+from ..io.files import write_atomically
 from ..model import Atsg
 from ..outputs import EXPORTERS, RENDER_LIMIT, RENDERED, RENDERERS, not_rendered, should_render
 from .common import EXIT_INCONSISTENT, handled
@@ -23,13 +23,7 @@ def write_outputs(graph: Atsg, out: Path, render: bool | None) -> list[str]:
     if should_render(graph, render):
         for renderer in RENDERERS.values():
             contents.update(renderer(graph))
-    with AtomicDir(out) as stage:
-        for name, data in contents.items():
-            if isinstance(data, bytes):
-                (stage / name).write_bytes(data)
-            else:
-                (stage / name).write_text(data, encoding="utf-8")
-    return list(contents)
+    return write_atomically(out, contents)
 
 
 @handled

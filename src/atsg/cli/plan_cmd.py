@@ -16,7 +16,7 @@ import typer
 
 from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
-from ..io.files import AtomicDir, read_json, read_yaml
+from ..io.files import read_json, read_yaml, write_atomically
 from .common import EXIT_INCONSISTENT, fail, handled
 
 if TYPE_CHECKING:  # atsg.plan is imported by the functions that use it: other commands start faster
@@ -55,13 +55,7 @@ def write_plan(prob: Problem, plan: Plan, out: Path) -> list[str]:
     contents: dict[str, str | bytes] = {"plan.json": plan_json.dumps(plan, prob), "gantt.png": gantt(plan)}
     for export in EXPORTERS.values():
         contents.update(export(prob, plan))
-    with AtomicDir(out) as stage:
-        for name, data in contents.items():
-            if isinstance(data, bytes):
-                (stage / name).write_bytes(data)
-            else:
-                (stage / name).write_text(data, encoding="utf-8")
-    return list(contents)
+    return write_atomically(out, contents)
 
 
 def summary(plan: Plan) -> str:

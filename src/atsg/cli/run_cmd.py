@@ -19,7 +19,7 @@ from ..build import build as build_atsg
 from ..errors import EmptyManualError, InputError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import dump_detections
-from ..io.files import AtomicDir
+from ..io.files import AtomicDir, write_files
 from ..model import Atsg, Image, Manual
 from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
 from .build_cmd import write_outputs
@@ -180,13 +180,7 @@ def run(
         typer.echo(not_rendered(graph))
     files = run_files(graph, the_manual, images, manual, dpi)
     with AtomicDir(out) as stage:
-        for name, data in files.items():
-            target = stage / name
-            target.parent.mkdir(parents=True, exist_ok=True)
-            if isinstance(data, bytes):
-                target.write_bytes(data)
-            else:
-                target.write_text(data, encoding="utf-8")
+        write_files(stage, files)
         written = write_outputs(graph, stage, render)
     n_det = sum(len(d) for d in found)
     parts = sum(k == PARTS for k in kinds)

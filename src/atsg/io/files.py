@@ -10,6 +10,7 @@ import json
 import os
 import shutil
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -68,6 +69,27 @@ def read_yaml(path: str | Path) -> Any:
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or "syntax error"
         raise FileFormatError(f"not valid YAML: {problem}{where}", path) from None
+
+
+def write_files(folder: Path, contents: Mapping[str, str | bytes]) -> list[str]:
+    """Write each ``name -> content`` into ``folder`` (text as UTF-8, sub-folders made); return the names.
+
+    Meant for the staging folder of an :class:`AtomicDir`, so that the files appear all at once or not at all.
+    """
+    for name, data in contents.items():
+        target = folder / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if isinstance(data, bytes):
+            target.write_bytes(data)
+        else:
+            target.write_text(data, encoding="utf-8")
+    return list(contents)
+
+
+def write_atomically(out: Path, contents: Mapping[str, str | bytes]) -> list[str]:
+    """Write ``contents`` into ``out`` all at once (see :class:`AtomicDir`); return the names written."""
+    with AtomicDir(out) as stage:
+        return write_files(stage, contents)
 
 
 class AtomicDir:

@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import FileFormatError
 from ..io.files import read_json
+from ..validation import describe
 
 SCHEMA = "atsg-truth/1"
 
@@ -81,10 +82,7 @@ def parse_truth(data: object) -> Truth:
     try:
         raw = _Truth.model_validate(data, strict=False)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        loc = ".".join(str(x) for x in first["loc"]) or "(top level)"
-        msg = "missing" if first["type"] == "missing" else first["msg"]
-        raise FileFormatError(f"not an {SCHEMA} file: {loc}: {msg}") from None
+        raise FileFormatError(f"not an {SCHEMA} file: {describe(exc)}") from None
     images = tuple(TruthImage(im.image or f"image-{i + 1}", im.page, im.region, im.kind,
                               tuple(TruthObject(o.label, o.box, o.visible, o.inset) for o in im.objects))
                    for i, im in enumerate(raw.images))

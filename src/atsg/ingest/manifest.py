@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from ..errors import AtsgError, ManualError
 from ..io.files import read_yaml
+from ..validation import describe
 from .folder import read_image
 from .model import Page, Region, RegionSpec
 from .pdf import PdfPages
@@ -76,11 +77,7 @@ class ManifestPages:
         try:
             raw = _Manifest.model_validate(data)
         except ValidationError as exc:
-            first = exc.errors()[0]
-            parts = [str(x) for x in first["loc"] if not str(x).startswith(("list[", "_Region"))]
-            loc = ".".join(parts) or "(top level)"
-            msg = "missing" if first["type"] == "missing" else first["msg"]
-            raise ManualError(f"{loc}: {msg}", self.path) from None
+            raise ManualError(describe(exc), self.path) from None
         self.raw = raw
         self.dpi = raw.dpi or dpi
         self.pdf: PdfPages | None = None

@@ -40,6 +40,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
 from ..errors import ProductError
+from ..validation import describe
 from .shapes import BUILDERS
 
 Vec3 = tuple[float, float, float]
@@ -211,12 +212,7 @@ def _where(loc: tuple[int | str, ...]) -> str:
 
 
 def _fail(exc: ValidationError, prefix: tuple[int | str, ...] = ()) -> ProductError:
-    first = exc.errors()[0]
-    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-    msg = "missing" if first["type"] == "missing" else first["msg"]
-    # Drop pydantic's union branch names from the location.
-    loc = tuple(x for x in first["loc"] if not (isinstance(x, str) and x.startswith(("tuple[", "list["))))
-    return ProductError(f"{_where((*prefix, *loc))}: {msg}{more}")
+    return ProductError(describe(exc, prefix))
 
 
 def _primitive(raw: dict[str, Any], where: tuple[int | str, ...]) -> Primitive:

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import itertools
+import random
 
 import pytest
 
 from atsg.errors import InputError
 from atsg.plan import SCHEDULERS, Options, Plan, make_plan, problem, schedule
-from atsg.plan.schedulers import cpsat
+from atsg.plan.schedulers import cpsat, list_scheduling
 from atsg.plan.timeline import Kind
 from tests.corpus import CORPUS, built
-from tests.plan.helpers import FAST, cell, checked, tiny
+from tests.plan.helpers import FAST, cell, checked, random_atsg, tiny
 
 CELLS = {"dual": cell(), "single": cell("single-arm"), "held": cell(holding="arm")}
 
@@ -125,3 +126,15 @@ def test_every_example_plans_validly(name: str) -> None:
     plan = make_plan(graph, cell(), "list")  # make_plan runs the validator too
     assert plan.metrics.ratio >= 1.0
     assert sum(1 for lane in plan.lanes for p in lane.primitives if p.kind is Kind.PICK) == len(graph.units)
+
+
+@pytest.mark.parametrize("which", list(CELLS))
+@pytest.mark.parametrize("graph", ["office-chair", "random"])
+def test_multi_rule_list_is_never_worse_than_the_single_rule(which: str, graph: str) -> None:
+    atsg = built("office-chair") if graph == "office-chair" else random_atsg(24, ("gripper", "wrench"),
+                                                                             random.Random(7))
+    prob = problem(atsg, CELLS[which])
+    multi = checked(prob, "list")
+    single = list_scheduling.greedy(prob, prob.tails, 1)
+    assert list_scheduling._figures(prob, single) >= (multi.metrics.makespan, sum(multi.metrics.tool_changes))
+    assert checked(prob, "list") == multi  # deterministic

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from ..catalog import Catalog
 from ..model import UnitOrigin
 from .presence import Seen
-from .state import Assembly, Join, Live, Units
+from .state import Assembly, Join, Kinds, Live, Units
 
 
 def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
@@ -15,10 +14,11 @@ def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, 
     return join
 
 
-def expand(live: Live, units: Units, catalog: Catalog, image: int, seen: Seen) -> list[tuple[int, str]]:
+def expand(live: Live, units: Units, kinds: Kinds, image: int, seen: Seen) -> list[tuple[int, str]]:
     """Add the units of ``image`` to ``units``; return the (root, type) of every part regrouped out."""
-    new_body = [(a, p) for a, p in seen.new if not catalog[a.type].is_fastener]
-    new_fasteners = [(a, p) for a, p in seen.new if catalog[a.type].is_fastener]
+    fastener, rank = kinds.fasteners, kinds.rank
+    new_body = [(a, p) for a, p in seen.new if a.type not in fastener]
+    new_fasteners = [(a, p) for a, p in seen.new if a.type in fastener]
 
     if new_fasteners and not seen.present and not new_body:
         # A fastener-only image shows the fastening of what was just built.
@@ -36,19 +36,18 @@ def expand(live: Live, units: Units, catalog: Catalog, image: int, seen: Seen) -
 
     def precedence(item: tuple[Assembly, int]) -> tuple[bool, int, int, int]:
         asm, pos = item
-        body, rank = catalog[asm.type].precedence
-        return (body, rank, asm.size, -pos)
+        is_body, type_rank = kinds.precedence[asm.type]
+        return (is_body, type_rank, asm.size, -pos)
 
     main, _ = max(inputs, key=precedence)
     others = [it for it in inputs if it[0] is not main]
-    body = sorted((it for it in others if not catalog[it[0].type].is_fastener),
-                  key=lambda it: (-catalog[it[0].type].rank, it[1]))
-    fasteners = sorted((it for it in others if catalog[it[0].type].is_fastener), key=lambda it: it[1])
+    body = sorted((it for it in others if it[0].type not in fastener), key=lambda it: (-rank[it[0].type], it[1]))
+    fasteners = sorted((it for it in others if it[0].type in fastener), key=lambda it: it[1])
 
     # Step 5: a new body part of a type already joined onto this assembly, in an image that also joins
     # a type never joined onto it, was drawn late: it belongs after the earlier units of its type.
     regroup: dict[int, Join] = {}  # root of the part -> unit to insert after
-    if catalog.regroup and main.has_units:
+    if kinds.regroup and main.has_units:
         before = main.joined_types
         if any(a.type not in before for a, _ in body):
             new_roots = {a.root for a, _ in new_body}

@@ -13,6 +13,7 @@ unit made a large atsg.json 8% larger.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import count
 
 from ..catalog import Catalog
 from ..model import Counts, Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts
@@ -85,19 +86,16 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
     held: dict[int, _Holdings] = {}  # root -> subordinate parts, as in that node
     holding: dict[int, str] = {}  # root -> its chain's holding hand node
     actions: dict[tuple[str, str], tuple[str, str]] = {}  # (main, part) -> (motion, hand), looked up once
-    objects = 0
-
-    def new_object() -> str:
-        nonlocal objects
-        objects += 1
-        return f"o{objects}"
+    object_numbers = count(1)
+    # Enum .value is a Python-level descriptor call; a unit reads it for up to three nodes.
+    origin_text = {o: o.value for o in UnitOrigin}
 
     def object_node(root: int, image: int, unit_origin: UnitOrigin) -> str:
         node = current.get(root)
         if node is None:
             inst = instances[root]
-            node = new_object()
-            origin = UnitOrigin.REGROUPED.value if unit_origin is UnitOrigin.REGROUPED else inst.origin.value
+            node = f"o{next(object_numbers)}"
+            origin = origin_text[UnitOrigin.REGROUPED if unit_origin is UnitOrigin.REGROUPED else inst.origin]
             nodes.append(Node(node, NodeKind.OBJECT, inst.type, image, (), root, origin, _leaf_note(inst)))
             current[root] = node
         return node
@@ -114,9 +112,9 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
             hold = holding[j.main_root] = f"g{len(holding) + 1}"
             nodes.append(Node(hold, NodeKind.HAND, catalog[j.main].hand, j.image, origin="holding",
                               note=f"holds the {j.main} assembly while parts are joined to it"))
-        m_id, h_id, out = f"m{k}", f"h{k}", new_object()
-        nodes.append(Node(m_id, NodeKind.MOTION, motion, j.image, origin=j.origin.value))
-        nodes.append(Node(h_id, NodeKind.HAND, hand, j.image, origin="joined"))
+        m_id, h_id, out = f"m{k}", f"h{k}", f"o{next(object_numbers)}"
+        nodes.append(Node(m_id, NodeKind.MOTION, motion, j.image, (), None, origin_text[j.origin]))
+        nodes.append(Node(h_id, NodeKind.HAND, hand, j.image, (), None, "joined"))
 
         sub = held.get(j.main_root)
         if sub is None:

@@ -9,7 +9,26 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from ..catalog import Catalog
 from ..model import Instance, UnitOrigin
+
+
+@dataclass(frozen=True, slots=True)
+class Kinds:
+    """The per-type catalog facts pass 1 asks of every detection, as plain lookups built once per build:
+    ``catalog[t].is_fastener`` goes through a mapping proxy and a property each time, which cost about
+    a tenth of pass 1 at 100,000 parts."""
+
+    fasteners: frozenset[str]
+    precedence: dict[str, tuple[bool, int]]  # type -> sort key for "more main" (PartType.precedence)
+    rank: dict[str, int]
+    regroup: bool
+
+    @classmethod
+    def of(cls, catalog: Catalog) -> Kinds:
+        return cls(frozenset(p.name for p in catalog.parts if p.is_fastener),
+                   {p.name: p.precedence for p in catalog.parts}, {p.name: p.rank for p in catalog.parts},
+                   catalog.regroup)
 
 
 @dataclass(frozen=True, slots=True)

@@ -31,8 +31,13 @@ def _part_info(trace: ImageTrace, held: dict[int, dict[str, int]], took_part: se
     standing.update(trace.regrouped)
     added: Counter[str] = Counter()
     for root, _ in trace.present:
+        # Every type an assembly holds is visited on each image it is present in, so this loop runs over
+        # the whole of a growing assembly: .get skips Counter.__missing__ (a Python call) for the many
+        # types not standing, and a type with nothing added gets no entry (counts() and total() ignore 0).
         for t, n in held.get(root, {}).items():
-            added[t] += max(0, n - standing[(root, t)])
+            extra = n - standing.get((root, t), 0)
+            if extra > 0:
+                added[t] += extra
     removed: Counter[str] = Counter(t for _, t in trace.incorporated)
     for root, main_pos in trace.present:
         if main_pos >= 0 and root not in took_part:
@@ -59,12 +64,22 @@ def tabulate(units: tuple[Unit, ...], nodes: tuple[Node, ...], traces: tuple[Ima
     for trace, record in zip(traces, records, strict=True):
         i = trace.image
         mine = by_image.get(i, [])
-        took_part = {u.main_root for u in mine} | {u.part_root for u in mine}
+        # One pass over the image's units fills all three sets; set comprehensions over a tuple per
+        # unit built and dropped a tuple for each of the 100,000 units, three times over.
+        took_part: set[int] = set()
+        objects: set[str] = set()
+        hands: set[str] = set()
+        for u in mine:
+            took_part.add(u.main_root)
+            took_part.add(u.part_root)
+            objects.add(u.main_input)
+            objects.add(u.part_input)
+            objects.add(u.output)
+            hands.add(u.hand_node)
+            hands.add(u.holding_node)
         added, removed = _part_info(trace, held, took_part, types)
         for u in mine:
             absorb(held, u.main_root, u.part_root, u.part)
-        objects = {n for u in mine for n in (u.main_input, u.part_input, u.output)}
-        hands = {n for u in mine for n in (u.hand_node, u.holding_node)}
         c_add = fixes.get((i, CorrectionKind.ADDED), Counter())
         c_rem = fixes.get((i, CorrectionKind.REMOVED), Counter())
         rows.append(ImageStats(

@@ -122,7 +122,7 @@ def test_a_chain_root_is_never_removed_the_conflict_is_reported() -> None:
              Instance(2, "top", 2, 0, 0.1), Instance(3, "shelf", 2, 1, 1.0))
     joins = (Join(1, 1, 0, 1, "top", "shelf", UnitOrigin.DETECTED, ""),
              Join(2, 2, 2, 3, "top", "shelf", UnitOrigin.DETECTED, ""))
-    fixed = collate(c, Pass1(joins, insts, (), (), (), (0, 2)))
+    fixed = collate(c, Pass1(joins, insts, (), (), ()))
     assert fixed.conflict
     assert not any(x.kind is CorrectionKind.REMOVED and x.type == "top" for x in fixed.corrections)
     assert any("root an assembly chain" in w for w in fixed.warnings)

@@ -14,14 +14,14 @@ from .state import ImageTrace, Join, Kinds, Live, Units
 @dataclass(frozen=True, slots=True)
 class Pass1:
     """Units in execution order, every part instance, what each image saw, and the live assemblies
-    left at the end: ``lone`` never took part in a unit, ``chains`` did."""
+    left at the end that never took part in a unit (``lone``). The assemblies with units that stay
+    unjoined are found by the rebuild, after pass 2 has corrected the units."""
 
     joins: tuple[Join, ...]
     instances: tuple[Instance, ...]
     traces: tuple[ImageTrace, ...]
     records: tuple[ImageRecord, ...]
     lone: tuple[int, ...]
-    chains: tuple[int, ...]
 
 
 def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -> Pass1:
@@ -47,5 +47,4 @@ def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -
         tuple(traces),
         tuple(records),
         tuple(a.root for a in live.lone()),
-        tuple(a.root for a in live.with_units()),
     )

@@ -126,9 +126,6 @@ class Live:
         out = [a for group in self.by_main.values() for a in group.values() if not a.has_units]
         return sorted(out, key=lambda a: a.root)
 
-    def with_units(self) -> list[Assembly]:
-        out = [a for group in self.by_main.values() for a in group.values() if a.has_units]
-        return sorted(out, key=lambda a: a.root)
 
 
 class Units:

@@ -171,6 +171,17 @@ def test_bundled_office_chair_manual_with_its_true_detections(tmp_path: Path) ->
     assert code == 0 and "exact match" in stdout
 
 
+def test_bundled_office_chair_manual_from_its_pixels(tmp_path: Path) -> None:
+    # The whole chain with the default detector: pages rendered from the PDF, parts matched with the
+    # templates cut from its parts list, the ATSG built and corrected: it must be the true one.
+    example = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
+    code, _, stderr = run_cli("run", example / "manual.pdf", "--catalog", example / "catalog.yaml", "--out",
+                              tmp_path / "o", "--no-render", "--cell", "none")
+    assert code == 0, stderr
+    code, stdout, _ = run_cli("eval", tmp_path / "o", "--truth", example / "truth.json")
+    assert code == 0 and "exact match" in stdout, stdout
+
+
 # --- bad input ----------------------------------------------------------------------------------------
 
 

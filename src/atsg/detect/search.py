@@ -32,9 +32,10 @@ from .chamfer import (
     orient,
     pool,
 )
+from .marks import line_art
 from .nms import nms
 
-__all__ = ["Hit", "OrientedPose", "Scene", "cached_pose", "coarse_candidates", "oriented_at", "refine"]
+__all__ = ["Hit", "OrientedPose", "Scene", "cached_pose", "claim", "coarse_candidates", "oriented_at", "refine"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,11 +50,12 @@ class Hit:
 
 
 class Scene:
-    """An instruction image prepared for matching: drawn pixels, closeness maps per pooling level, and
+    """An instruction image prepared for matching: drawn pixels (without marks: step numbers, dashes;
+    see :mod:`atsg.detect.marks`), closeness maps per pooling level, and
     the drawn pixels split by line direction for the oriented rescoring."""
 
     def __init__(self, grey: npt.NDArray[np.uint8], options: MatchOptions) -> None:
-        self.ink = ink_of(grey, options.ink)
+        self.ink = line_art(ink_of(grey, options.ink))
         self.inkf = self.ink.astype(np.float32)
         self.options = options
         self.levels: dict[tuple[int, float], Floats] = {}
@@ -135,10 +137,13 @@ def _window(scene: Scene, hit: Hit, shape: tuple[int, int], slack: int) -> tuple
     return x0, y0, x1, y1
 
 
-def oriented_at(scene: Scene, p: Pose, x: int, y: int) -> float:
+def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = None) -> float:
     """Return the score of ``p`` placed at ``(x, y)``: the harmonic mean of oriented coverage
     (template lines near image lines of about their direction) and oriented precision (drawn pixels
-    in the silhouette and its ring near template lines of about their direction)."""
+    in the silhouette and its ring near template lines of about their direction).
+
+    Drawn pixels ``claimed`` (1.0) by parts already found are not held against precision where ``p``
+    does not explain them: a screw drawn over a plate is the screw's, not clutter on the plate."""
     if p.tolerance not in p.oriented:
         p.oriented[p.tolerance] = orient(p, p.tolerance)
     o = p.oriented[p.tolerance]
@@ -146,11 +151,35 @@ def oriented_at(scene: Scene, p: Pose, x: int, y: int) -> float:
     ph, pw = p.shape
     win = (slice(y, y + ph), slice(x, x + pw))
     cover = sum(float(np.vdot(near[k][win], o.points[k])) for k in range(BINS))
-    explained = sum(float(np.vdot(strict[k][win], o.near[k])) for k in range(BINS))
+    explains = _explains(strict, o, win)
+    explained = float(explains.sum())
     inside = float(np.vdot(scene.inkf[win], o.mask))
     # Too little drawn inside the silhouette to judge precision: the part is not there.
-    precision = explained / inside if inside >= 0.25 * p.n else 0.0
+    if inside < 0.25 * p.n:
+        return 0.0
+    if claimed is not None:
+        inside -= float(np.vdot(claimed[win], scene.inkf[win] * o.mask - explains))
+    precision = explained / inside if inside > 0 else 0.0
     return 2 * cover * precision / (cover + precision) if cover + precision > 0 else 0.0
+
+
+def _explains(strict: tuple[Floats, ...], o: OrientedPose, win: tuple[slice, slice]) -> Floats:
+    """Return, per drawn pixel of the window, how well the pose's lines explain it (0..1)."""
+    out = strict[0][win] * o.near[0]
+    for k in range(1, BINS):
+        out += strict[k][win] * o.near[k]
+    return out
+
+
+def claim(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> None:
+    """Mark in ``claimed`` the drawn pixels that ``p`` placed at ``(x, y)`` explains (at least half)."""
+    if p.tolerance not in p.oriented:
+        p.oriented[p.tolerance] = orient(p, p.tolerance)
+    _, strict = scene.oriented(p.tolerance)
+    ph, pw = p.shape
+    win = (slice(y, y + ph), slice(x, x + pw))
+    np.maximum(claimed[win], (_explains(strict, p.oriented[p.tolerance], win) >= 0.5).astype(np.float32),
+               out=claimed[win])
 
 
 def cached_pose(cache: PoseCache, t: Template, si: int, pose: tuple[int, bool], f: int,

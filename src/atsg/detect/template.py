@@ -15,14 +15,14 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-import numpy.typing as npt
 
 from ..errors import AtsgError, DetectorError
 from ..ingest.folder import read_image
 from ..ingest.model import InstructionImage, grey
 from ..model import Detection
 from .base import DetectorInput
-from .chamfer import MatchOptions, Pose, Template, distinct_poses
+from .chamfer import MatchOptions, Pose, Template, distinct_poses, make_pose
+from .explain import explain_away
 from .nms import nms, reading_order
 from .search import Hit, Scene, coarse_candidates, refine
 
@@ -30,6 +30,7 @@ BASE_THRESHOLD = 0.5
 _CONFUSION_MARGIN = 0.05
 _MAX_THRESHOLD = 0.75
 _PAD = 8
+_RESCUE = 0.85  # candidates this close to their threshold may reach it once others explain their clutter
 _KEEP_BYTES = 8 * 2**20  # bytes of one pose kept between images
 _BUDGET = 384 * 2**20  # bytes of poses kept in all
 
@@ -62,13 +63,12 @@ class TemplateDetector:
             self._cache[key] = pose
             self._kept += 0 if pose is None else pose.nbytes
 
-    def hits(self, grey_pixels: npt.NDArray[np.uint8], within: tuple[float, float] = (0.0, math.inf)) -> list[Hit]:
-        """Return every match (at scales ``within`` the range given) scoring at least its type's
-        threshold, before suppression across types."""
-        scene = Scene(grey_pixels, self.options)
+    def hits(self, scene: Scene, within: tuple[float, float] = (0.0, math.inf), floor: float = 1.0) -> list[Hit]:
+        """Return every match (at scales ``within`` the range given) scoring at least ``floor`` times
+        its type's threshold, before suppression across types."""
         found: list[Hit] = []
         for i, t in enumerate(self.templates):
-            threshold = self.thresholds.get(t.label, BASE_THRESHOLD)
+            threshold = self.thresholds.get(t.label, BASE_THRESHOLD) * floor
             cache: dict[tuple[int, int, tuple[int, bool]], Pose | None] = {}
             for (ti, si, f, pose), p in self._cache.items():
                 if ti == i:
@@ -90,25 +90,35 @@ class TemplateDetector:
                     self._kept += size
         return found
 
+    def pose_of(self, hit: Hit) -> Pose | None:
+        """Return the full-resolution pose ``hit`` was scored with."""
+        si = self.options.scales.index(hit.scale)
+        key = (hit.template, si, 1, hit.pose)
+        if key in self._cache:
+            return self._cache[key]
+        return make_pose(self.templates[hit.template], hit.scale, hit.pose[0], hit.pose[1], 1, self.options)
+
     def __call__(self, image: InstructionImage) -> tuple[Detection, ...]:
         # White padding lets a part touching the image's edge be matched with its ring of white.
-        found = self.hits(np.pad(grey(image.pixels), _PAD, constant_values=255))
-        if not found:
-            return ()
-        boxes = np.array([h.box for h in found], np.float32)
-        keep = nms(boxes, np.array([h.score for h in found], np.float32), self.overlap)
+        scene = Scene(np.pad(grey(image.pixels), _PAD, constant_values=255), self.options)
+        candidates = self.hits(scene, floor=_RESCUE)
+        label = self._label
+        thresholds = {t.label: self.thresholds.get(t.label, BASE_THRESHOLD) for t in self.templates}
         w, h = image.size
         dets = []
         shown: dict[str, int] = {}
-        for i in keep:  # best first: past its limit a type's weaker matches are dropped
-            label = self.templates[found[i].template].label
-            shown[label] = shown.get(label, 0) + 1
-            if label in self.limits and shown[label] > self.limits[label]:
+        for hit in explain_away(scene, candidates, label, thresholds, self.pose_of, self.overlap):
+            name = label(hit)  # best first: past its limit a type's weaker matches are dropped
+            shown[name] = shown.get(name, 0) + 1
+            if name in self.limits and shown[name] > self.limits[name]:
                 continue
-            x1, y1, x2, y2 = (v - _PAD for v in found[i].box)
+            x1, y1, x2, y2 = (v - _PAD for v in hit.box)
             box = (round(max(0.0, x1), 1), round(max(0.0, y1), 1), round(min(w, x2), 1), round(min(h, y2), 1))
-            dets.append(Detection(label, round(found[i].score, 4), box))
+            dets.append(Detection(name, round(hit.score, 4), box))
         return reading_order(dets)
+
+    def _label(self, hit: Hit) -> str:
+        return self.templates[hit.template].label
 
 
 def load_template(label: str, path: Path, ink: int) -> Template:
@@ -143,7 +153,7 @@ def calibrate(detector: TemplateDetector, base: float) -> dict[str, float]:
         for t in templates:
             pad = max(8, max(t.grey.shape) // 4)
             canvas = np.pad(t.grey, pad, constant_values=255)
-            hits = detector.hits(canvas)
+            hits = detector.hits(Scene(canvas, detector.options))
             if not hits:
                 continue
             # What suppression across types removes (a fit inside the part, beaten by the part's own

@@ -108,7 +108,10 @@ steps:
       - {part: caster, ring: {n: 5, radius: 312, only: [0, 1, 3, 4]}, explode: [0, 0, -150]}
       - {part: caster, ring: {n: 5, radius: 312, only: [2]}, explode: [0, 0, -70]}
   - main: base
-    view: [-52, 24]
+    # The base stands as in step 4 (a manual keeps an assembly's pose from one step to the next on it);
+    # only the camera moves a little.
+    pose: [0, 0, -24]
+    view: [-55, 25]
     add:
       - {part: cylinder, at: [0, 0, 40], explode: [0, 0, 230]}
     inset: cylinder

@@ -1,0 +1,93 @@
+"""Explaining away: which of the template matches of one image to keep, and their final scores.
+
+Plain non-maximum suppression judges every match alone. In an assembly drawing parts overlap: screws
+stand on a plate, a plate lies on a seat, and every line of the screw inside the plate's silhouette
+counts as clutter against the plate (:func:`atsg.detect.search.oriented_at`'s precision). So matches
+are accepted greedily, best first, and each accepted one *claims* the drawn pixels it explains; the
+bigger matches it lies inside are rescored without holding those pixels against them (only a part drawn
+over a bigger one, inside its outline, clutters it). A score only rises by this,
+so candidates are gathered a little below their threshold and must reach it to be kept.
+
+Two rules suppress what an accepted match makes redundant: another match overlapping it by more than
+``overlap`` IoU (whatever its type), and a match of the *same* type nested in it (or it in that
+match) at a clearly different scale, which is the template fitting the outline of a bigger drawing
+(a plate's rectangle fitting the seat it lies on): one camera draws one type at one size in an image.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from .chamfer import Pose
+from .nms import iou
+from .search import Hit, Scene, claim, oriented_at
+
+NESTED = 0.8  # share of the smaller box inside the bigger one
+SCALE_GAP = 1.3  # scale ratio from which two same-type matches are drawn by different cameras
+
+
+def _area(h: Hit) -> float:
+    return (h.box[2] - h.box[0]) * (h.box[3] - h.box[1])
+
+
+def _nested(a: Hit, b: Hit) -> bool:
+    """Return whether same-type ``a`` and ``b`` are one drawing fitted twice at different scales."""
+    w = min(a.box[2], b.box[2]) - max(a.box[0], b.box[0])
+    h = min(a.box[3], b.box[3]) - max(a.box[1], b.box[1])
+    if w <= 0 or h <= 0:
+        return False
+    smaller = min((a.box[2] - a.box[0]) * (a.box[3] - a.box[1]), (b.box[2] - b.box[0]) * (b.box[3] - b.box[1]))
+    ratio = max(a.scale, b.scale) / min(a.scale, b.scale)
+    return smaller > 0 and w * h / smaller > NESTED and ratio >= SCALE_GAP
+
+
+def _inside(a: Hit, b: Hit) -> bool:
+    """Return whether ``a`` is a smaller match lying (mostly) inside ``b``'s box."""
+    w = min(a.box[2], b.box[2]) - max(a.box[0], b.box[0])
+    h = min(a.box[3], b.box[3]) - max(a.box[1], b.box[1])
+    return w > 0 and h > 0 and _area(a) < _area(b) and w * h > NESTED * _area(a)
+
+
+def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
+                 thresholds: Mapping[str, float], pose_of: Callable[[Hit], Pose | None],
+                 overlap: float) -> list[Hit]:
+    """Return the matches kept (best first, with their final scores) from candidate ``hits`` of one
+    image; ``label`` names a hit's type, ``pose_of`` gives the full-resolution pose it was scored with
+    (None: it is kept with its score as it is)."""
+    remaining = list(hits)
+    kept: list[Hit] = []
+    claims: list[tuple[Hit, Pose]] = []
+    while remaining:
+        ready = [h for h in remaining if h.score >= thresholds[label(h)]]
+        if not ready:
+            break
+        best = max(ready, key=lambda h: h.score)
+        kept.append(best)
+        name = label(best)
+        remaining = [h for h in remaining if h is not best and iou(h.box, best.box) <= overlap
+                     and not (label(h) == name and _nested(h, best))]
+        pose = pose_of(best)
+        if pose is None:
+            continue
+        claims.append((best, pose))
+        for i, h in enumerate(remaining):
+            # Only a part drawn over a bigger one, inside its outline, clutters it: a bigger or
+            # neighbouring part's claim would forgive a look-alike (a leg of the base taken for a
+            # cylinder, a star fitted across the seat) the other lines it does not explain.
+            if not _inside(best, h):
+                continue
+            q = pose_of(h)
+            if q is None:
+                continue
+            claimed = np.zeros(scene.ink.shape, np.float32)
+            for a, p in claims:
+                if _inside(a, h):
+                    claim(scene, p, round(a.box[0]) - p.pad, round(a.box[1]) - p.pad, claimed)
+            s = oriented_at(scene, q, round(h.box[0]) - q.pad, round(h.box[1]) - q.pad, claimed)
+            if s > h.score:
+                remaining[i] = Hit(h.box, min(1.0, s), h.template, h.scale, h.pose)
+    return kept
+
+

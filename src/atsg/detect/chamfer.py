@@ -27,7 +27,6 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import DetectorError
-from .marks import line_art
 
 Floats = npt.NDArray[np.float32]
 Mask = npt.NDArray[np.bool_]
@@ -137,11 +136,7 @@ class Template:
         drawn = ink_of(grey, ink)
         if not drawn.any():
             raise DetectorError("the template is empty: nothing is drawn on it")
-        # The same marks are left out as in the images (see Scene): a filled hole drawn on the part in the
-        # parts list is left out of the image's drawing of it too.
-        drawn = main_drawing(line_art(drawn))
-        if not drawn.any():
-            raise DetectorError("the template is empty: only marks (text, dashes) are drawn on it")
+        drawn = main_drawing(drawn)
         rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
         crop = np.where(drawn, grey, 255).astype(np.uint8)[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
         return Template(label, np.pad(crop, 2, constant_values=255))

@@ -8,7 +8,10 @@ bigger matches it lies inside are rescored without holding those pixels against 
 over a bigger one, inside its outline, clutters it). A score only rises by this,
 so candidates are gathered a little below their threshold and must reach it to be kept.
 
-Two rules suppress what an accepted match makes redundant: another match overlapping it by more than
+A match is not kept when more than 30% of the lines it explains are explained already by the matches
+kept before it: it reads lines that belong to other parts (a star fitted across a seat and the plate on
+it), and a real part, even half hidden, shows lines of its own. Two rules suppress what an accepted match
+makes redundant besides: another match overlapping it by more than
 ``overlap`` IoU (whatever its type), and a match of the *same* type nested in it (or it in that
 match) at a clearly different scale, which is the template fitting the outline of a bigger drawing
 (a plate's rectangle fitting the seat it lies on): one camera draws one type at one size in an image.
@@ -22,10 +25,11 @@ import numpy as np
 
 from .chamfer import Pose
 from .nms import iou
-from .search import Hit, Scene, claim, oriented_at
+from .search import Hit, Scene, claim, claimed_share, oriented_at
 
 NESTED = 0.8  # share of the smaller box inside the bigger one
 SCALE_GAP = 1.3  # scale ratio from which two same-type matches are drawn by different cameras
+REDUNDANT = 0.3  # a match whose lines are more than this share explained already is no new part
 
 
 def _area(h: Hit) -> float:
@@ -41,6 +45,10 @@ def _nested(a: Hit, b: Hit) -> bool:
     smaller = min((a.box[2] - a.box[0]) * (a.box[3] - a.box[1]), (b.box[2] - b.box[0]) * (b.box[3] - b.box[1]))
     ratio = max(a.scale, b.scale) / min(a.scale, b.scale)
     return smaller > 0 and w * h / smaller > NESTED and ratio >= SCALE_GAP
+
+
+def _overlaps(a: Hit, b: Hit) -> bool:
+    return a.box[0] < b.box[2] and b.box[0] < a.box[2] and a.box[1] < b.box[3] and b.box[1] < a.box[3]
 
 
 def _inside(a: Hit, b: Hit) -> bool:
@@ -59,31 +67,37 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
     remaining = list(hits)
     kept: list[Hit] = []
     claims: list[tuple[Hit, Pose]] = []
+    everything = np.zeros(scene.ink.shape, np.float32)  # the pixels any kept match explains
     while remaining:
         ready = [h for h in remaining if h.score >= thresholds[label(h)]]
         if not ready:
             break
         best = max(ready, key=lambda h: h.score)
+        pose = pose_of(best)
+        if pose is not None and claims and claimed_share(
+                scene, pose, round(best.box[0]) - pose.pad, round(best.box[1]) - pose.pad, everything) > REDUNDANT:
+            remaining.remove(best)
+            continue
         kept.append(best)
         name = label(best)
         remaining = [h for h in remaining if h is not best and iou(h.box, best.box) <= overlap
                      and not (label(h) == name and _nested(h, best))]
-        pose = pose_of(best)
         if pose is None:
             continue
         claims.append((best, pose))
+        claim(scene, pose, round(best.box[0]) - pose.pad, round(best.box[1]) - pose.pad, everything)
         for i, h in enumerate(remaining):
             # Only a part drawn over a bigger one, inside its outline, clutters it: a bigger or
             # neighbouring part's claim would forgive a look-alike (a leg of the base taken for a
             # cylinder, a star fitted across the seat) the other lines it does not explain.
-            if not _inside(best, h):
+            if not _overlaps(best, h):
                 continue
             q = pose_of(h)
             if q is None:
                 continue
             claimed = np.zeros(scene.ink.shape, np.float32)
             for a, p in claims:
-                if _inside(a, h):
+                if _overlaps(a, h):
                     claim(scene, p, round(a.box[0]) - p.pad, round(a.box[1]) - p.pad, claimed)
             s = oriented_at(scene, q, round(h.box[0]) - q.pad, round(h.box[1]) - q.pad, claimed)
             if s > h.score:

@@ -5,10 +5,11 @@ Two kinds of marks sit on or beside the parts in every instruction image and cos
 explain (lower precision), and a mark alone looks like a small part (a bold step number "1" fits a screw's
 template; a "4" fits a caster's).
 
-- **Solid marks**: bold text (step numbers, "4x" counts), filled holes, the heads of inserted screws
-  seen end-on. Line art draws parts with thin lines; a mark is a compact connected blob (a few of its
-  own strokes across) most of whose pixels lie in strokes wider than 5 pixels (a morphological opening
-  keeps exactly those).
+- **The step number**: a manual prints it bold in the top left corner of the step. Line art draws parts
+  with thin lines; the number is a compact connected blob (a few of its own strokes across) most of
+  whose pixels lie in strokes wider than 5 pixels (a morphological opening keeps exactly those), lying
+  in the corner. Elsewhere such a blob is kept: small hardware (a screw 12 pixels wide) is drawn just
+  as bold, and cannot be told from a digit by its shape.
 - **Dashes**: a fastener's dashed insertion path is a row of short thin strokes. A short, thin,
   elongated blob with another one close by is a dash; a lone short stroke is kept (it may be the end of
   a part's line cut by an occluder).
@@ -31,8 +32,11 @@ DASH_LENGTH = 14  # longest side (px) of a dash's bounding box
 DASH_ASPECT = 2.0  # a dash is at least this many times longer than wide
 
 
+CORNER = 0.2  # the step number lies within this share of the image's width and height from its top left
+
+
 def marks(ink: Mask) -> Mask:
-    """Return the drawn pixels of ``ink`` that belong to solid marks or dashes (see the module)."""
+    """Return the drawn pixels of ``ink`` that belong to the step number or to dashes (see the module)."""
     u = ink.astype(np.uint8)
     n, labels, stats, centres = cv2.connectedComponentsWithStats(u, connectivity=8)
     if n <= 1:
@@ -43,7 +47,10 @@ def marks(ink: Mask) -> Mask:
     share = np.bincount(labels[bold], minlength=n) / area
     # Bold *and* compact: a digit or a dot is a few strokes across, while a part drawn with lines
     # made thick by enlarging (a template pasted bigger) spans many times its stroke.
-    drop = share >= SOLID_SHARE
+    height, width = ink.shape
+    in_corner = ((stats[:, cv2.CC_STAT_LEFT] + stats[:, cv2.CC_STAT_WIDTH] <= CORNER * width)
+                 & (stats[:, cv2.CC_STAT_TOP] + stats[:, cv2.CC_STAT_HEIGHT] <= CORNER * height))
+    drop = (share >= SOLID_SHARE) & in_corner
     drop[0] = False
     if drop.any():
         dist = cv2.distanceTransform(u, cv2.DIST_L2, 3)

@@ -35,7 +35,8 @@ from .chamfer import (
 from .marks import line_art
 from .nms import nms
 
-__all__ = ["Hit", "OrientedPose", "Scene", "cached_pose", "claim", "coarse_candidates", "oriented_at", "refine"]
+__all__ = ["Hit", "OrientedPose", "Scene", "cached_pose", "claim", "claimed_share", "coarse_candidates", "oriented_at",
+           "refine"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -169,6 +170,18 @@ def _explains(strict: tuple[Floats, ...], o: OrientedPose, win: tuple[slice, sli
     for k in range(1, BINS):
         out += strict[k][win] * o.near[k]
     return out
+
+
+def claimed_share(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> float:
+    """Return the share of what ``p`` placed at ``(x, y)`` explains that is already ``claimed``."""
+    if p.tolerance not in p.oriented:
+        p.oriented[p.tolerance] = orient(p, p.tolerance)
+    _, strict = scene.oriented(p.tolerance)
+    ph, pw = p.shape
+    win = (slice(y, y + ph), slice(x, x + pw))
+    explains = _explains(strict, p.oriented[p.tolerance], win)
+    total = float(explains.sum())
+    return float(np.vdot(explains, claimed[win])) / total if total > 0 else 0.0
 
 
 def claim(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> None:

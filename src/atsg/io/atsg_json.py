@@ -8,12 +8,11 @@ own output against. Multisets are written as ``{type: n}`` objects, edges as ``[
 from __future__ import annotations
 
 import json
-import operator
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import pydantic_core
+import orjson
 
 from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
@@ -42,9 +41,6 @@ from .files import read_json
 _TOTALS = ("object_nodes", "motion_nodes", "hand_nodes", "part_info_added", "part_info_removed",
            "count_added", "count_removed")
 _PARTS = ("part_info_added_parts", "part_info_removed_parts", "count_added_parts", "count_removed_parts")
-_UNIT = ("id", "image", "motion", "main", "part", "hand", "origin", "main_root", "part_root", "main_input",
-         "part_input", "output", "motion_node", "hand_node", "holding_node", "provenance")
-_unit_fields = operator.attrgetter(*_UNIT)  # one call returns a unit's fields in _UNIT order
 
 
 def schema() -> dict[str, Any]:
@@ -64,61 +60,69 @@ def _row(r: ImageStats) -> dict[str, Any]:
                                                    r.count_removed_parts), strict=True)}}
 
 
-def _unit(u: Unit) -> dict[str, Any]:
-    out = dict(zip(_UNIT, _unit_fields(u), strict=True))
-    out["origin"] = u.origin.value
+def _nodes(nodes: tuple[Node, ...]) -> list[dict[str, Any]]:
+    # One loop, no call per node: a node's dict was the largest part of writing 400,000 of them.
+    out: list[dict[str, Any]] = []
+    append, obj = out.append, NodeKind.OBJECT
+    for n in nodes:
+        if n.kind is obj:
+            if n.instance is None:
+                append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "parts": dict(n.parts),
+                        "origin": n.origin, "note": n.note})
+            else:
+                append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "parts": dict(n.parts),
+                        "instance": n.instance, "origin": n.origin, "note": n.note})
+        elif n.instance is None:
+            append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "origin": n.origin,
+                    "note": n.note})
+        else:
+            append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "instance": n.instance,
+                    "origin": n.origin, "note": n.note})
     return out
 
 
-def _node(n: Node) -> dict[str, Any]:
-    out: dict[str, Any] = {"id": n.id, "kind": n.kind.value, "name": n.name, "image": n.image}
-    if n.kind is NodeKind.OBJECT:
-        out["parts"] = dict(n.parts)
-    if n.instance is not None:
-        out["instance"] = n.instance
-    out["origin"] = n.origin
-    out["note"] = n.note
-    return out
-
-
-def dump(graph: Atsg) -> dict[str, Any]:
-    """Return the JSON value of ``graph``."""
+def _native(graph: Atsg) -> dict[str, Any]:
+    """Return the JSON value of ``graph`` as orjson takes it: where a model value's fields are exactly its
+    JSON object's keys (units, corrections, images and their detections, instances, edges), the frozen
+    values themselves, which orjson writes in Rust (dataclass fields in order, enums by value, tuples
+    as arrays); making a dict for each of them first cost more than encoding the whole file."""
     return {
         "schema": graph.schema,
         "product": graph.product,
         "consistent": graph.consistent,
         "min_score": graph.min_score,
         "final": None if graph.final is None else {"main": graph.final.main, "parts": dict(graph.final.parts)},
-        "warnings": list(graph.warnings),
+        "warnings": graph.warnings,
         "stats": {"images": [_row(r) for r in graph.stats.images], "entire": _totals(graph.stats.entire)},
-        "units": [_unit(u) for u in graph.units],
-        "corrections": [{"kind": c.kind.value, "type": c.type, "image": c.image, "instance": c.instance,
-                         "reason": c.reason} for c in graph.corrections],
-        "images": [{"image": im.image, "name": im.name, "below_min_score": im.below_min_score,
-                    "detections": [{"position": d.position, "label": d.label, "score": d.score,
-                                    "box": None if d.box is None else list(d.box), "fate": d.fate.value,
-                                    "instance": d.instance} for d in im.detections]}
-                   for im in graph.images],
-        "instances": [{"id": s.id, "type": s.type, "image": s.image, "position": s.position, "score": s.score,
-                       "origin": s.origin.value} for s in graph.instances],
-        "nodes": [_node(n) for n in graph.nodes],
-        "edges": [list(e) for e in graph.edges],
+        "units": graph.units,
+        "corrections": graph.corrections,
+        "images": graph.images,
+        "instances": graph.instances,
+        "nodes": _nodes(graph.nodes),
+        "edges": graph.edges,
     }
 
 
 def encode(graph: Atsg) -> bytes:
     """Return ``atsg.json`` as UTF-8 bytes, ready to write: indented when small enough to read, compact
     when large."""
-    # dump() makes a dict for every unit, node, detection and instance, all alive until the text is
-    # made: the collector is paused meanwhile (see collector_paused). pydantic-core's encoder writes
-    # the same JSON as the json module (UTF-8 left as is; a float may be spelled 1e-5 for 1e-05), in
-    # a quarter of the time, and as bytes: at 100,000 parts the file is over 100 MB, and a str would
-    # only be encoded again to be written.
+    # The node dicts are alive until the text is made: the collector is paused meanwhile (see
+    # collector_paused). orjson writes the same JSON values as the json module (UTF-8 left as is, a
+    # float may be spelled 1e-5 for 1e-05), as bytes: at 100,000 parts the file is over 100 MB, and a
+    # str would only be encoded again to be written.
+    small = len(graph.nodes) <= 5000
     with collector_paused():
-        value = dump(graph)
-        data = pydantic_core.to_json(value, indent=1 if len(graph.nodes) <= 5000 else None)
+        value = _native(graph)
+        data = orjson.dumps(value, option=(orjson.OPT_INDENT_2 if small else 0) | orjson.OPT_APPEND_NEWLINE)
         del value
-    return data + b"\n"
+    return data
+
+
+def dump(graph: Atsg) -> dict[str, Any]:
+    """Return the JSON value of ``graph``: plain dicts, lists and scalars, exactly what :func:`encode` writes."""
+    with collector_paused():
+        value: dict[str, Any] = orjson.loads(orjson.dumps(_native(graph)))
+    return value
 
 
 def dumps(graph: Atsg) -> str:

@@ -15,6 +15,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+import orjson
 import yaml
 
 from ..errors import FileFormatError
@@ -39,6 +40,14 @@ def read_text(path: str | Path) -> str:
 def read_json(path: str | Path) -> Any:
     """Return the parsed JSON of ``path``, with the line and column of a syntax error."""
     text = read_text(path)
+    with collector_paused():
+        # orjson parses a large file two to three times as fast as the json module. It is stricter (no
+        # NaN, no integer beyond 64 bits, no lone surrogate): whatever it refuses goes to the json module,
+        # which decides what is an error and words it as we always did.
+        try:
+            return orjson.loads(text)
+        except orjson.JSONDecodeError:
+            pass
     try:
         with collector_paused():
             return json.loads(text)

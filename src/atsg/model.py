@@ -10,6 +10,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 
+from .frozen import fast_constructor
+
 Box = tuple[float, float, float, float]
 Counts = tuple[tuple[str, int], ...]
 
@@ -257,3 +259,13 @@ class Atsg:
     warnings: tuple[str, ...] = ()
     min_score: float = 0.0
     schema: str = field(default=SCHEMA)
+
+
+# --- fast constructors ----------------------------------------------------------------------------
+# For the loops that make these by the hundred thousand (pass 1, the rebuild, reading atsg.json): the
+# same arguments and the same frozen values as calling the class, at a fifth of the cost (see frozen.py).
+
+new_instance = fast_constructor(Instance)
+new_record = fast_constructor(DetectionRecord)
+new_unit = fast_constructor(Unit)
+new_node = fast_constructor(Node)

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from ..model import UnitOrigin
 from .presence import Seen
-from .state import Assembly, Join, Kinds, Live, Units
+from .state import Assembly, Join, Kinds, Live, Units, new_join
 
 
 def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
           note: str) -> Join:
-    join = Join(units.next_seq(), image, main.root, part.root, main.type, part.type, origin, note)
+    join = new_join(units.next_seq(), image, main.root, part.root, main.type, part.type, origin, note)
     live.join(main, part)
     return join
 

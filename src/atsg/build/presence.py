@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..model import Detection, DetectionRecord, Fate, Instance
+from ..model import Detection, DetectionRecord, Fate, Instance, new_instance, new_record
 from .state import Assembly, Kinds, Live
 
 
@@ -67,10 +67,10 @@ def see(live: Live, kinds: Kinds, image: int, dets: tuple[Detection, ...], insta
     # Step 3: everything else is a new part instance.
     for pos, det in enumerate(dets):
         if pos not in fate:
-            inst = Instance(len(instances), det.label, image, pos, det.score)
+            inst = new_instance(len(instances), det.label, image, pos, det.score)
             instances.append(inst)
             seen.new.append((live.add(inst), pos))
             fate[pos] = (Fate.NEW, inst.id)
         what, ref = fate[pos]
-        seen.records.append(DetectionRecord(pos, det.label, det.score, det.box, what, ref))
+        seen.records.append(new_record(pos, det.label, det.score, det.box, what, ref))
     return seen

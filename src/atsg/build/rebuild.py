@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from itertools import count
 
 from ..catalog import Catalog
-from ..model import Counts, Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts
+from ..model import Counts, Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts, new_node, new_unit
 from .state import Join
 
 
@@ -96,7 +96,7 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
             inst = instances[root]
             node = f"o{next(object_numbers)}"
             origin = origin_text[UnitOrigin.REGROUPED if unit_origin is UnitOrigin.REGROUPED else inst.origin]
-            nodes.append(Node(node, NodeKind.OBJECT, inst.type, image, (), root, origin, _leaf_note(inst)))
+            nodes.append(new_node(node, NodeKind.OBJECT, inst.type, image, (), root, origin, _leaf_note(inst)))
             current[root] = node
         return node
 
@@ -110,11 +110,11 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
         hold = holding.get(j.main_root)
         if hold is None:
             hold = holding[j.main_root] = f"g{len(holding) + 1}"
-            nodes.append(Node(hold, NodeKind.HAND, catalog[j.main].hand, j.image, origin="holding",
+            nodes.append(new_node(hold, NodeKind.HAND, catalog[j.main].hand, j.image, origin="holding",
                               note=f"holds the {j.main} assembly while parts are joined to it"))
         m_id, h_id, out = f"m{k}", f"h{k}", f"o{next(object_numbers)}"
-        nodes.append(Node(m_id, NodeKind.MOTION, motion, j.image, (), None, origin_text[j.origin]))
-        nodes.append(Node(h_id, NodeKind.HAND, hand, j.image, (), None, "joined"))
+        nodes.append(new_node(m_id, NodeKind.MOTION, motion, j.image, (), None, origin_text[j.origin]))
+        nodes.append(new_node(h_id, NodeKind.HAND, hand, j.image, (), None, "joined"))
 
         sub = held.get(j.main_root)
         if sub is None:
@@ -124,11 +124,11 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
             for t, n in gained.pairs.values():
                 sub.add(t, n)
         sub.add(j.part, 1)
-        nodes.append(Node(out, NodeKind.OBJECT, j.main, j.image, sub.counts(), None, "built"))
+        nodes.append(new_node(out, NodeKind.OBJECT, j.main, j.image, sub.counts(), None, "built"))
         del current[j.part_root]
         current[j.main_root] = out
         edges.extend(((main_in, m_id), (part_in, m_id), (h_id, m_id), (hold, m_id), (m_id, out)))
-        units.append(Unit(f"u{k}", j.image, motion, j.main, j.part, hand, j.origin, j.main_root, j.part_root,
+        units.append(new_unit(f"u{k}", j.image, motion, j.main, j.part, hand, j.origin, j.main_root, j.part_root,
                           main_in, part_in, out, m_id, h_id, hold, j.note))
 
     open_chains = [r for r in holding if r in current]

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..catalog import Catalog
+from ..frozen import fast_constructor
 from ..model import Instance, UnitOrigin
 
 
@@ -44,6 +45,9 @@ class Join:
     part: str
     origin: UnitOrigin
     note: str
+
+
+new_join = fast_constructor(Join)  # one per unit: see atsg.frozen
 
 
 @dataclass(frozen=True, slots=True)

@@ -22,12 +22,10 @@ from ..model import (
     Correction,
     CorrectionKind,
     Counts,
-    DetectionRecord,
     Fate,
     Final,
     ImageRecord,
     ImageStats,
-    Instance,
     Node,
     NodeKind,
     Stats,
@@ -35,6 +33,10 @@ from ..model import (
     Unit,
     UnitOrigin,
     counts,
+    new_instance,
+    new_node,
+    new_record,
+    new_unit,
 )
 from .files import read_json
 
@@ -140,14 +142,15 @@ def _counts(value: dict[str, int]) -> Counts:
 
 
 def _load_unit(u: dict[str, Any]) -> Unit:
-    return Unit(u["id"], u["image"], u["motion"], u["main"], u["part"], u["hand"], UnitOrigin(u["origin"]),
+    return new_unit(u["id"], u["image"], u["motion"], u["main"], u["part"], u["hand"], UnitOrigin(u["origin"]),
                 u["main_root"], u["part_root"], u["main_input"], u["part_input"], u["output"], u["motion_node"],
                 u["hand_node"], u["holding_node"], u["provenance"])
 
 
 def _load_node(n: dict[str, Any]) -> Node:
     parts = _counts(n["parts"]) if "parts" in n else ()
-    return Node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], parts, n.get("instance"), n["origin"], n["note"])
+    return new_node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], parts, n.get("instance"), n["origin"],
+                    n["note"])
 
 
 def load(data: Any) -> Atsg:
@@ -168,10 +171,10 @@ def load(data: Any) -> Atsg:
             units=tuple(map(_load_unit, data["units"])),
             nodes=tuple(map(_load_node, data["nodes"])),
             edges=tuple((s, t) for s, t in data["edges"]),
-            instances=tuple(Instance(s["id"], s["type"], s["image"], s["position"], s["score"],
+            instances=tuple(new_instance(s["id"], s["type"], s["image"], s["position"], s["score"],
                                      UnitOrigin(s["origin"])) for s in data["instances"]),
             images=tuple(ImageRecord(im["image"], im["name"], tuple(
-                DetectionRecord(d["position"], d["label"], d["score"],
+                new_record(d["position"], d["label"], d["score"],
                                 None if d["box"] is None else tuple(d["box"]), Fate(d["fate"]), d["instance"])
                 for d in im["detections"]), im["below_min_score"]) for im in data["images"]),
             stats=Stats(rows, Totals(*(stats["entire"][k] for k in _TOTALS))),

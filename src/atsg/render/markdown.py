@@ -20,11 +20,26 @@ _TABLE3 = (("Part information: Add", "part_info_added"), ("Part information: Rem
 
 def _cell(value: object) -> str:
     """Return ``value`` as the text of one Markdown table cell (pipes escaped, one line)."""
-    return str(value).replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+    text = str(value)
+    if "|" not in text and "\\" not in text and "\n" not in text:  # most cells: three scans, no copies
+        return text
+    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
 
 
-def _row(cells: Iterable[object]) -> str:
-    return "| " + " | ".join(_cell(c) for c in cells) + " |"
+class _Cells(dict[str, str]):
+    """Cell text by the text it shows, each distinct text escaped once: the units table of a large manual
+    repeats a few thousand type, motion and hand names and image numbers over 100,000 rows, and escaping
+    every cell again was most of the report's time. One per report, so nothing outlives it."""
+
+    def __missing__(self, text: str) -> str:
+        cell = self[text] = _cell(text)
+        return cell
+
+
+def _row(cells: Iterable[object], esc: _Cells | None = None) -> str:
+    if esc is None:
+        return "| " + " | ".join(_cell(c) for c in cells) + " |"
+    return "| " + " | ".join([esc[c if type(c) is str else str(c)] for c in cells]) + " |"
 
 
 def _header(names: Iterable[str], right: Iterable[bool]) -> list[str]:
@@ -41,7 +56,8 @@ def _figures(lines: list[str], graph: Atsg, columns: tuple[tuple[str, str], ...]
         return [getattr(t, f) for _, f in columns]
 
     lines.extend(_header(["Image", "Name", *(h for h, _ in columns)], [True, False, *(True for _ in columns)]))
-    lines.extend(_row([r.image, r.name, *values(r.totals)]) for r in graph.stats.images)
+    esc = _Cells()
+    lines.extend(_row([r.image, r.name, *values(r.totals)], esc) for r in graph.stats.images)
     lines.append(_row([f"**{ENTIRE}**", "", *(f"**{v}**" for v in values(graph.stats.entire))]))
 
 
@@ -79,8 +95,12 @@ def _units(lines: list[str], graph: Atsg) -> None:
         return
     lines.extend(_header(["Unit", "Image", "Motion", "Main <- part", "Hand", "Origin"],
                          [False, True, False, False, False, False]))
-    lines.extend(_row([u.id, u.image, u.motion, f"{u.main} <- {u.part}", u.hand, u.origin.value])
-                 for u in graph.units)
+    # A row per unit, so the cells are made here, not by _row: escaping is per character, so escaping
+    # main and part apart is escaping "main <- part"; a unit id is a fresh text each row, escaped directly.
+    esc = _Cells()
+    origin = {o: _cell(o.value) for o in UnitOrigin}
+    lines.extend(f"| {_cell(u.id)} | {esc[str(u.image)]} | {esc[u.motion]} | {esc[u.main]} <- {esc[u.part]} | "
+                 f"{esc[u.hand]} | {origin[u.origin]} |" for u in graph.units)
 
 
 def _details(lines: list[str], rows: Iterable[ImageStats]) -> None:

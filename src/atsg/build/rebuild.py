@@ -13,7 +13,6 @@ unit made a large atsg.json 8% larger.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import count
 
 from ..catalog import Catalog
 from ..model import Counts, Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts, new_node, new_unit
@@ -86,49 +85,59 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
     held: dict[int, _Holdings] = {}  # root -> subordinate parts, as in that node
     holding: dict[int, str] = {}  # root -> its chain's holding hand node
     actions: dict[tuple[str, str], tuple[str, str]] = {}  # (main, part) -> (motion, hand), looked up once
-    object_numbers = count(1)
     # Enum .value is a Python-level descriptor call; a unit reads it for up to three nodes.
     origin_text = {o: o.value for o in UnitOrigin}
+    regrouped = origin_text[UnitOrigin.REGROUPED]
+    object_kind, motion_kind, hand_kind = NodeKind.OBJECT, NodeKind.MOTION, NodeKind.HAND
+    add_node, add_edges, add_unit = nodes.append, edges.extend, units.append
+    objects = 0  # object nodes made so far: o1, o2, ...
 
-    def object_node(root: int, image: int, unit_origin: UnitOrigin) -> str:
-        node = current.get(root)
-        if node is None:
-            inst = instances[root]
-            node = f"o{next(object_numbers)}"
-            origin = origin_text[UnitOrigin.REGROUPED if unit_origin is UnitOrigin.REGROUPED else inst.origin]
-            nodes.append(new_node(node, NodeKind.OBJECT, inst.type, image, (), root, origin, _leaf_note(inst)))
-            current[root] = node
-        return node
-
+    # The loop body runs once per unit (100,000 at 10,000 images): a unit's two inputs are looked up
+    # inline rather than through a helper, which cost a call per input.
     for k, j in enumerate(joins, start=1):
+        main_root, part_root, image = j.main_root, j.part_root, j.image
         action = actions.get((j.main, j.part))
         if action is None:
             action = actions[(j.main, j.part)] = (catalog.motion(j.main, j.part), catalog[j.part].hand)
         motion, hand = action
-        main_in = object_node(j.main_root, j.image, j.origin)
-        part_in = object_node(j.part_root, j.image, j.origin)
-        hold = holding.get(j.main_root)
+        unit_origin = origin_text[j.origin]
+        moved = j.origin is UnitOrigin.REGROUPED  # its lone inputs are marked regrouped too
+        main_in = current.get(main_root)
+        if main_in is None:  # a lone part's own object node, made when it first takes part in a unit
+            inst = instances[main_root]
+            objects += 1
+            main_in = f"o{objects}"
+            add_node(new_node(main_in, object_kind, inst.type, image, (), main_root,
+                              regrouped if moved else origin_text[inst.origin], _leaf_note(inst)))
+        part_in = current.pop(part_root, None)
+        if part_in is None:
+            inst = instances[part_root]
+            objects += 1
+            part_in = f"o{objects}"
+            add_node(new_node(part_in, object_kind, inst.type, image, (), part_root,
+                              regrouped if moved else origin_text[inst.origin], _leaf_note(inst)))
+        hold = holding.get(main_root)
         if hold is None:
-            hold = holding[j.main_root] = f"g{len(holding) + 1}"
-            nodes.append(new_node(hold, NodeKind.HAND, catalog[j.main].hand, j.image, origin="holding",
+            hold = holding[main_root] = f"g{len(holding) + 1}"
+            add_node(new_node(hold, hand_kind, catalog[j.main].hand, image, origin="holding",
                               note=f"holds the {j.main} assembly while parts are joined to it"))
-        m_id, h_id, out = f"m{k}", f"h{k}", f"o{next(object_numbers)}"
-        nodes.append(new_node(m_id, NodeKind.MOTION, motion, j.image, (), None, origin_text[j.origin]))
-        nodes.append(new_node(h_id, NodeKind.HAND, hand, j.image, (), None, "joined"))
+        objects += 1
+        m_id, h_id, out = f"m{k}", f"h{k}", f"o{objects}"
+        add_node(new_node(m_id, motion_kind, motion, image, (), None, unit_origin))
+        add_node(new_node(h_id, hand_kind, hand, image, (), None, "joined"))
 
-        sub = held.get(j.main_root)
+        sub = held.get(main_root)
         if sub is None:
-            sub = held[j.main_root] = _Holdings()
-        gained = held.pop(j.part_root, None)
+            sub = held[main_root] = _Holdings()
+        gained = held.pop(part_root, None)
         if gained is not None:
             for t, n in gained.pairs.values():
                 sub.add(t, n)
         sub.add(j.part, 1)
-        nodes.append(new_node(out, NodeKind.OBJECT, j.main, j.image, sub.counts(), None, "built"))
-        del current[j.part_root]
-        current[j.main_root] = out
-        edges.extend(((main_in, m_id), (part_in, m_id), (h_id, m_id), (hold, m_id), (m_id, out)))
-        units.append(new_unit(f"u{k}", j.image, motion, j.main, j.part, hand, j.origin, j.main_root, j.part_root,
+        add_node(new_node(out, object_kind, j.main, image, sub.counts(), None, "built"))
+        current[main_root] = out
+        add_edges(((main_in, m_id), (part_in, m_id), (h_id, m_id), (hold, m_id), (m_id, out)))
+        add_unit(new_unit(f"u{k}", image, motion, j.main, j.part, hand, j.origin, main_root, part_root,
                           main_in, part_in, out, m_id, h_id, hold, j.note))
 
     open_chains = [r for r in holding if r in current]

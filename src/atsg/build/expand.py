@@ -9,7 +9,8 @@ from .state import Assembly, Join, Kinds, Live, Units, new_join
 
 def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
           note: str) -> Join:
-    join = new_join(units.next_seq(), image, main.root, part.root, main.type, part.type, origin, note)
+    units.seq += 1  # next_seq(), inline: once per unit
+    join = new_join(units.seq, image, main.root, part.root, main.type, part.type, origin, note)
     live.join(main, part)
     return join
 

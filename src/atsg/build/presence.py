@@ -64,13 +64,15 @@ def see(live: Live, kinds: Kinds, image: int, dets: tuple[Detection, ...], insta
 
     seen.present = sorted(present.values(), key=lambda ap: ap[1])
 
-    # Step 3: everything else is a new part instance.
+    # Step 3: everything else is a new part instance. (Once per detection: the methods are bound first.)
+    add_record, add_instance, add_new, new = seen.records.append, instances.append, seen.new.append, Fate.NEW
     for pos, det in enumerate(dets):
-        if pos not in fate:
+        found = fate.get(pos)
+        if found is None:
             inst = new_instance(len(instances), det.label, image, pos, det.score)
-            instances.append(inst)
-            seen.new.append((live.add(inst), pos))
-            fate[pos] = (Fate.NEW, inst.id)
-        what, ref = fate[pos]
-        seen.records.append(new_record(pos, det.label, det.score, det.box, what, ref))
+            add_instance(inst)
+            add_new((live.add(inst), pos))
+            add_record(new_record(pos, det.label, det.score, det.box, new, inst.id))
+        else:
+            add_record(new_record(pos, det.label, det.score, det.box, *found))
     return seen

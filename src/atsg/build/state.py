@@ -7,7 +7,7 @@ and the whole unit list for each detection and is quadratic; these indexes keep 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from ..catalog import Catalog
 from ..frozen import fast_constructor
@@ -61,17 +61,22 @@ class ImageTrace:
     regrouped: tuple[tuple[int, str], ...]
 
 
-@dataclass(slots=True, eq=False)
 class Assembly:
-    """A live assembly: its root (main) instance, the subordinate parts it holds, and its recency."""
+    """A live assembly: its root (main) instance, the subordinate parts it holds, and its recency.
 
-    root: int
-    type: str
-    stamp: int
-    holdings: dict[str, int] = field(default_factory=dict)
-    size: int = 1
-    has_units: bool = False
-    joined_types: set[str] = field(default_factory=set)
+    A plain slotted class: one is made per detected part (100,000 at 10,000 images), and a dataclass's
+    ``__init__`` with default factories cost twice as much."""
+
+    __slots__ = ("has_units", "holdings", "joined_types", "root", "size", "stamp", "type")
+
+    def __init__(self, root: int, type_: str, stamp: int) -> None:
+        self.root = root
+        self.type = type_
+        self.stamp = stamp
+        self.holdings: dict[str, int] = {}  # subordinate type -> how many
+        self.size = 1
+        self.has_units = False
+        self.joined_types: set[str] = set()
 
 
 class Live:
@@ -91,7 +96,8 @@ class Live:
         return self.clock
 
     def add(self, inst: Instance) -> Assembly:
-        asm = Assembly(inst.id, inst.type, self.tick())
+        self.clock += 1
+        asm = Assembly(inst.id, inst.type, self.clock)
         self.by_main.setdefault(inst.type, {})[inst.id] = asm
         return asm
 
@@ -122,7 +128,8 @@ class Live:
         main.size += part.size
         main.has_units = True
         main.joined_types.add(part.type)
-        main.stamp = self.tick()
+        self.clock += 1  # tick(), inline: once per unit
+        main.stamp = self.clock
         self.last_changed = main
 
     def lone(self) -> list[Assembly]:
@@ -144,11 +151,7 @@ class Units:
         self.order: list[Join] = []
         self.after: dict[int, Join] = {}
         self.last_of: dict[tuple[int, str], Join] = {}  # (main root, joined type) -> last such unit
-        self.seq = 0
-
-    def next_seq(self) -> int:
-        self.seq += 1
-        return self.seq
+        self.seq = 0  # the last unit's number: units are numbered 1, 2, ... as they are made
 
     def append(self, join: Join) -> None:
         self.order.append(join)

@@ -8,6 +8,7 @@ counts distinct nodes. The part-information and count columns of the entire ATSG
 from __future__ import annotations
 
 from collections import Counter
+from operator import attrgetter
 
 from ..model import (
     Correction,
@@ -26,10 +27,10 @@ from .state import ImageTrace
 
 
 def _part_info(trace: ImageTrace, held: dict[int, dict[str, int]], took_part: set[int],
-               types: dict[int, str]) -> tuple[Counter[str], Counter[str]]:
+               types: dict[int, str]) -> tuple[dict[str, int], Counter[str]]:
     standing: Counter[tuple[int, str]] = Counter(trace.incorporated)
     standing.update(trace.regrouped)
-    added: Counter[str] = Counter()
+    added: dict[str, int] = {}  # a dict, not a Counter: Counter calls __missing__ (Python) for each new type
     for root, _ in trace.present:
         # Every type an assembly holds is visited on each image it is present in, so this loop runs over
         # the whole of a growing assembly: .get skips Counter.__missing__ (a Python call) for the many
@@ -37,7 +38,7 @@ def _part_info(trace: ImageTrace, held: dict[int, dict[str, int]], took_part: se
         for t, n in held.get(root, {}).items():
             extra = n - standing.get((root, t), 0)
             if extra > 0:
-                added[t] += extra
+                added[t] = added.get(t, 0) + extra
     removed: Counter[str] = Counter(t for _, t in trace.incorporated)
     for root, main_pos in trace.present:
         if main_pos >= 0 and root not in took_part:
@@ -84,11 +85,11 @@ def tabulate(units: tuple[Unit, ...], nodes: tuple[Node, ...], traces: tuple[Ima
         c_rem = fixes.get((i, CorrectionKind.REMOVED), Counter())
         rows.append(ImageStats(
             i, record.name,
-            Totals(len(objects), len(mine), len(hands), added.total(), removed.total(), c_add.total(),
+            Totals(len(objects), len(mine), len(hands), sum(added.values()), removed.total(), c_add.total(),
                    c_rem.total()),
             counts(added), counts(removed), counts(c_add), counts(c_rem)))
 
-    kinds = Counter(n.kind for n in nodes)
+    kinds = Counter(map(attrgetter("kind"), nodes))  # C-level over 400,000 nodes
     entire = Totals(
         kinds[NodeKind.OBJECT], kinds[NodeKind.MOTION], kinds[NodeKind.HAND],
         sum(r.totals.part_info_added for r in rows), sum(r.totals.part_info_removed for r in rows),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
@@ -11,7 +12,7 @@ from ..build import build as build_atsg
 from ..errors import EmptyManualError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import read_detections
-from ..io.files import write_atomically
+from ..io.files import write_as_made
 from ..model import Atsg
 from ..outputs import EXPORTERS, RENDER_LIMIT, RENDERED, RENDERERS, not_rendered, should_render
 from .common import EXIT_INCONSISTENT, handled
@@ -19,11 +20,14 @@ from .common import EXIT_INCONSISTENT, handled
 
 def write_outputs(graph: Atsg, out: Path, render: bool | None) -> list[str]:
     """Write every registered output of ``graph`` into ``out`` atomically; return the names written."""
-    contents: dict[str, str | bytes] = {name: fn(graph) for name, fn in EXPORTERS.items()}
-    if should_render(graph, render):
-        for renderer in RENDERERS.values():
-            contents.update(renderer(graph))
-    return write_atomically(out, contents)
+    def made() -> Iterator[dict[str, str | bytes]]:  # each output is written while the next is made
+        for name, fn in EXPORTERS.items():
+            yield {name: fn(graph)}
+        if should_render(graph, render):
+            for renderer in RENDERERS.values():
+                yield renderer(graph)
+
+    return write_as_made(out, made())
 
 
 @handled

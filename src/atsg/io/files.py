@@ -10,7 +10,8 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -97,8 +98,23 @@ def write_files(folder: Path, contents: Mapping[str, str | bytes]) -> list[str]:
 
 def write_atomically(out: Path, contents: Mapping[str, str | bytes]) -> list[str]:
     """Write ``contents`` into ``out`` all at once (see :class:`AtomicDir`); return the names written."""
-    with AtomicDir(out) as stage:
-        return write_files(stage, contents)
+    return write_as_made(out, (contents,))
+
+
+def write_as_made(out: Path, batches: Iterable[Mapping[str, str | bytes]]) -> list[str]:
+    """Write each batch of ``name -> content`` into ``out`` as ``batches`` makes it, all appearing at once
+    (see :class:`AtomicDir`); return the names written.
+
+    A background thread writes one batch while the caller's iterator makes the next: the kernel copies a
+    large file (atsg.json is 136 MB at 100,000 parts) without holding the GIL, so report.md is made
+    meanwhile. A fault in making or writing leaves ``out`` untouched, as with :func:`write_atomically`.
+    """
+    names: list[str] = []
+    with AtomicDir(out) as stage, ThreadPoolExecutor(max_workers=1, thread_name_prefix="atsg-write") as pool:
+        pending = [pool.submit(write_files, stage, batch) for batch in batches]
+        for done in pending:
+            names.extend(done.result())
+    return names
 
 
 class AtomicDir:

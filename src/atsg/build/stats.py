@@ -8,8 +8,11 @@ counts distinct nodes. The part-information and count columns of the entire ATSG
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterable
 from operator import attrgetter
+from typing import TypeVar
 
+from ..frozen import fast_constructor
 from ..model import (
     Correction,
     CorrectionKind,
@@ -25,24 +28,36 @@ from ..model import (
 from .rebuild import absorb
 from .state import ImageTrace
 
+_K = TypeVar("_K")
+_NONE: dict[str, int] = {}  # no correction of a kind in an image (never written to)
+new_image_stats, new_totals = fast_constructor(ImageStats), fast_constructor(Totals)  # a row per image
+
+
+def _tally(items: Iterable[_K], into: dict[_K, int] | None = None) -> dict[_K, int]:
+    """Count ``items`` into a plain dict: an image has a handful, and a Counter's Python-level __init__
+    and __missing__ cost more than counting them, three times per image."""
+    out: dict[_K, int] = {} if into is None else into
+    for x in items:
+        out[x] = out.get(x, 0) + 1
+    return out
+
 
 def _part_info(trace: ImageTrace, held: dict[int, dict[str, int]], took_part: set[int],
-               types: dict[int, str]) -> tuple[dict[str, int], Counter[str]]:
-    standing: Counter[tuple[int, str]] = Counter(trace.incorporated)
-    standing.update(trace.regrouped)
-    added: dict[str, int] = {}  # a dict, not a Counter: Counter calls __missing__ (Python) for each new type
+               types: dict[int, str]) -> tuple[dict[str, int], dict[str, int]]:
+    standing = _tally(trace.regrouped, _tally(trace.incorporated))
+    added: dict[str, int] = {}
     for root, _ in trace.present:
         # Every type an assembly holds is visited on each image it is present in, so this loop runs over
-        # the whole of a growing assembly: .get skips Counter.__missing__ (a Python call) for the many
-        # types not standing, and a type with nothing added gets no entry (counts() and total() ignore 0).
+        # the whole of a growing assembly: plain dicts and .get, no Python call per type, and a type
+        # with nothing added gets no entry (counts() ignores 0).
         for t, n in held.get(root, {}).items():
             extra = n - standing.get((root, t), 0)
             if extra > 0:
                 added[t] = added.get(t, 0) + extra
-    removed: Counter[str] = Counter(t for _, t in trace.incorporated)
+    removed = _tally(t for _, t in trace.incorporated) if trace.incorporated else {}
     for root, main_pos in trace.present:
         if main_pos >= 0 and root not in took_part:
-            removed[types[root]] += 1
+            removed[types[root]] = removed.get(types[root], 0) + 1
     return added, removed
 
 
@@ -81,13 +96,14 @@ def tabulate(units: tuple[Unit, ...], nodes: tuple[Node, ...], traces: tuple[Ima
         added, removed = _part_info(trace, held, took_part, types)
         for u in mine:
             absorb(held, u.main_root, u.part_root, u.part)
-        c_add = fixes.get((i, CorrectionKind.ADDED), Counter())
-        c_rem = fixes.get((i, CorrectionKind.REMOVED), Counter())
-        rows.append(ImageStats(
+        c_add = fixes.get((i, CorrectionKind.ADDED), _NONE)
+        c_rem = fixes.get((i, CorrectionKind.REMOVED), _NONE)
+        rows.append(new_image_stats(
             i, record.name,
-            Totals(len(objects), len(mine), len(hands), sum(added.values()), removed.total(), c_add.total(),
-                   c_rem.total()),
-            counts(added), counts(removed), counts(c_add), counts(c_rem)))
+            new_totals(len(objects), len(mine), len(hands), sum(added.values()), sum(removed.values()),
+                       sum(c_add.values()), sum(c_rem.values())),
+            counts(added) if added else (), counts(removed) if removed else (), counts(c_add) if c_add else (),
+            counts(c_rem) if c_rem else ()))
 
     kinds = Counter(map(attrgetter("kind"), nodes))  # C-level over 400,000 nodes
     entire = Totals(

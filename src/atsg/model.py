@@ -262,9 +262,11 @@ class Atsg:
 
 
 # --- fast constructors ----------------------------------------------------------------------------
-# For the loops that make these by the hundred thousand (pass 1, the rebuild, reading atsg.json): the
-# same arguments and the same frozen values as calling the class, at a fifth of the cost (see frozen.py).
+# For the loops that make these by the hundred thousand (reading detections, pass 1, the rebuild, reading
+# atsg.json): the same arguments and the same frozen values as calling the class, at a fifth of the cost
+# (see frozen.py).
 
+new_detection = fast_constructor(Detection)
 new_instance = fast_constructor(Instance)
 new_record = fast_constructor(DetectionRecord)
 new_unit = fast_constructor(Unit)

@@ -19,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from ..catalog import Catalog
 from ..errors import AtsgError, FileFormatError
 from ..gcpause import collector_paused
-from ..model import Detection, Image, Manual
+from ..model import Detection, Image, Manual, new_detection
 from ..validation import describe
 from .files import read_json
 
@@ -66,15 +66,18 @@ def parse_detections(data: object, catalog: Catalog) -> Manual:
     except ValidationError as exc:
         raise FileFormatError(describe(exc)) from None
     images: list[Image] = []
+    known: dict[str, str] = {}  # label -> type, resolved once per label (100,000 detections, a few labels)
     for i, im in enumerate(raw.images):
         dets: list[Detection] = []
         for k, d in enumerate(im.detections):
-            try:
-                name = catalog.resolve(d.label)
-            except AtsgError as exc:
-                raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
+            name = known.get(d.label)
+            if name is None:
+                try:
+                    name = known[d.label] = catalog.resolve(d.label)
+                except AtsgError as exc:
+                    raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
             box = None if d.box is None else (d.box[0], d.box[1], d.box[2], d.box[3])
-            dets.append(Detection(name, d.score, box))
+            dets.append(new_detection(name, d.score, box))
         images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind))
     return Manual(tuple(images), raw.source)
 

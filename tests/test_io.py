@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from pathlib import Path
 
 import jsonschema
@@ -11,7 +12,7 @@ import pytest
 from atsg.errors import FileFormatError
 from atsg.io import atsg_json
 from atsg.io.detections import dump_detections, parse_detections, read_detections
-from atsg.io.files import AtomicDir
+from atsg.io.files import AtomicDir, read_json, write_as_made
 from tests.corpus import CORPUS, built, load
 
 
@@ -68,3 +69,32 @@ def test_atomic_dir_writes_all_or_nothing(tmp_path: Path) -> None:
         raise RuntimeError("half-way")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
     assert sorted(p.name for p in out.iterdir()) == ["a.txt"] and (out / "a.txt").read_text() == "1"
+
+
+def test_write_as_made_writes_every_batch_or_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    batches: list[dict[str, str | bytes]] = [{"a.txt": "1"}, {"b.bin": b"2", "sub/c.txt": "3"}]
+    assert write_as_made(out, iter(batches)) == ["a.txt", "b.bin", "sub/c.txt"]
+    assert (out / "sub/c.txt").read_text() == "3" and (out / "b.bin").read_bytes() == b"2"
+
+    def failing() -> Iterator[dict[str, str | bytes]]:
+        yield {"a.txt": "new"}
+        raise RuntimeError("the second output failed")
+
+    with pytest.raises(RuntimeError):
+        write_as_made(out, failing())
+    assert (out / "a.txt").read_text() == "1"
+    with pytest.raises(OSError):  # a write that fails in the writer thread is raised here too
+        write_as_made(out, [{"a.txt": "new"}, {"a.txt/inside": "x"}])
+    assert (out / "a.txt").read_text() == "1"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_read_json_takes_what_the_json_module_takes(tmp_path: Path) -> None:
+    # orjson refuses these; the json module's reading of them is kept.
+    (tmp_path / "x.json").write_text('{"n": NaN, "big": 123456789012345678901234567890, "s": "\\ud800"}')
+    data = read_json(tmp_path / "x.json")
+    assert data["n"] != data["n"] and data["big"] == 123456789012345678901234567890 and data["s"] == "\ud800"
+    (tmp_path / "bad.json").write_text('{"a": 1,}')
+    with pytest.raises(FileFormatError, match=r"not valid JSON: .* at line 1, column 9"):
+        read_json(tmp_path / "bad.json")

@@ -167,6 +167,8 @@ def phases(images: int, seed: int, tmp: Path) -> list[tuple[str, float]]:
         t = time.perf_counter()
         try:
             data = fn(graph)
+            if not isinstance(data, str | bytes):  # content in pieces (atsg.json): made here, joined
+                data = b"".join(data)
             text = data if name == "atsg.json" else text
             label = name
         except Exception as exc:  # another helper's exporter may be unfinished: say so, go on

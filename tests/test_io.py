@@ -7,6 +7,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import jsonschema
+import orjson
 import pytest
 
 from atsg.errors import FileFormatError
@@ -98,3 +99,14 @@ def test_read_json_takes_what_the_json_module_takes(tmp_path: Path) -> None:
     (tmp_path / "bad.json").write_text('{"a": 1,}')
     with pytest.raises(FileFormatError, match=r"not valid JSON: .* at line 1, column 9"):
         read_json(tmp_path / "bad.json")
+
+
+def test_a_large_atsg_json_in_pieces_is_the_same_document(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    graph = built("office-chair")
+    whole = orjson.dumps(atsg_json.dump(graph)) + b"\n"  # compact, as a large graph is written
+    monkeypatch.setattr(atsg_json, "_SMALL", 0)  # write the chair as if it were large, 3 items a slice
+    monkeypatch.setattr(atsg_json, "_SLICE", 3)
+    pieces = list(atsg_json.encode_chunks(graph))
+    assert len(pieces) > 20 and b"".join(pieces) == whole == atsg_json.encode(graph)
+    write_as_made(tmp_path / "o", [{"atsg.json": iter(pieces)}])
+    assert atsg_json.read(tmp_path / "o/atsg.json") == graph

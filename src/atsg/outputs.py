@@ -10,10 +10,11 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from .io import atsg_json
+from .io.files import Content
 from .model import Atsg
 
-Exporter = Callable[[Atsg], str | bytes]
-Renderer = Callable[[Atsg], dict[str, str | bytes]]
+Exporter = Callable[[Atsg], Content]
+Renderer = Callable[[Atsg], dict[str, Content]]
 
 RENDER_LIMIT = 5000
 RENDERED = "atsg.svg/png and report.html"  # what the RENDERERS write, in words for messages and help
@@ -25,20 +26,20 @@ def _report(graph: Atsg) -> str:
     return report(graph)
 
 
-def _html_report(graph: Atsg) -> dict[str, str | bytes]:
+def _html_report(graph: Atsg) -> dict[str, Content]:
     from .report import render
 
     return {"report.html": render(graph)}
 
 
-def _drawings(graph: Atsg) -> dict[str, str | bytes]:
+def _drawings(graph: Atsg) -> dict[str, Content]:
     from .render.graphviz import draw
 
     return {"atsg.svg": draw(graph, "svg"), "atsg.png": draw(graph, "png")}
 
 
 EXPORTERS: dict[str, Exporter] = {
-    "atsg.json": atsg_json.encode,
+    "atsg.json": atsg_json.encode_chunks,  # written piece by piece as it is encoded
     "report.md": _report,
 }
 

@@ -12,7 +12,7 @@ from ..build import build as build_atsg
 from ..errors import EmptyManualError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import read_detections
-from ..io.files import write_as_made
+from ..io.files import Content, write_as_made
 from ..model import Atsg
 from ..outputs import EXPORTERS, RENDER_LIMIT, RENDERED, RENDERERS, not_rendered, should_render
 from .common import EXIT_INCONSISTENT, handled
@@ -20,7 +20,7 @@ from .common import EXIT_INCONSISTENT, handled
 
 def write_outputs(graph: Atsg, out: Path, render: bool | None) -> list[str]:
     """Write every registered output of ``graph`` into ``out`` atomically; return the names written."""
-    def made() -> Iterator[dict[str, str | bytes]]:  # each output is written while the next is made
+    def made() -> Iterator[dict[str, Content]]:  # each output is written while the next is made
         for name, fn in EXPORTERS.items():
             yield {name: fn(graph)}
         if should_render(graph, render):

@@ -8,7 +8,9 @@ own output against. Multisets are written as ``{type: n}`` objects, edges as ``[
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Iterator
 from importlib import resources
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
@@ -83,11 +85,8 @@ def _nodes(nodes: tuple[Node, ...]) -> list[dict[str, Any]]:
     return out
 
 
-def _native(graph: Atsg) -> dict[str, Any]:
-    """Return the JSON value of ``graph`` as orjson takes it: where a model value's fields are exactly its
-    JSON object's keys (units, corrections, images and their detections, instances, edges), the frozen
-    values themselves, which orjson writes in Rust (dataclass fields in order, enums by value, tuples
-    as arrays); making a dict for each of them first cost more than encoding the whole file."""
+def _head(graph: Atsg) -> dict[str, Any]:
+    """Return the document's small fields, in order; the large arrays (``_ARRAYS``) follow them."""
     return {
         "schema": graph.schema,
         "product": graph.product,
@@ -96,28 +95,71 @@ def _native(graph: Atsg) -> dict[str, Any]:
         "final": None if graph.final is None else {"main": graph.final.main, "parts": dict(graph.final.parts)},
         "warnings": graph.warnings,
         "stats": {"images": [_row(r) for r in graph.stats.images], "entire": _totals(graph.stats.entire)},
-        "units": graph.units,
-        "corrections": graph.corrections,
-        "images": graph.images,
-        "instances": graph.instances,
-        "nodes": _nodes(graph.nodes),
-        "edges": graph.edges,
     }
 
 
+# The large arrays, in document order: key, the graph's tuple, and how a slice of it becomes what orjson
+# takes. Where a model value's fields are exactly its JSON object's keys (units, corrections, images and
+# their detections, instances, edges) that is the frozen values themselves, which orjson writes in Rust
+# (dataclass fields in order, enums by value, tuples as arrays): making a dict for each first cost more
+# than encoding the whole file. Nodes have optional keys and parts as an object, so they become dicts.
+_Convert = Callable[[tuple[Any, ...]], Any]
+_ARRAYS: tuple[tuple[str, Callable[[Atsg], tuple[Any, ...]], _Convert | None], ...] = (
+    ("units", attrgetter("units"), None),
+    ("corrections", attrgetter("corrections"), None),
+    ("images", attrgetter("images"), None),
+    ("instances", attrgetter("instances"), None),
+    ("nodes", attrgetter("nodes"), _nodes),
+    ("edges", attrgetter("edges"), None),
+)
+_SMALL = 5000  # nodes: up to this, atsg.json is indented to be read
+_SLICE = 10_000  # array items encoded at a time when large
+
+
+def _native(graph: Atsg) -> dict[str, Any]:
+    """Return the JSON value of ``graph`` as orjson takes it (see ``_ARRAYS``)."""
+    value = _head(graph)
+    for key, field, convert in _ARRAYS:
+        items = field(graph)
+        value[key] = items if convert is None else convert(items)
+    return value
+
+
+def encode_chunks(graph: Atsg) -> Iterator[bytes | memoryview]:
+    """Yield ``atsg.json`` as UTF-8 pieces, ready to write one after the other (see :func:`encode`).
+
+    A large graph is encoded ``_SLICE`` array items at a time: at 100,000 parts the whole text (136 MB)
+    and the node dicts behind it (as much again) were each made at once, and first touching that much
+    fresh memory cost the process more system time than writing the file. The pieces join to exactly
+    the text one ``orjson.dumps`` of the whole document makes.
+    """
+    if len(graph.nodes) <= _SMALL:
+        yield encode(graph)
+        return
+    yield orjson.dumps(_head(graph))[:-1]  # without its closing brace: the arrays follow
+    for key, field, convert in _ARRAYS:
+        items = field(graph)
+        yield f',"{key}":['.encode()
+        for start in range(0, len(items), _SLICE):
+            with collector_paused():  # one slice's dicts alive at a time: see collector_paused
+                part = items[start:start + _SLICE]
+                text = orjson.dumps(part if convert is None else convert(part))
+            if start:
+                yield b","
+            yield memoryview(text)[1:-1]  # no copy: written as it is
+        yield b"]"
+    yield b"}\n"
+
+
 def encode(graph: Atsg) -> bytes:
-    """Return ``atsg.json`` as UTF-8 bytes, ready to write: indented when small enough to read, compact
-    when large."""
-    # The node dicts are alive until the text is made: the collector is paused meanwhile (see
-    # collector_paused). orjson writes the same JSON values as the json module (UTF-8 left as is, a
-    # float may be spelled 1e-5 for 1e-05), as bytes: at 100,000 parts the file is over 100 MB, and a
-    # str would only be encoded again to be written.
-    small = len(graph.nodes) <= 5000
+    """Return ``atsg.json`` as UTF-8 bytes: indented when small enough to read, compact when large."""
+    # orjson writes the same JSON values as the json module (UTF-8 left as is, a float may be spelled
+    # 1e-5 for 1e-05), as bytes: at 100,000 parts the file is over 100 MB, and a str would only be
+    # encoded again to be written.
+    if len(graph.nodes) > _SMALL:
+        return b"".join(encode_chunks(graph))
     with collector_paused():
-        value = _native(graph)
-        data = orjson.dumps(value, option=(orjson.OPT_INDENT_2 if small else 0) | orjson.OPT_APPEND_NEWLINE)
-        del value
-    return data
+        return orjson.dumps(_native(graph), option=orjson.OPT_INDENT_2 | orjson.OPT_APPEND_NEWLINE)
 
 
 def dump(graph: Atsg) -> dict[str, Any]:

@@ -81,33 +81,40 @@ def read_yaml(path: str | Path) -> Any:
         raise FileFormatError(f"not valid YAML: {problem}{where}", path) from None
 
 
-def write_files(folder: Path, contents: Mapping[str, str | bytes]) -> list[str]:
-    """Write each ``name -> content`` into ``folder`` (text as UTF-8, sub-folders made); return the names.
+Content = str | bytes | Iterable[bytes | memoryview]  # text (written as UTF-8), bytes, or pieces written in turn
+
+
+def write_files(folder: Path, contents: Mapping[str, Content]) -> list[str]:
+    """Write each ``name -> content`` into ``folder`` (sub-folders made); return the names.
 
     Meant for the staging folder of an :class:`AtomicDir`, so that the files appear all at once or not at all.
     """
     for name, data in contents.items():
         target = folder / name
         target.parent.mkdir(parents=True, exist_ok=True)
-        if isinstance(data, bytes):
+        if isinstance(data, str):
+            target.write_text(data, encoding="utf-8")
+        elif isinstance(data, bytes):
             target.write_bytes(data)
         else:
-            target.write_text(data, encoding="utf-8")
+            with target.open("wb") as f:
+                f.writelines(data)
     return list(contents)
 
 
-def write_atomically(out: Path, contents: Mapping[str, str | bytes]) -> list[str]:
+def write_atomically(out: Path, contents: Mapping[str, Content]) -> list[str]:
     """Write ``contents`` into ``out`` all at once (see :class:`AtomicDir`); return the names written."""
     return write_as_made(out, (contents,))
 
 
-def write_as_made(out: Path, batches: Iterable[Mapping[str, str | bytes]]) -> list[str]:
+def write_as_made(out: Path, batches: Iterable[Mapping[str, Content]]) -> list[str]:
     """Write each batch of ``name -> content`` into ``out`` as ``batches`` makes it, all appearing at once
     (see :class:`AtomicDir`); return the names written.
 
     A background thread writes one batch while the caller's iterator makes the next: the kernel copies a
     large file (atsg.json is 136 MB at 100,000 parts) without holding the GIL, so report.md is made
-    meanwhile. A fault in making or writing leaves ``out`` untouched, as with :func:`write_atomically`.
+    meanwhile; content in pieces is made by that thread too, piece by piece as it is written. A fault
+    in making or writing leaves ``out`` untouched, as with :func:`write_atomically`.
     """
     names: list[str] = []
     with AtomicDir(out) as stage, ThreadPoolExecutor(max_workers=1, thread_name_prefix="atsg-write") as pool:

@@ -8,12 +8,13 @@ own output against. Multisets are written as ``{type: n}`` objects, edges as ``[
 from __future__ import annotations
 
 import json
-import operator
+from collections.abc import Callable, Iterator
 from importlib import resources
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
-import pydantic_core
+import orjson
 
 from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
@@ -23,12 +24,10 @@ from ..model import (
     Correction,
     CorrectionKind,
     Counts,
-    DetectionRecord,
     Fate,
     Final,
     ImageRecord,
     ImageStats,
-    Instance,
     Node,
     NodeKind,
     Stats,
@@ -36,15 +35,16 @@ from ..model import (
     Unit,
     UnitOrigin,
     counts,
+    new_instance,
+    new_node,
+    new_record,
+    new_unit,
 )
 from .files import read_json
 
 _TOTALS = ("object_nodes", "motion_nodes", "hand_nodes", "part_info_added", "part_info_removed",
            "count_added", "count_removed")
 _PARTS = ("part_info_added_parts", "part_info_removed_parts", "count_added_parts", "count_removed_parts")
-_UNIT = ("id", "image", "motion", "main", "part", "hand", "origin", "main_root", "part_root", "main_input",
-         "part_input", "output", "motion_node", "hand_node", "holding_node", "provenance")
-_unit_fields = operator.attrgetter(*_UNIT)  # one call returns a unit's fields in _UNIT order
 
 
 def schema() -> dict[str, Any]:
@@ -64,61 +64,109 @@ def _row(r: ImageStats) -> dict[str, Any]:
                                                    r.count_removed_parts), strict=True)}}
 
 
-def _unit(u: Unit) -> dict[str, Any]:
-    out = dict(zip(_UNIT, _unit_fields(u), strict=True))
-    out["origin"] = u.origin.value
+def _nodes(nodes: tuple[Node, ...]) -> list[dict[str, Any]]:
+    # One loop, no call per node: a node's dict was the largest part of writing 400,000 of them.
+    out: list[dict[str, Any]] = []
+    append, obj = out.append, NodeKind.OBJECT
+    for n in nodes:
+        if n.kind is obj:
+            if n.instance is None:
+                append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "parts": dict(n.parts),
+                        "origin": n.origin, "note": n.note})
+            else:
+                append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "parts": dict(n.parts),
+                        "instance": n.instance, "origin": n.origin, "note": n.note})
+        elif n.instance is None:
+            append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "origin": n.origin,
+                    "note": n.note})
+        else:
+            append({"id": n.id, "kind": n.kind, "name": n.name, "image": n.image, "instance": n.instance,
+                    "origin": n.origin, "note": n.note})
     return out
 
 
-def _node(n: Node) -> dict[str, Any]:
-    out: dict[str, Any] = {"id": n.id, "kind": n.kind.value, "name": n.name, "image": n.image}
-    if n.kind is NodeKind.OBJECT:
-        out["parts"] = dict(n.parts)
-    if n.instance is not None:
-        out["instance"] = n.instance
-    out["origin"] = n.origin
-    out["note"] = n.note
-    return out
-
-
-def dump(graph: Atsg) -> dict[str, Any]:
-    """Return the JSON value of ``graph``."""
+def _head(graph: Atsg) -> dict[str, Any]:
+    """Return the document's small fields, in order; the large arrays (``_ARRAYS``) follow them."""
     return {
         "schema": graph.schema,
         "product": graph.product,
         "consistent": graph.consistent,
         "min_score": graph.min_score,
         "final": None if graph.final is None else {"main": graph.final.main, "parts": dict(graph.final.parts)},
-        "warnings": list(graph.warnings),
+        "warnings": graph.warnings,
         "stats": {"images": [_row(r) for r in graph.stats.images], "entire": _totals(graph.stats.entire)},
-        "units": [_unit(u) for u in graph.units],
-        "corrections": [{"kind": c.kind.value, "type": c.type, "image": c.image, "instance": c.instance,
-                         "reason": c.reason} for c in graph.corrections],
-        "images": [{"image": im.image, "name": im.name, "below_min_score": im.below_min_score,
-                    "detections": [{"position": d.position, "label": d.label, "score": d.score,
-                                    "box": None if d.box is None else list(d.box), "fate": d.fate.value,
-                                    "instance": d.instance} for d in im.detections]}
-                   for im in graph.images],
-        "instances": [{"id": s.id, "type": s.type, "image": s.image, "position": s.position, "score": s.score,
-                       "origin": s.origin.value} for s in graph.instances],
-        "nodes": [_node(n) for n in graph.nodes],
-        "edges": [list(e) for e in graph.edges],
     }
 
 
+# The large arrays, in document order: key, the graph's tuple, and how a slice of it becomes what orjson
+# takes. Where a model value's fields are exactly its JSON object's keys (units, corrections, images and
+# their detections, instances, edges) that is the frozen values themselves, which orjson writes in Rust
+# (dataclass fields in order, enums by value, tuples as arrays): making a dict for each first cost more
+# than encoding the whole file. Nodes have optional keys and parts as an object, so they become dicts.
+_Convert = Callable[[tuple[Any, ...]], Any]
+_ARRAYS: tuple[tuple[str, Callable[[Atsg], tuple[Any, ...]], _Convert | None], ...] = (
+    ("units", attrgetter("units"), None),
+    ("corrections", attrgetter("corrections"), None),
+    ("images", attrgetter("images"), None),
+    ("instances", attrgetter("instances"), None),
+    ("nodes", attrgetter("nodes"), _nodes),
+    ("edges", attrgetter("edges"), None),
+)
+_SMALL = 5000  # nodes: up to this, atsg.json is indented to be read
+_SLICE = 10_000  # array items encoded at a time when large
+
+
+def _native(graph: Atsg) -> dict[str, Any]:
+    """Return the JSON value of ``graph`` as orjson takes it (see ``_ARRAYS``)."""
+    value = _head(graph)
+    for key, field, convert in _ARRAYS:
+        items = field(graph)
+        value[key] = items if convert is None else convert(items)
+    return value
+
+
+def encode_chunks(graph: Atsg) -> Iterator[bytes | memoryview]:
+    """Yield ``atsg.json`` as UTF-8 pieces, ready to write one after the other (see :func:`encode`).
+
+    A large graph is encoded ``_SLICE`` array items at a time: at 100,000 parts the whole text (136 MB)
+    and the node dicts behind it (as much again) were each made at once, and first touching that much
+    fresh memory cost the process more system time than writing the file. The pieces join to exactly
+    the text one ``orjson.dumps`` of the whole document makes.
+    """
+    if len(graph.nodes) <= _SMALL:
+        yield encode(graph)
+        return
+    yield orjson.dumps(_head(graph))[:-1]  # without its closing brace: the arrays follow
+    for key, field, convert in _ARRAYS:
+        items = field(graph)
+        yield f',"{key}":['.encode()
+        for start in range(0, len(items), _SLICE):
+            with collector_paused():  # one slice's dicts alive at a time: see collector_paused
+                part = items[start:start + _SLICE]
+                text = orjson.dumps(part if convert is None else convert(part))
+            if start:
+                yield b","
+            yield memoryview(text)[1:-1]  # no copy: written as it is
+        yield b"]"
+    yield b"}\n"
+
+
 def encode(graph: Atsg) -> bytes:
-    """Return ``atsg.json`` as UTF-8 bytes, ready to write: indented when small enough to read, compact
-    when large."""
-    # dump() makes a dict for every unit, node, detection and instance, all alive until the text is
-    # made: the collector is paused meanwhile (see collector_paused). pydantic-core's encoder writes
-    # the same JSON as the json module (UTF-8 left as is; a float may be spelled 1e-5 for 1e-05), in
-    # a quarter of the time, and as bytes: at 100,000 parts the file is over 100 MB, and a str would
-    # only be encoded again to be written.
+    """Return ``atsg.json`` as UTF-8 bytes: indented when small enough to read, compact when large."""
+    # orjson writes the same JSON values as the json module (UTF-8 left as is, a float may be spelled
+    # 1e-5 for 1e-05), as bytes: at 100,000 parts the file is over 100 MB, and a str would only be
+    # encoded again to be written.
+    if len(graph.nodes) > _SMALL:
+        return b"".join(encode_chunks(graph))
     with collector_paused():
-        value = dump(graph)
-        data = pydantic_core.to_json(value, indent=1 if len(graph.nodes) <= 5000 else None)
-        del value
-    return data + b"\n"
+        return orjson.dumps(_native(graph), option=orjson.OPT_INDENT_2 | orjson.OPT_APPEND_NEWLINE)
+
+
+def dump(graph: Atsg) -> dict[str, Any]:
+    """Return the JSON value of ``graph``: plain dicts, lists and scalars, exactly what :func:`encode` writes."""
+    with collector_paused():
+        value: dict[str, Any] = orjson.loads(orjson.dumps(_native(graph)))
+    return value
 
 
 def dumps(graph: Atsg) -> str:
@@ -136,14 +184,15 @@ def _counts(value: dict[str, int]) -> Counts:
 
 
 def _load_unit(u: dict[str, Any]) -> Unit:
-    return Unit(u["id"], u["image"], u["motion"], u["main"], u["part"], u["hand"], UnitOrigin(u["origin"]),
+    return new_unit(u["id"], u["image"], u["motion"], u["main"], u["part"], u["hand"], UnitOrigin(u["origin"]),
                 u["main_root"], u["part_root"], u["main_input"], u["part_input"], u["output"], u["motion_node"],
                 u["hand_node"], u["holding_node"], u["provenance"])
 
 
 def _load_node(n: dict[str, Any]) -> Node:
     parts = _counts(n["parts"]) if "parts" in n else ()
-    return Node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], parts, n.get("instance"), n["origin"], n["note"])
+    return new_node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], parts, n.get("instance"), n["origin"],
+                    n["note"])
 
 
 def load(data: Any) -> Atsg:
@@ -164,10 +213,10 @@ def load(data: Any) -> Atsg:
             units=tuple(map(_load_unit, data["units"])),
             nodes=tuple(map(_load_node, data["nodes"])),
             edges=tuple((s, t) for s, t in data["edges"]),
-            instances=tuple(Instance(s["id"], s["type"], s["image"], s["position"], s["score"],
+            instances=tuple(new_instance(s["id"], s["type"], s["image"], s["position"], s["score"],
                                      UnitOrigin(s["origin"])) for s in data["instances"]),
             images=tuple(ImageRecord(im["image"], im["name"], tuple(
-                DetectionRecord(d["position"], d["label"], d["score"],
+                new_record(d["position"], d["label"], d["score"],
                                 None if d["box"] is None else tuple(d["box"]), Fate(d["fate"]), d["instance"])
                 for d in im["detections"]), im["below_min_score"]) for im in data["images"]),
             stats=Stats(rows, Totals(*(stats["entire"][k] for k in _TOTALS))),

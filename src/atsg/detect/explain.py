@@ -4,8 +4,7 @@ Plain non-maximum suppression judges every match alone. In an assembly drawing p
 stand on a plate, a plate lies on a seat, and every line of the screw inside the plate's silhouette
 counts as clutter against the plate (:func:`atsg.detect.search.oriented_at`'s precision). So matches
 are accepted greedily, best first, and each accepted one *claims* the drawn pixels it explains; the
-bigger matches it lies inside are rescored without holding those pixels against them (only a part drawn
-over a bigger one, inside its outline, clutters it). A score only rises by this,
+matches it overlaps are rescored without holding those pixels against them. A score only rises by this,
 so candidates are gathered a little below their threshold and must reach it to be kept.
 
 A match is not kept when more than 30% of the lines it explains are explained already by the matches
@@ -32,10 +31,6 @@ SCALE_GAP = 1.3  # scale ratio from which two same-type matches are drawn by dif
 REDUNDANT = 0.3  # a match whose lines are more than this share explained already is no new part
 
 
-def _area(h: Hit) -> float:
-    return (h.box[2] - h.box[0]) * (h.box[3] - h.box[1])
-
-
 def _nested(a: Hit, b: Hit) -> bool:
     """Return whether same-type ``a`` and ``b`` are one drawing fitted twice at different scales."""
     w = min(a.box[2], b.box[2]) - max(a.box[0], b.box[0])
@@ -51,13 +46,6 @@ def _overlaps(a: Hit, b: Hit) -> bool:
     return a.box[0] < b.box[2] and b.box[0] < a.box[2] and a.box[1] < b.box[3] and b.box[1] < a.box[3]
 
 
-def _inside(a: Hit, b: Hit) -> bool:
-    """Return whether ``a`` is a smaller match lying (mostly) inside ``b``'s box."""
-    w = min(a.box[2], b.box[2]) - max(a.box[0], b.box[0])
-    h = min(a.box[3], b.box[3]) - max(a.box[1], b.box[1])
-    return w > 0 and h > 0 and _area(a) < _area(b) and w * h > NESTED * _area(a)
-
-
 def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
                  thresholds: Mapping[str, float], pose_of: Callable[[Hit], Pose | None],
                  overlap: float) -> list[Hit]:
@@ -66,16 +54,15 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
     (None: it is kept with its score as it is)."""
     remaining = list(hits)
     kept: list[Hit] = []
-    claims: list[tuple[Hit, Pose]] = []
-    everything = np.zeros(scene.ink.shape, np.float32)  # the pixels any kept match explains
+    claimed = np.zeros(scene.ink.shape, np.float32)  # the drawn pixels the kept matches explain
     while remaining:
         ready = [h for h in remaining if h.score >= thresholds[label(h)]]
         if not ready:
             break
         best = max(ready, key=lambda h: h.score)
         pose = pose_of(best)
-        if pose is not None and claims and claimed_share(
-                scene, pose, round(best.box[0]) - pose.pad, round(best.box[1]) - pose.pad, everything) > REDUNDANT:
+        x, y = (0, 0) if pose is None else (round(best.box[0]) - pose.pad, round(best.box[1]) - pose.pad)
+        if pose is not None and kept and claimed_share(scene, pose, x, y, claimed) > REDUNDANT:
             remaining.remove(best)
             continue
         kept.append(best)
@@ -84,24 +71,14 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
                      and not (label(h) == name and _nested(h, best))]
         if pose is None:
             continue
-        claims.append((best, pose))
-        claim(scene, pose, round(best.box[0]) - pose.pad, round(best.box[1]) - pose.pad, everything)
+        claim(scene, pose, x, y, claimed)
         for i, h in enumerate(remaining):
-            # Only a part drawn over a bigger one, inside its outline, clutters it: a bigger or
-            # neighbouring part's claim would forgive a look-alike (a leg of the base taken for a
-            # cylinder, a star fitted across the seat) the other lines it does not explain.
-            if not _overlaps(best, h):
-                continue
-            q = pose_of(h)
+            # A look-alike that the claims would forgive its other lines (a leg of the base taken for a
+            # cylinder) explains lines already claimed, and the redundancy test above drops it.
+            q = pose_of(h) if _overlaps(best, h) else None
             if q is None:
                 continue
-            claimed = np.zeros(scene.ink.shape, np.float32)
-            for a, p in claims:
-                if _overlaps(a, h):
-                    claim(scene, p, round(a.box[0]) - p.pad, round(a.box[1]) - p.pad, claimed)
             s = oriented_at(scene, q, round(h.box[0]) - q.pad, round(h.box[1]) - q.pad, claimed)
             if s > h.score:
                 remaining[i] = Hit(h.box, min(1.0, s), h.template, h.scale, h.pose)
     return kept
-
-

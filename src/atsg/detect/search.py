@@ -138,6 +138,24 @@ def _window(scene: Scene, hit: Hit, shape: tuple[int, int], slack: int) -> tuple
     return x0, y0, x1, y1
 
 
+def _placed(scene: Scene, p: Pose, x: int, y: int) -> tuple[OrientedPose, tuple[Floats, ...], tuple[Floats, ...],
+                                                            tuple[slice, slice]]:
+    """Return ``p``'s oriented split, the scene's oriented maps at its tolerance, and its window at (x, y)."""
+    if p.tolerance not in p.oriented:
+        p.oriented[p.tolerance] = orient(p, p.tolerance)
+    near, strict = scene.oriented(p.tolerance)
+    ph, pw = p.shape
+    return p.oriented[p.tolerance], near, strict, (slice(y, y + ph), slice(x, x + pw))
+
+
+def _explains(strict: tuple[Floats, ...], o: OrientedPose, win: tuple[slice, slice]) -> Floats:
+    """Return, per drawn pixel of the window, how well the pose's lines explain it (0..1)."""
+    out = strict[0][win] * o.near[0]
+    for k in range(1, BINS):
+        out += strict[k][win] * o.near[k]
+    return out
+
+
 def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = None) -> float:
     """Return the score of ``p`` placed at ``(x, y)``: the harmonic mean of oriented coverage
     (template lines near image lines of about their direction) and oriented precision (drawn pixels
@@ -145,12 +163,7 @@ def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = 
 
     Drawn pixels ``claimed`` (1.0) by parts already found are not held against precision where ``p``
     does not explain them: a screw drawn over a plate is the screw's, not clutter on the plate."""
-    if p.tolerance not in p.oriented:
-        p.oriented[p.tolerance] = orient(p, p.tolerance)
-    o = p.oriented[p.tolerance]
-    near, strict = scene.oriented(p.tolerance)
-    ph, pw = p.shape
-    win = (slice(y, y + ph), slice(x, x + pw))
+    o, near, strict, win = _placed(scene, p, x, y)
     cover = sum(float(np.vdot(near[k][win], o.points[k])) for k in range(BINS))
     explains = _explains(strict, o, win)
     explained = float(explains.sum())
@@ -164,35 +177,18 @@ def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = 
     return 2 * cover * precision / (cover + precision) if cover + precision > 0 else 0.0
 
 
-def _explains(strict: tuple[Floats, ...], o: OrientedPose, win: tuple[slice, slice]) -> Floats:
-    """Return, per drawn pixel of the window, how well the pose's lines explain it (0..1)."""
-    out = strict[0][win] * o.near[0]
-    for k in range(1, BINS):
-        out += strict[k][win] * o.near[k]
-    return out
-
-
 def claimed_share(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> float:
     """Return the share of what ``p`` placed at ``(x, y)`` explains that is already ``claimed``."""
-    if p.tolerance not in p.oriented:
-        p.oriented[p.tolerance] = orient(p, p.tolerance)
-    _, strict = scene.oriented(p.tolerance)
-    ph, pw = p.shape
-    win = (slice(y, y + ph), slice(x, x + pw))
-    explains = _explains(strict, p.oriented[p.tolerance], win)
+    o, _, strict, win = _placed(scene, p, x, y)
+    explains = _explains(strict, o, win)
     total = float(explains.sum())
     return float(np.vdot(explains, claimed[win])) / total if total > 0 else 0.0
 
 
 def claim(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> None:
     """Mark in ``claimed`` the drawn pixels that ``p`` placed at ``(x, y)`` explains (at least half)."""
-    if p.tolerance not in p.oriented:
-        p.oriented[p.tolerance] = orient(p, p.tolerance)
-    _, strict = scene.oriented(p.tolerance)
-    ph, pw = p.shape
-    win = (slice(y, y + ph), slice(x, x + pw))
-    np.maximum(claimed[win], (_explains(strict, p.oriented[p.tolerance], win) >= 0.5).astype(np.float32),
-               out=claimed[win])
+    o, _, strict, win = _placed(scene, p, x, y)
+    np.maximum(claimed[win], (_explains(strict, o, win) >= 0.5).astype(np.float32), out=claimed[win])
 
 
 def cached_pose(cache: PoseCache, t: Template, si: int, pose: tuple[int, bool], f: int,

@@ -1,6 +1,8 @@
 """The training-free default detector: each part type's template images (crops from the manual's
 parts-list page, named by the catalog) matched by :mod:`atsg.detect.chamfer` in every instruction
-image, with non-maximum suppression across part types and a threshold per part type.
+image (without the step number and dashes, :mod:`atsg.detect.marks`), kept or dropped by explaining
+away across part types (:mod:`atsg.detect.explain`, which also suppresses overlaps) against a threshold
+per part type.
 
 The threshold of a type is raised above the base one when its template also fits *another* part's
 template well (a plain rectangle fits inside many drawings): such a type needs a clearer match. And no

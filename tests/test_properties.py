@@ -29,16 +29,8 @@ from atsg.io import atsg_json
 from atsg.io.detections import dump_detections, parse_detections
 from atsg.model import Atsg, CorrectionKind, Fate, Manual, NodeKind, Unit, UnitOrigin, counts, total
 
-from .strategies import (
-    TrueManual,
-    catalog_dicts,
-    catalogs,
-    detection_documents,
-    manuals,
-    min_scores,
-    noisy,
-    true_manuals,
-)
+from .strategies import catalog_dicts, catalogs, detection_documents, manuals, min_scores, noisy
+from .true_manuals import TrueManual, true_manuals
 
 # ATSG_PROPERTY_SCALE=20 multiplies the examples for a deep search (the default keeps the file fast).
 SCALE = int(os.environ.get("ATSG_PROPERTY_SCALE", "1"))

@@ -40,7 +40,7 @@ from ..model import (
     new_record,
     new_unit,
 )
-from .files import read_json
+from .files import check_schema, read_json
 
 _TOTALS = ("object_nodes", "motion_nodes", "hand_nodes", "part_info_added", "part_info_removed",
            "count_added", "count_removed")
@@ -197,10 +197,7 @@ def _load_node(n: dict[str, Any]) -> Node:
 
 def load(data: Any) -> Atsg:
     """Return the :class:`Atsg` of a parsed ``atsg.json``; raise if its schema version is not ours."""
-    if not isinstance(data, dict) or "schema" not in data:
-        raise FileFormatError("not an atsg.json: no 'schema' field")
-    if data["schema"] != SCHEMA:
-        raise SchemaVersionError(f"schema {data['schema']!r} is not {SCHEMA!r}, the version this atsg reads")
+    data = check_schema(data, SCHEMA, "an atsg.json")
     try:
         stats = data["stats"]
         rows = tuple(

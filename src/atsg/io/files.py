@@ -19,7 +19,7 @@ from typing import Any
 import orjson
 import yaml
 
-from ..errors import FileFormatError
+from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
 
 
@@ -60,6 +60,17 @@ def read_json(path: str | Path) -> Any:
 # libyaml's parser is about five times faster than PyYAML's own on a large catalog; both feed the same
 # SafeConstructor, so a valid file gives the same value either way.
 _FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def check_schema(data: Any, expected: str, what: str) -> dict[str, Any]:
+    """Return ``data`` when it is a document of schema ``expected`` (``what`` names the file kind, as
+    "an atsg.json"); raise :class:`FileFormatError` when it has no schema, :class:`SchemaVersionError`
+    when it has another."""
+    if not isinstance(data, dict) or "schema" not in data:
+        raise FileFormatError(f"not {what}: no 'schema' field")
+    if data["schema"] != expected:
+        raise SchemaVersionError(f"schema {data['schema']!r} is not {expected!r}, the version this atsg reads")
+    return data
 
 
 def read_yaml(path: str | Path) -> Any:

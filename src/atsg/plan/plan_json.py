@@ -12,7 +12,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from ..errors import FileFormatError, SchemaVersionError
+from ..errors import FileFormatError
+from ..io.files import check_schema
 from .cell import Holding, seconds, ticks
 from .tasks import Problem
 from .timeline import Kind, Lane, Metrics, Plan, Primitive
@@ -92,10 +93,7 @@ def _load_prim(p: dict[str, Any]) -> Primitive:
 
 def load(data: Any) -> Plan:
     """Return the :class:`Plan` of a parsed ``plan.json``; raise if it is not one, or of another version."""
-    if not isinstance(data, dict) or "schema" not in data:
-        raise FileFormatError("not a plan.json: no 'schema' field")
-    if data["schema"] != SCHEMA:
-        raise SchemaVersionError(f"schema {data['schema']!r} is not {SCHEMA!r}, the version this atsg reads")
+    data = check_schema(data, SCHEMA, "a plan.json")
     try:
         m = data["metrics"]
         lanes = tuple(Lane(a["arm"], a["start_tool"], tuple(_load_prim(p) for p in a["timeline"]))

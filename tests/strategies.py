@@ -10,6 +10,7 @@ True manuals, whose result the spec fixes, are drawn by tests/true_manuals.py.
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 from hypothesis import strategies as st
@@ -192,3 +193,57 @@ def noisy(draw: st.DrawFn, manual: Manual, catalog: Catalog) -> Manual:
             images[i][k] = Detection(det.label, draw(scores), det.box)
     return Manual(tuple(Image(f"image-{n + 1}", tuple(d), kind)
                         for n, (d, kind) in enumerate(zip(images, kinds, strict=True))), manual.source)
+
+
+# Values a detections file may hold where it should not: each is wrong somewhere in the format, or
+# right by a hair (an int score, a zero-area box), or right only to Python (a bool is an int, NaN).
+_ODD = st.one_of(st.none(), st.booleans(), st.integers(-2, 2), st.floats(allow_nan=True),
+                 st.sampled_from(("", "step", "parts", "seat", "x")), st.builds(list), st.builds(dict),
+                 st.builds(dict, label=st.just("seat")))
+# ... where a score goes: at the bounds, just past them, or of a type a float must not be
+_SCORES = st.sampled_from((0, 1, 0.0, 1.0, -0.0, 1.0000001, -1e-9, True, False, "0.5", float("nan")))
+_ODD_SCORES = st.one_of(_SCORES, _SCORES, _ODD)
+# ... and where a box goes: the right shape by a hair, or wrong in one way each.
+_BOXES = st.sampled_from((
+    [0, 0, 1, 1], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0, 2.0], (0.0, 0.0, 1.0, 1.0),
+    [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 0.0], [0.0, 0.0, True, 1.0], [0.0, 0.0, float("nan"), 1.0],
+    [0.0, 0.0, float("inf"), 1.0], [0.0, 0.0, "1", 1.0])).map(copy.copy)  # each its own: it may be changed
+_ODD_BOXES = st.one_of(_BOXES, _BOXES, _ODD)
+
+
+def _containers(value: Any) -> list[Any]:
+    """Every dict and list inside ``value``, ``value`` first."""
+    found = [value] if isinstance(value, dict | list) else []
+    for child in (value.values() if isinstance(value, dict) else value if isinstance(value, list) else ()):
+        found += _containers(child)
+    return found
+
+
+@st.composite
+def mangled_documents(draw: st.DrawFn, catalog: Catalog) -> Any:
+    """A detections document with up to three values replaced, or keys added: half of the time in one
+    detection (where the format has most to check), else in any dict or list of the document. Some
+    stay valid, most do not."""
+    doc: Any = draw(detection_documents(catalog))
+    for _ in range(draw(st.integers(0, 3))):
+        if draw(st.integers(0, 20)) == 0:
+            return draw(_ODD)  # not even a document
+        lists = [im["detections"] for im in _containers(doc)
+                 if isinstance(im, dict) and isinstance(im.get("detections"), list) and im["detections"]]
+        in_a_detection: bool = draw(st.booleans())
+        if lists and in_a_detection:
+            dets = draw(st.sampled_from(lists))
+            k = draw(st.integers(0, len(dets) - 1))
+            det = dets[k] = {"label": dets[k]} if isinstance(dets[k], str) else dets[k]
+            if not isinstance(det, dict):
+                continue
+            key = draw(st.sampled_from(("label", "score", "box", "extra")))
+            det[key] = draw(_ODD_BOXES if key == "box" else _ODD_SCORES if key == "score" else _ODD)
+            continue
+        node = draw(st.sampled_from(_containers(doc)))
+        if isinstance(node, dict):
+            key = draw(st.sampled_from([*node, "score", "box", "label", "kind", "image", "extra"]))
+            node[key] = draw(_ODD_BOXES if key == "box" else _ODD)
+        elif node:
+            node[draw(st.integers(0, len(node) - 1))] = draw(_ODD)
+    return doc

@@ -26,10 +26,11 @@ from atsg.build.pass1 import read_images
 from atsg.catalog import Catalog, parse_catalog
 from atsg.errors import AtsgError, CatalogError
 from atsg.io import atsg_json
+from atsg.io import detections as detections_io
 from atsg.io.detections import dump_detections, parse_detections
 from atsg.model import Atsg, CorrectionKind, Fate, Manual, NodeKind, Unit, UnitOrigin, counts, total
 
-from .strategies import catalog_dicts, catalogs, detection_documents, manuals, min_scores, noisy
+from .strategies import catalog_dicts, catalogs, detection_documents, mangled_documents, manuals, min_scores, noisy
 from .true_manuals import TrueManual, true_manuals
 
 # ATSG_PROPERTY_SCALE=20 multiplies the examples for a deep search (the default keeps the file fast).
@@ -269,6 +270,21 @@ def test_random_detection_files_raise_only_our_errors(data: st.DataObject, catal
     g = build_or_our_error(catalog, manual, min_score)
     if g is not None:
         check_any(g, catalog, manual, min_score)
+
+
+@THOROUGH
+@given(st.data(), catalogs())
+def test_the_one_pass_reading_of_detections_agrees_with_the_models(data: st.DataObject, catalog: Catalog) -> None:
+    """The one-pass reader (``_well_formed``) takes only documents the models take, and makes the same
+    manual from them; everything else it leaves to the models."""
+    document = data.draw(mangled_documents(catalog))
+    fast = detections_io._well_formed(document, catalog)
+    try:
+        judged = detections_io._by_models(document, catalog)
+    except AtsgError:
+        assert fast is None
+        return
+    assert fast is None or fast == judged
 
 
 @THOROUGH

@@ -96,6 +96,11 @@ class Catalog:
         """Every label a detection may carry: type names, then aliases."""
         return tuple(self._labels)
 
+    @property
+    def label_types(self) -> Mapping[str, str]:
+        """Every label a detection may carry, with the type it stands for (read-only)."""
+        return self._labels
+
     def resolve(self, label: str) -> str:
         """Return the type a detection label stands for; raise :class:`LabelError` naming the choices."""
         try:

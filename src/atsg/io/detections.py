@@ -59,8 +59,76 @@ class _File(BaseModel):
     images: list[_Image]
 
 
+_IMAGE_KEYS = frozenset(("image", "kind", "detections"))
+_DET_KEYS = frozenset(("label", "score", "box"))
+_KINDS = frozenset(("step", "parts"))
+
+
+def _number(x: object) -> bool:
+    t = type(x)
+    return t is float or t is int  # exactly: a bool is an int to Python but not a number to the format
+
+
+def _well_formed(data: object, catalog: Catalog) -> Manual | None:
+    """Return the :class:`Manual` of a document that is plainly well formed, in one pass; ``None`` for
+    anything else, which the models of :func:`parse_detections` then judge and word.
+
+    Validating 100,000 detections through the pydantic models (a model object and an after-validator
+    call each) was most of reading a large file. This pass accepts only what the models surely accept
+    (exact JSON types, no extra keys, the same bounds, known labels) and makes the same values; a
+    property test holds it to that. On the first doubt it gives up rather than deciding, so every
+    error is still found, ordered and worded by the models.
+    """
+    if type(data) is not dict or not data.keys() <= {"source", "images"}:
+        return None
+    source, raw_images = data.get("source", ""), data.get("images")
+    if type(source) is not str or type(raw_images) is not list:
+        return None
+    labels = catalog.label_types
+    images: list[Image] = []
+    for i, im in enumerate(raw_images):
+        if type(im) is not dict or not im.keys() <= _IMAGE_KEYS:
+            return None
+        name, kind, raw = im.get("image"), im.get("kind", "step"), im.get("detections", [])
+        if (name is not None and type(name) is not str) or type(kind) is not str or kind not in _KINDS \
+                or type(raw) is not list:
+            return None
+        dets: list[Detection] = []
+        for d in raw:
+            label: object
+            if type(d) is str:
+                label, score, box = d, 1.0, None
+            elif type(d) is dict and d.keys() <= _DET_KEYS:
+                label, score, b = d.get("label"), d.get("score", 1.0), d.get("box")
+                if not _number(score) or not 0.0 <= score <= 1.0:
+                    return None
+                score = float(score)
+                if b is None:
+                    box = None
+                elif (type(b) is list and len(b) == 4 and _number(b[0]) and _number(b[1]) and _number(b[2])
+                      and _number(b[3]) and b[0] <= b[2] and b[1] <= b[3]):
+                    box = (float(b[0]), float(b[1]), float(b[2]), float(b[3]))
+                else:
+                    return None
+            else:
+                return None
+            type_ = labels.get(label) if type(label) is str else None
+            if type_ is None:  # unknown or empty: the models and the catalog say which, and where
+                return None
+            dets.append(new_detection(type_, score, box))
+        images.append(Image(name or f"image-{i + 1}", tuple(dets), kind))
+    return Manual(tuple(images), source)
+
+
 def parse_detections(data: object, catalog: Catalog) -> Manual:
     """Validate loaded JSON against the format and the catalog's labels; return the :class:`Manual`."""
+    manual = _well_formed(data, catalog)
+    return manual if manual is not None else _by_models(data, catalog)
+
+
+def _by_models(data: object, catalog: Catalog) -> Manual:
+    """Return the :class:`Manual` of ``data`` as the pydantic models judge it: every fault raised, with
+    where it is."""
     try:
         raw = _File.model_validate(data)
     except ValidationError as exc:

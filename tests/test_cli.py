@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import shutil
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -186,3 +188,26 @@ def test_tables_output_is_exact(tmp_path: Path) -> None:
     code, out, _ = run("tables", tmp_path / "o/atsg.json")
     assert code == 0
     assert out == CHAIR_TABLES
+
+
+def test_the_console_script_exits_with_the_command_s_code_and_all_its_output(tmp_path: Path) -> None:
+    """``atsg.cli.main`` ends the process with ``os._exit``: the exit codes, the printed lines and the
+    files must be just what the command made (nothing lost in an unflushed buffer)."""
+    def script(*args: str | Path) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-c", "from atsg.cli import main; main()", *map(str, args)],
+                              capture_output=True, text=True, check=False, timeout=120)
+
+    ok = script(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o", "--no-render"))
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout == ("office-chair: 17 units, 71 nodes, consistent; "
+                         f"wrote atsg.json, report.md to {tmp_path / 'o'}\n")
+    assert atsg_json.read(tmp_path / "o/atsg.json").consistent
+    bad = script(*build_args(CHAIR.catalog, write(tmp_path / "d.json", "{"), tmp_path / "x"))
+    assert (bad.returncode, bad.stdout) == (2, "")
+    assert bad.stderr.startswith("atsg: error: ") and bad.stderr.count("\n") == 1 and not (tmp_path / "x").exists()
+    data = json.loads(CHAIR.detections.read_text())
+    data["images"] = data["images"][:5]
+    partial = script(*build_args(CHAIR.catalog, write(tmp_path / "p.json", json.dumps(data)), tmp_path / "p"))
+    assert partial.returncode == 1 and "does not converge" in partial.stderr
+    assert (tmp_path / "p/atsg.json").exists()
+    assert script("--help").returncode == 0

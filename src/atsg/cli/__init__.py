@@ -6,12 +6,14 @@ Exit codes: 0 built and consistent; 1 built but not consistent (or a plan that f
 
 from __future__ import annotations
 
+import os
+import sys
 from collections.abc import Callable
 from typing import Any
 
 import typer
 
-from . import build_cmd, eval_cmd, plan_cmd, report_cmd, run_cmd, synth_cmd, tables_cmd
+from . import build_cmd, common, eval_cmd, plan_cmd, report_cmd, run_cmd, synth_cmd, tables_cmd
 
 app = typer.Typer(
     name="atsg",
@@ -38,5 +40,21 @@ for _name, _fn in COMMANDS.items():
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point: run the command, then end the process at once.
+
+    Ending it with ``os._exit`` skips freeing, one by one, the millions of values a large build leaves
+    (the commands keep them: ``common.keep_until_exit``); every file is closed by then, and the
+    standard streams are flushed here.
+    """
+    common.kept = []
+    code: int | str | None = 0
+    try:
+        app()
+    except SystemExit as exc:
+        code = exc.code
+    if isinstance(code, str):  # sys.exit("message"): the interpreter would print it and exit 1
+        print(code, file=sys.stderr)
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code or 0)

@@ -15,7 +15,7 @@ from ..io.detections import read_detections
 from ..io.files import Content, write_as_made
 from ..model import Atsg
 from ..outputs import EXPORTERS, RENDER_LIMIT, RENDERED, RENDERERS, not_rendered, should_render
-from .common import EXIT_INCONSISTENT, handled
+from .common import EXIT_INCONSISTENT, handled, keep_until_exit
 
 
 def write_outputs(graph: Atsg, out: Path, render: bool | None) -> list[str]:
@@ -51,6 +51,7 @@ def build(
     if render is None and not should_render(graph, None):
         typer.echo(not_rendered(graph))
     written = write_outputs(graph, out, render)
+    keep_until_exit((cat, manual, graph))
     verdict = "consistent" if graph.consistent else "NOT consistent"
     typer.echo(f"{graph.product}: {len(graph.units)} units, {len(graph.nodes)} nodes, {verdict}; "
                f"wrote {', '.join(written)} to {out}")

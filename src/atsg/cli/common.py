@@ -16,6 +16,17 @@ R = TypeVar("R")
 EXIT_INCONSISTENT = 1
 EXIT_BAD_INPUT = 2
 
+# Set by the console script (atsg.cli.main), which ends the process without tearing down its heap:
+# what a command leaves here is then never freed value by value (at 100,000 parts, freeing the graph
+# took ~0.15 s after everything was written). Left None under a test runner, where nothing is kept.
+kept: list[object] | None = None
+
+
+def keep_until_exit(value: object) -> None:
+    """Let ``value`` live until the process ends, when it ends by the console script (see ``kept``)."""
+    if kept is not None:
+        kept.append(value)
+
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
     """Print ``message`` as one line on stderr and return the Exit to raise."""

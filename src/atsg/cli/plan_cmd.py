@@ -17,7 +17,7 @@ import typer
 from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
 from ..io.files import read_json, read_yaml, write_atomically
-from .common import EXIT_INCONSISTENT, fail, handled
+from .common import EXIT_INCONSISTENT, fail, handled, keep_until_exit
 
 if TYPE_CHECKING:  # atsg.plan is imported by the functions that use it: other commands start faster
     from ..plan import Plan, Problem
@@ -120,6 +120,7 @@ def plan(
         raise fail(f"{scheduler} scheduler broke a constraint: {exc.message}", EXIT_INCONSISTENT) from None
     assert out is not None
     written = write_plan(prob, result, out)
+    keep_until_exit((graph, prob, result))
     typer.echo(summary(result))
     if result.metrics.status:
         typer.echo(f"{scheduler}: {result.metrics.status} ({result.metrics.solve_time:.2f} s)")

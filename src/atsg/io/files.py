@@ -21,6 +21,7 @@ import yaml
 
 from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
+from .yaml_events import UNHANDLED, load_plain
 
 
 def read_text(path: str | Path) -> str:
@@ -78,7 +79,8 @@ def read_yaml(path: str | Path) -> Any:
     text = read_text(path)
     try:
         with collector_paused():
-            return yaml.load(text, Loader=_FAST_LOADER)
+            value = load_plain(text)  # the same value, from libyaml's events: see yaml_events
+            return value if value is not UNHANDLED else yaml.load(text, Loader=_FAST_LOADER)
     except yaml.YAMLError:
         pass
     # libyaml words its faults differently and marks some elsewhere: parse again with PyYAML's own

@@ -72,7 +72,7 @@ def best_of(runs: int, fn: Callable[[], object]) -> float:
 
 
 def runs_for(images: int) -> int:
-    return 7 if images <= 100 else 5 if images <= 1_000 else 2  # small builds are the noisiest
+    return 7 if images <= 100 else 5 if images <= 1_000 else 3  # small builds are the noisiest
 
 
 def check(s: Synthetic, g: Atsg) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from atsg.detect.callouts import callouts, inside
 from atsg.detect.chamfer import Template
 from atsg.detect.explain import explain_away
 from atsg.detect.marks import line_art, marks
@@ -101,3 +102,49 @@ def test_a_match_reading_lines_another_part_explains_is_not_kept() -> None:
     scene = Scene(np.pad(canvas, 8, constant_values=255), FAST)
     assert any(det.templates[h.template].label == "bracket" and h.score >= 0.7 for h in det.hits(scene))
     assert [d.label for d in det(image_of(canvas))] == ["plate"]
+
+
+# --- callouts ------------------------------------------------------------------------------------------
+
+
+def _callout_page() -> np.ndarray:
+    """A step with a wheel, and a callout repeating it larger: a rounded frame standing apart, a leader
+    line from a circle on the wheel, and the count "4x" inside."""
+    c = np.full((420, 640), 255, np.uint8)
+    paste(c, draw("wheel"), 60, 200)
+    cv2.circle(c, (105, 265), 22, 0, 2)
+    cv2.line(c, (127, 262), (380, 150), 0, 2)
+    x1, y1, x2, y2, r = 380, 40, 600, 330, 12
+    for a, b in (((x1 + r, y1), (x2 - r, y1)), ((x1 + r, y2), (x2 - r, y2)), ((x1, y1 + r), (x1, y2 - r)),
+                 ((x2, y1 + r), (x2, y2 - r))):
+        cv2.line(c, a, b, 0, 2)
+    for (cx, cy), start in (((x1 + r, y1 + r), 180), ((x2 - r, y1 + r), 270), ((x2 - r, y2 - r), 0),
+                            ((x1 + r, y2 - r), 90)):
+        cv2.ellipse(c, (cx, cy), (r, r), 0, start, start + 90, 0, 2)
+    paste(c, np.asarray(cv2.resize(draw("wheel"), None, fx=1.3, fy=1.3), np.uint8), 440, 80)
+    cv2.putText(c, "4x", (x1 + 14, y2 - 14), cv2.FONT_HERSHEY_SIMPLEX, 0.8, 0, 2, cv2.LINE_AA)
+    return c
+
+
+def test_a_callout_is_found_and_what_it_repeats_is_not_reported() -> None:
+    page = _callout_page()
+    (box,) = callouts(page < 170)
+    assert abs(box[0] - 380) <= 3 and abs(box[1] - 40) <= 3 and abs(box[2] - 600) <= 3 and abs(box[3] - 330) <= 3
+    found = detector()(image_of(page))
+    assert [d.label for d in found] == ["wheel"] and found[0].box is not None and found[0].box[0] < 200
+
+
+def test_an_upright_rectangle_in_a_part_s_drawing_is_no_callout() -> None:
+    c = np.full((300, 400), 255, np.uint8)
+    cv2.rectangle(c, (60, 60), (300, 220), 0, 2)  # an upright board...
+    cv2.line(c, (300, 60), (340, 30), 0, 2)  # ...drawn with its other faces meeting the outline
+    cv2.line(c, (300, 220), (340, 190), 0, 2)
+    cv2.line(c, (340, 30), (340, 190), 0, 2)
+    cv2.line(c, (60, 60), (100, 30), 0, 2)
+    cv2.line(c, (100, 30), (340, 30), 0, 2)
+    assert callouts(c < 170) == ()
+    lone = np.full((300, 400), 255, np.uint8)
+    cv2.rectangle(lone, (60, 60), (300, 220), 0, 2)
+    cv2.line(lone, (60, 140), (110, 140), 0, 2)  # a plate's own line meets its border from inside
+    assert callouts(lone < 170) == ()
+    assert not inside((60, 60, 300, 220), (60, 60, 300, 220))  # a match as large as the frame is no repeat

@@ -2,12 +2,13 @@
 parts-list page, named by the catalog) matched by :mod:`atsg.detect.chamfer` in every instruction
 image (without the step number and dashes, :mod:`atsg.detect.marks`), kept or dropped by explaining
 away across part types (:mod:`atsg.detect.explain`, which also suppresses overlaps) against a threshold
-per part type.
+per part type. What lies in a callout (a framed detail box repeating a part, :mod:`atsg.detect.callouts`)
+is not reported: the step draws that part already.
 
 The threshold of a type is raised above the base one when its template also fits *another* part's
 template well (a plain rectangle fits inside many drawings): such a type needs a clearer match. And no
-image shows more parts of a type than the catalog counts (one more, for an inset): past that, the
-weakest matches of the type are dropped.
+image shows more parts of a type than the catalog counts (one more, for a callout not recognised as
+one): past that, the weakest matches of the type are dropped.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from ..ingest.folder import read_image
 from ..ingest.model import InstructionImage, grey
 from ..model import Detection
 from .base import DetectorInput
-from .chamfer import MatchOptions, Pose, Template, distinct_poses, make_pose
+from .callouts import callouts, inside
+from .chamfer import MatchOptions, Pose, Template, distinct_poses, ink_of, make_pose
 from .explain import explain_away
 from .nms import nms, reading_order
 from .search import Hit, Scene, coarse_candidates, refine
@@ -102,7 +104,9 @@ class TemplateDetector:
 
     def __call__(self, image: InstructionImage) -> tuple[Detection, ...]:
         # White padding lets a part touching the image's edge be matched with its ring of white.
-        scene = Scene(np.pad(grey(image.pixels), _PAD, constant_values=255), self.options)
+        padded = np.pad(grey(image.pixels), _PAD, constant_values=255)
+        scene = Scene(padded, self.options)
+        boxes = callouts(ink_of(padded, self.options.ink))
         candidates = self.hits(scene, floor=_RESCUE)
         label = self._label
         thresholds = {t.label: self.thresholds.get(t.label, BASE_THRESHOLD) for t in self.templates}
@@ -110,6 +114,8 @@ class TemplateDetector:
         dets = []
         shown: dict[str, int] = {}
         for hit in explain_away(scene, candidates, label, thresholds, self.pose_of, self.overlap):
+            if any(inside(hit.box, c) for c in boxes):
+                continue  # a part repeated in a callout: drawn in the step already
             name = label(hit)  # best first: past its limit a type's weaker matches are dropped
             shown[name] = shown.get(name, 0) + 1
             if name in self.limits and shown[name] > self.limits[name]:
@@ -185,7 +191,7 @@ def create(config: DetectorInput, options: MatchOptions | None = None,
         raise DetectorError("the template detector needs template images: give parts 'templates:' "
                             "(crops of the parts-list page, relative to the catalog)", where)
     base = config.threshold if config.threshold is not None else BASE_THRESHOLD
-    # No image shows more of a type than the product holds, and one more in an inset.
+    # No image shows more of a type than the product holds, and one more in a callout not recognised.
     limits = {p.name: p.count + 1 for p in config.catalog.parts}
     detector = TemplateDetector(tuple(templates), {t.label: base for t in templates}, opts, limits=limits)
     if auto_thresholds and config.threshold is None:

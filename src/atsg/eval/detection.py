@@ -4,7 +4,9 @@ The run's instruction images need not be the truth's (the gutter split may cut d
 images are first paired by where they lie: same page, overlapping by half the smaller region. Boxes are
 compared in page pixels. A detection in an image that pairs with no true image is a false positive;
 a visible true object in an image no run image pairs with is missed. Detections that fall on an
-invisible true object (a part hidden behind another) count neither way.
+invisible true object (a part hidden behind another) count neither way, and neither do those that fall
+on an inset's repeat of a part (a callout), which are counted apart: it is a drawing of a part, but no
+part of its own, so a detector that leaves it out (the template detector does) misses nothing.
 """
 
 from __future__ import annotations
@@ -51,8 +53,9 @@ class Tally:
 
 @dataclass(frozen=True, slots=True)
 class DetectionScore:
-    """Per-type tallies, their sum, the image pairing (truth index, run index), and how many true
-    positives were parts drawn in an inset."""
+    """Per-type tallies, their sum, the image pairing (truth index, run index), and how many detections
+    matched a part's repeat in an inset (callout): a drawing of a part but no part of its own, so
+    neither a true nor a false positive, and an inset missed is no false negative."""
 
     classes: tuple[Tally, ...]
     total: Tally
@@ -119,7 +122,7 @@ def score_detections(truth: Truth, run: Sequence[RunImage], *, threshold: float 
     for i, t in enumerate(truth.images):
         if t.kind in kinds and i not in paired_t:
             for o in t.objects:
-                if o.visible:
+                if o.visible and not o.inset:
                     tally(o.label, 2)
     for j, r in enumerate(run):
         if j not in paired_r and r.kind in kinds:
@@ -148,11 +151,12 @@ def score_detections(truth: Truth, run: Sequence[RunImage], *, threshold: float 
                 continue
             taken.add(best_k)
             o = objs[best_k][0]
-            if o.visible:
+            if o.inset:
+                inset_hits += 1  # a drawing of a part, but no part of its own: counted apart
+            elif o.visible:
                 tally(d.label, 0)
-                inset_hits += o.inset
         for k, (o, _) in enumerate(objs):
-            if o.visible and k not in taken:
+            if o.visible and not o.inset and k not in taken:
                 tally(o.label, 2)
     classes = tuple(Tally(label, *v) for label, v in sorted(tallies.items()))
     total = Tally("all", sum(c.tp for c in classes), sum(c.fp for c in classes), sum(c.fn for c in classes))

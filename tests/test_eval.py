@@ -1,0 +1,32 @@
+"""Detection scoring (atsg.eval.detection) on tiny hand-made truths."""
+
+from __future__ import annotations
+
+from atsg.eval.detection import RunImage, score_detections
+from atsg.eval.truth import Truth, TruthImage, TruthObject
+from atsg.model import Detection
+
+WHEEL = (10.0, 10.0, 50.0, 50.0)
+REPEAT = (200.0, 20.0, 260.0, 80.0)  # the wheel again, larger, in a callout
+HIDDEN = (100.0, 100.0, 140.0, 140.0)
+TRUTH = Truth(150, (TruthImage("step-1", 1, (0, 0, 300, 200), "step", (
+    TruthObject("wheel", WHEEL), TruthObject("wheel", REPEAT, inset=True), TruthObject("wheel", HIDDEN, False))),),
+    ())
+
+
+def run(*dets: Detection) -> list[RunImage]:
+    return [RunImage("step-1", 1, (0, 0, 300, 200), "step", 1, dets)]
+
+
+def test_an_inset_repeat_is_neither_a_part_to_find_nor_a_false_one() -> None:
+    found = score_detections(TRUTH, run(Detection("wheel", 0.9, WHEEL)))
+    assert (found.total.tp, found.total.fp, found.total.fn, found.inset_hits) == (1, 0, 0, 0)
+    also = score_detections(TRUTH, run(Detection("wheel", 0.9, WHEEL), Detection("wheel", 0.8, REPEAT)))
+    assert (also.total.tp, also.total.fp, also.total.fn, also.inset_hits) == (1, 0, 0, 1)
+
+
+def test_misses_false_detections_and_hidden_parts() -> None:
+    none = score_detections(TRUTH, run())
+    assert (none.total.tp, none.total.fp, none.total.fn) == (0, 0, 1)
+    wrong = score_detections(TRUTH, run(Detection("wheel", 0.9, HIDDEN), Detection("seat", 0.9, WHEEL)))
+    assert (wrong.total.tp, wrong.total.fp, wrong.total.fn) == (0, 1, 1)  # on a hidden part: neither way

@@ -35,54 +35,29 @@ DASH_ASPECT = 2.0  # a dash is at least this many times longer than wide
 CORNER = 0.2  # the step number lies within this share of the image's width and height from its top left
 
 
-def _components(ink: Mask) -> tuple[int, npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.float64],
-                                     npt.NDArray[np.float64]]:
-    """Return the connected blobs of ``ink``: their number, labels, stats and centres, and the share of
-    each blob's pixels that lies in bold strokes."""
+def marks(ink: Mask) -> Mask:
+    """Return the drawn pixels of ``ink`` that belong to the step number or to dashes (see the module)."""
     u = ink.astype(np.uint8)
     n, labels, stats, centres = cv2.connectedComponentsWithStats(u, connectivity=8)
+    if n <= 1:
+        return np.zeros(ink.shape, np.bool_)
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * SOLID_RADIUS + 1, 2 * SOLID_RADIUS + 1))
     bold = cv2.morphologyEx(u, cv2.MORPH_OPEN, kernel) > 0
     area = np.maximum(stats[:, cv2.CC_STAT_AREA], 1)
     share = np.bincount(labels[bold], minlength=n) / area
-    return n, np.asarray(labels, np.int32), np.asarray(stats, np.int32), np.asarray(centres, np.float64), share
-
-
-def _compact(ink: Mask, labels: npt.NDArray[np.int32], stats: npt.NDArray[np.int32], which: Mask) -> Mask:
-    """Return which of the blobs ``which`` names span at most SOLID_EXTENT times their thickest stroke:
-    a digit or a dot is a few strokes across, while a part drawn with lines made thick by enlarging (a
-    template pasted bigger) spans many times its stroke."""
-    out = which.copy()
-    if out.any():
-        dist = cv2.distanceTransform(ink.astype(np.uint8), cv2.DIST_L2, 3)
-        for i in np.flatnonzero(out):
-            x, y, bw, bh = (int(v) for v in stats[i, :4])
-            depth = float(dist[y:y + bh, x:x + bw][labels[y:y + bh, x:x + bw] == i].max())
-            out[i] = max(bw, bh) <= SOLID_EXTENT * 2 * depth
-    return out
-
-
-def solid_blobs(ink: Mask) -> list[tuple[int, int, int, int]]:
-    """Return the boxes ``(x1, y1, x2, y2)`` of the bold compact blobs of ``ink`` anywhere: digits and
-    letters printed bold (a step number, a callout's "4x"), and small hardware drawn as bold."""
-    _, labels, stats, _, share = _components(ink)
-    solid = share >= SOLID_SHARE
-    solid[0] = False
-    solid = _compact(ink, labels, stats, solid)
-    return [(int(x), int(y), int(x + w), int(y + h)) for x, y, w, h, _ in stats[np.flatnonzero(solid)]]
-
-
-def marks(ink: Mask) -> Mask:
-    """Return the drawn pixels of ``ink`` that belong to the step number or to dashes (see the module)."""
-    n, labels, stats, centres, share = _components(ink)
-    if n <= 1:
-        return np.zeros(ink.shape, np.bool_)
+    # Bold *and* compact: a digit or a dot is a few strokes across, while a part drawn with lines
+    # made thick by enlarging (a template pasted bigger) spans many times its stroke.
     height, width = ink.shape
     in_corner = ((stats[:, cv2.CC_STAT_LEFT] + stats[:, cv2.CC_STAT_WIDTH] <= CORNER * width)
                  & (stats[:, cv2.CC_STAT_TOP] + stats[:, cv2.CC_STAT_HEIGHT] <= CORNER * height))
     drop = (share >= SOLID_SHARE) & in_corner
     drop[0] = False
-    drop = _compact(ink, labels, stats, drop)
+    if drop.any():
+        dist = cv2.distanceTransform(u, cv2.DIST_L2, 3)
+        for i in np.flatnonzero(drop):
+            x, y, bw, bh = (int(v) for v in stats[i, :4])
+            depth = float(dist[y:y + bh, x:x + bw][labels[y:y + bh, x:x + bw] == i].max())
+            drop[i] = max(bw, bh) <= SOLID_EXTENT * 2 * depth
     widths, heights = stats[:, cv2.CC_STAT_WIDTH], stats[:, cv2.CC_STAT_HEIGHT]
     long_side, short_side = np.maximum(widths, heights), np.minimum(widths, heights)
     stroke = (long_side <= DASH_LENGTH) & (long_side >= DASH_ASPECT * short_side) & (share == 0)

@@ -6,9 +6,11 @@ from importlib import resources
 from typing import Any
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from atsg.errors import CellError
-from atsg.plan.cell import Holding, parse_cell, ticks
+from atsg.plan.cell import TICKS, Holding, parse_cell, seconds, ticks
 from tests.plan.helpers import CELLS, cell, cell_dict
 
 
@@ -74,3 +76,8 @@ def test_start_tool_defaults_to_the_first_tool() -> None:
 def test_not_a_mapping() -> None:
     with pytest.raises(CellError, match="Input should be a valid dictionary"):
         parse_cell(["a", "list"])
+
+
+@given(st.integers(-10**15, 10**15))
+def test_whole_ticks_as_seconds_are_rounded_to_the_tick(t: int) -> None:
+    assert seconds(t) == round(t / TICKS, 3)  # the fast path for whole ticks gives what rounding gives

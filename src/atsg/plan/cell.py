@@ -37,6 +37,11 @@ def ticks(seconds: float) -> int:
 
 def seconds(t: int | float) -> float:
     """Return ticks as seconds, rounded to the tick."""
+    if type(t) is int:
+        # Whole ticks over 1000 already give the float nearest the 3-decimal value, which is what
+        # round(., 3) returns; it costs ten times the division, and a large plan's files call this
+        # millions of times.
+        return t / TICKS
     return round(t / TICKS, 3)
 
 

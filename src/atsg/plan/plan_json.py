@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import orjson
+
 from ..errors import FileFormatError
 from ..io.files import check_schema
 from .cell import Holding, seconds, ticks
@@ -71,8 +73,10 @@ def dump(plan: Plan, problem: Problem | None = None) -> dict[str, Any]:
 def dumps(plan: Plan, problem: Problem | None = None) -> str:
     """Return ``plan.json``'s text: indented when small enough to read, compact when large."""
     value = dump(plan, problem)
-    small = sum(len(lane.primitives) for lane in plan.lanes) <= 5000
-    return (json.dumps(value, indent=1) if small else json.dumps(value, separators=(",", ":"))) + "\n"
+    if sum(len(lane.primitives) for lane in plan.lanes) <= 5000:
+        return json.dumps(value, indent=1) + "\n"
+    # The same JSON values, compact, by orjson: several times faster on the 85 MB of a 100,000-unit plan.
+    return orjson.dumps(value, option=orjson.OPT_APPEND_NEWLINE).decode()
 
 
 def _load_prim(p: dict[str, Any]) -> Primitive:

@@ -189,10 +189,16 @@ def _load_unit(u: dict[str, Any]) -> Unit:
                 u["hand_node"], u["holding_node"], u["provenance"])
 
 
+_NODE_KINDS = {k.value: k for k in NodeKind}  # a dict lookup: NodeKind(...) is a Python-level call per node
+
+
 def _load_node(n: dict[str, Any]) -> Node:
-    parts = _counts(n["parts"]) if "parts" in n else ()
-    return new_node(n["id"], NodeKind(n["kind"]), n["name"], n["image"], parts, n.get("instance"), n["origin"],
-                    n["note"])
+    parts = n.get("parts")
+    kind = _NODE_KINDS.get(n["kind"])
+    if kind is None:
+        raise ValueError(f"{n['kind']!r} is not a valid NodeKind")
+    return new_node(n["id"], kind, n["name"], n["image"], () if parts is None else _counts(parts),
+                    n.get("instance"), n["origin"], n["note"])
 
 
 def load(data: Any) -> Atsg:

@@ -10,11 +10,11 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from types import TracebackType
-from typing import Any
+from typing import Any, TypeVar
 
 import orjson
 import yaml
@@ -23,33 +23,41 @@ from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
 from .yaml_events import UNHANDLED, load_plain
 
+_T = TypeVar("_T")
+
+
+def _read(path: Path, read: Callable[[Path], _T]) -> _T:
+    """Return ``read(path)``; raise :class:`FileFormatError` naming ``path`` if it is missing or unreadable."""
+    try:
+        return read(path)
+    except FileNotFoundError:
+        raise FileFormatError("no such file", path) from None
+    except IsADirectoryError:
+        raise FileFormatError("is a folder, not a file", path) from None
+    except UnicodeDecodeError:
+        raise FileFormatError("not a UTF-8 text file", path) from None
+    except OSError as exc:
+        raise FileFormatError(f"cannot read: {exc.strerror}", path) from None
+
 
 def read_text(path: str | Path) -> str:
     """Return the text of ``path``; raise :class:`FileFormatError` if it is missing or unreadable."""
-    p = Path(path)
-    try:
-        return p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FileFormatError("no such file", p) from None
-    except IsADirectoryError:
-        raise FileFormatError("is a folder, not a file", p) from None
-    except UnicodeDecodeError:
-        raise FileFormatError("not a UTF-8 text file", p) from None
-    except OSError as exc:
-        raise FileFormatError(f"cannot read: {exc.strerror}", p) from None
+    return _read(Path(path), lambda p: p.read_text(encoding="utf-8"))
 
 
 def read_json(path: str | Path) -> Any:
     """Return the parsed JSON of ``path``, with the line and column of a syntax error."""
-    text = read_text(path)
+    data = _read(Path(path), Path.read_bytes)
     with collector_paused():
-        # orjson parses a large file two to three times as fast as the json module. It is stricter (no
-        # NaN, no integer beyond 64 bits, no lone surrogate): whatever it refuses goes to the json module,
-        # which decides what is an error and words it as we always did.
+        # orjson parses a large file two to three times as fast as the json module, from the bytes as
+        # read (no text made first: 7% of reading a large atsg.json). It is stricter (no NaN, no integer
+        # beyond 64 bits, no lone surrogate) and checks the UTF-8 too: whatever it refuses goes to the
+        # json module, which decides what is an error and words it as we always did.
         try:
-            return orjson.loads(text)
+            return orjson.loads(data)
         except orjson.JSONDecodeError:
             pass
+    text = read_text(path)
     try:
         with collector_paused():
             return json.loads(text)

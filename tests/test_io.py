@@ -99,6 +99,13 @@ def test_read_json_takes_what_the_json_module_takes(tmp_path: Path) -> None:
     (tmp_path / "bad.json").write_text('{"a": 1,}')
     with pytest.raises(FileFormatError, match=r"not valid JSON: .* at line 1, column 9"):
         read_json(tmp_path / "bad.json")
+    (tmp_path / "latin.json").write_bytes(b'{"a": "caf\xe9"}')  # read as bytes by orjson, which refuses them
+    with pytest.raises(FileFormatError, match=r"latin.json: not a UTF-8 text file"):
+        read_json(tmp_path / "latin.json")
+    (tmp_path / "crlf.json").write_bytes(b'{"a":\r\n [1,\r\n 2]}')
+    assert read_json(tmp_path / "crlf.json") == {"a": [1, 2]}
+    with pytest.raises(FileFormatError, match=r"no such file"):
+        read_json(tmp_path / "missing.json")
 
 
 def test_a_large_atsg_json_in_pieces_is_the_same_document(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:

@@ -188,6 +188,8 @@ def phases(images: int, seed: int, tmp: Path) -> list[tuple[str, float]]:
     else:
         written.write_text(text, encoding="utf-8")
     out.append((f"write atsg.json ({len(text) / 1e6:.0f} MB)", time.perf_counter() - t))
+    del graph, text, manual  # a command that reads atsg.json starts with none of these in memory
+    gc.collect()
     t = time.perf_counter()
     atsg_json.read(written)
     out.append(("(afterwards) read atsg.json back, as atsg tables/plan/report do", time.perf_counter() - t))

@@ -40,14 +40,20 @@ def _read(path: Path, read: Callable[[Path], _T]) -> _T:
         raise FileFormatError(f"cannot read: {exc.strerror}", path) from None
 
 
+def _text(data: bytes) -> str:
+    """Return ``data`` as ``Path.read_text`` reads a file: UTF-8, with universal newlines."""
+    return data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
+
+
 def read_text(path: str | Path) -> str:
     """Return the text of ``path``; raise :class:`FileFormatError` if it is missing or unreadable."""
-    return _read(Path(path), lambda p: p.read_text(encoding="utf-8"))
+    return _read(Path(path), lambda p: _text(p.read_bytes()))
 
 
 def read_json(path: str | Path) -> Any:
     """Return the parsed JSON of ``path``, with the line and column of a syntax error."""
-    data = _read(Path(path), Path.read_bytes)
+    p = Path(path)
+    data = _read(p, Path.read_bytes)
     with collector_paused():
         # orjson parses a large file two to three times as fast as the json module, from the bytes as
         # read (no text made first: 7% of reading a large atsg.json). It is stricter (no NaN, no integer
@@ -57,7 +63,7 @@ def read_json(path: str | Path) -> Any:
             return orjson.loads(data)
         except orjson.JSONDecodeError:
             pass
-    text = read_text(path)
+    text = _read(p, lambda _: _text(data))  # the bytes already read, as read_text would give them
     try:
         with collector_paused():
             return json.loads(text)

@@ -21,7 +21,7 @@ import yaml
 
 from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
-from .yaml_events import UNHANDLED, load_plain
+from .yaml_events import FAST_LOADER, UNHANDLED, load_plain
 
 _T = TypeVar("_T")
 
@@ -72,11 +72,6 @@ def read_json(path: str | Path) -> Any:
                               path) from None
 
 
-# libyaml's parser is about five times faster than PyYAML's own on a large catalog; both feed the same
-# SafeConstructor, so a valid file gives the same value either way.
-_FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-
-
 def check_schema(data: Any, expected: str, what: str) -> dict[str, Any]:
     """Return ``data`` when it is a document of schema ``expected`` (``what`` names the file kind, as
     "an atsg.json"); raise :class:`FileFormatError` when it has no schema, :class:`SchemaVersionError`
@@ -94,7 +89,7 @@ def read_yaml(path: str | Path) -> Any:
     try:
         with collector_paused():
             value = load_plain(text)  # the same value, from libyaml's events: see yaml_events
-            return value if value is not UNHANDLED else yaml.load(text, Loader=_FAST_LOADER)
+            return value if value is not UNHANDLED else yaml.load(text, Loader=FAST_LOADER)
     except yaml.YAMLError:
         pass
     # libyaml words its faults differently and marks some elsewhere: parse again with PyYAML's own

@@ -33,7 +33,9 @@ UNHANDLED: Final = object()  # what load_plain returns for a document it leaves 
 # The tags an implicit plain scalar may resolve to whose SafeConstructor reads the scalar alone; merge
 # ("<<") and value ("=") change the mapping around them or fail, so they are left to yaml.load.
 _PLAIN_TAGS = frozenset("tag:yaml.org,2002:" + t for t in ("str", "int", "float", "bool", "null", "timestamp"))
-_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+# libyaml's parser is about five times faster than PyYAML's own on a large catalog; both feed the same
+# SafeConstructor, so a valid file gives the same value either way (io.files.read_yaml loads by it too).
+FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _OPEN = (MappingStartEvent, SequenceStartEvent)
 _CLOSE = (MappingEndEvent, SequenceEndEvent)
 _FRAME = (StreamStartEvent, DocumentStartEvent, DocumentEndEvent)
@@ -46,7 +48,7 @@ class _Unhandled(Exception):
 def load_plain(text: str) -> Any:
     """Return the value of the YAML document ``text`` as ``yaml.safe_load`` gives it, or
     :data:`UNHANDLED` for a document this reader leaves to ``yaml.load`` (see the module's docstring)."""
-    loader = _LOADER(text)
+    loader = FAST_LOADER(text)
     try:
         return _document(loader)
     except (_Unhandled, yaml.YAMLError):

@@ -12,7 +12,7 @@ A bare string is a detection with score 1.0 and no box. Labels are catalog types
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -59,9 +59,11 @@ class _File(BaseModel):
     images: list[_Image]
 
 
-_IMAGE_KEYS = frozenset(("image", "kind", "detections"))
-_DET_KEYS = frozenset(("label", "score", "box"))
-_KINDS = frozenset(("step", "parts"))
+# What the one-pass reader checks, taken from the models so that the two cannot drift apart.
+_FILE_KEYS = frozenset(_File.model_fields)
+_IMAGE_KEYS = frozenset(_Image.model_fields)
+_DET_KEYS = frozenset(_Det.model_fields)
+_KINDS = frozenset(get_args(_Image.model_fields["kind"].annotation))
 
 
 def _number(x: object) -> bool:
@@ -79,7 +81,7 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
     property test holds it to that. On the first doubt it gives up rather than deciding, so every
     error is still found, ordered and worded by the models.
     """
-    if type(data) is not dict or not data.keys() <= {"source", "images"}:
+    if type(data) is not dict or not data.keys() <= _FILE_KEYS:
         return None
     source, raw_images = data.get("source", ""), data.get("images")
     if type(source) is not str or type(raw_images) is not list:

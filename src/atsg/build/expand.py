@@ -9,7 +9,7 @@ from .state import Assembly, Join, Kinds, Live, Units, new_join
 
 def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
           note: str) -> Join:
-    units.seq += 1  # next_seq(), inline: once per unit
+    units.seq += 1  # the new unit's number (see Units.seq)
     join = new_join(units.seq, image, main.root, part.root, main.type, part.type, origin, note)
     live.join(main, part)
     return join

@@ -32,15 +32,16 @@ import cv2
 ROOT = Path(__file__).resolve().parents[1]
 ATSG = Path(sys.executable).with_name("atsg")
 
-from atsg.build import build  # noqa: E402
-from atsg.detect import DetectorInput, classify, detect_all  # noqa: E402
+from atsg.detect import DetectorInput, detect_all  # noqa: E402
 from atsg.detect.template import create  # noqa: E402
 from atsg.errors import AtsgError  # noqa: E402
 from atsg.eval.detection import RunImage, Tally, pair_images, score_detections  # noqa: E402
 from atsg.eval.truth import read_truth  # noqa: E402
 from atsg.eval.units import compare_units  # noqa: E402
 from atsg.ingest import PARTS, instruction_images  # noqa: E402
+from atsg.ingest.pagekinds import classify  # noqa: E402
 from atsg.io.catalog import read_catalog  # noqa: E402
+from atsg.method import build  # noqa: E402
 from atsg.model import Image, Manual  # noqa: E402
 
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from atsg import build
-from atsg.build.collate import collate
-from atsg.build.pass1 import Pass1
-from atsg.build.state import Join
 from atsg.errors import EmptyManualError, MissingActionError
+from atsg.method.collate import collate
+from atsg.method.pass1 import Pass1
+from atsg.method.state import Join
 from atsg.model import CorrectionKind, Detection, Image, Instance, Manual, UnitOrigin
 from tests.handmade import CABINET, catalog, manual
 

@@ -20,7 +20,7 @@ import pytest
 from onnx import TensorProto, helper, numpy_helper
 
 from atsg.catalog import Catalog, parse_catalog
-from atsg.detect import DETECTORS, DetectorInput, classify, detect_all
+from atsg.detect import DETECTORS, DetectorInput, detect_all
 from atsg.detect.chamfer import MatchOptions, Template, scale_ladder
 from atsg.detect.labelfmt import (
     Labels,
@@ -39,6 +39,7 @@ from atsg.detect.template import create as create_template
 from atsg.detect.yolo import V5, V8, V8T, decode, layout, letterbox
 from atsg.errors import DetectorError, LabelError
 from atsg.ingest.model import InstructionImage, as_rgb
+from atsg.ingest.pagekinds import classify
 from atsg.io.detections import dump_detections
 from atsg.model import Atsg, Correction, CorrectionKind, Detection, Image, Manual
 from atsg.render.overlay import REMOVED, marks_for, overlay
@@ -579,7 +580,7 @@ def test_overlay_draws_boxes_and_marks_a_count_removed_part_in_red() -> None:
 
     from PIL import Image as PILImage
 
-    from atsg.build import build
+    from atsg.method import build
 
     cat = catalog()
     wheels = tuple(Detection("wheel", 0.3 if k == 2 else 0.8, (120.0, 10.0 + 35 * k, 150.0, 40.0 + 35 * k))

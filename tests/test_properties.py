@@ -22,12 +22,12 @@ from hypothesis import strategies as st
 from jsonschema import Draft202012Validator
 
 import atsg
-from atsg.build.pass1 import read_images
 from atsg.catalog import Catalog, parse_catalog
 from atsg.errors import AtsgError, CatalogError
 from atsg.io import atsg_json
 from atsg.io import detections as detections_io
 from atsg.io.detections import dump_detections, parse_detections
+from atsg.method.pass1 import read_images
 from atsg.model import Atsg, CorrectionKind, Fate, Manual, NodeKind, Unit, UnitOrigin, counts, total
 
 from .strategies import catalog_dicts, catalogs, detection_documents, mangled_documents, manuals, min_scores, noisy

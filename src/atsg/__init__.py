@@ -5,19 +5,19 @@ The curated API::
     import atsg
     catalog = atsg.load_catalog("catalog.yaml")
     manual = atsg.load_detections("detections.json", catalog)
-    graph = atsg.build(catalog, manual)          # a frozen atsg.Atsg
+    graph = atsg.build(catalog, manual)           # a frozen atsg.Atsg
     g = atsg.to_networkx(graph)                  # for your own graph algorithms
 """
 
 from __future__ import annotations
 
-from .build import build
 from .catalog import ActionRule, Catalog, PartType, parse_catalog
 from .errors import AtsgError
 from .graph import to_networkx
 from .io.catalog import read_catalog as load_catalog
 from .io.detections import parse_detections
 from .io.detections import read_detections as load_detections
+from .method import build
 from .model import Atsg, Detection, Image, Manual, Node, Unit
 
 __version__ = "0.1.0"

@@ -8,11 +8,11 @@ from typing import Annotated
 
 import typer
 
-from ..build import build as build_atsg
 from ..errors import EmptyManualError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import read_detections
 from ..io.files import Content, write_as_made
+from ..method import build as build_atsg
 from ..model import Atsg
 from ..outputs import EXPORTERS, RENDER_LIMIT, RENDERED, RENDERERS, not_rendered, should_render
 from .common import EXIT_INCONSISTENT, handled, keep_until_exit

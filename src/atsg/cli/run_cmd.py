@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from ..build import build as build_atsg
 from ..errors import EmptyManualError, InputError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import dump_detections
 from ..io.files import AtomicDir, write_files
+from ..method import build as build_atsg
 from ..model import Atsg, Image, Manual
 from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
 from .build_cmd import write_outputs
@@ -135,8 +135,9 @@ def run(
     # Read the cell first: a bad cell is bad input, found before any work is done or written.
     the_cell = None if cell == "none" else read_cell(cell)
 
-    from ..detect import DETECTORS, DetectorInput, classify, detect_all
+    from ..detect import DETECTORS, DetectorInput, detect_all
     from ..ingest import PARTS, instruction_images
+    from ..ingest.pagekinds import classify
 
     auto, listed = parse_parts_pages(parts_pages)
     cat = read_catalog(catalog)

@@ -16,7 +16,6 @@ from collections.abc import Callable
 
 from . import labels, onnx, template
 from .base import Detector, DetectorInput
-from .kinds import classify
 from .pool import detect_all
 
 DETECTORS: dict[str, Callable[[DetectorInput], Detector]] = {
@@ -25,4 +24,4 @@ DETECTORS: dict[str, Callable[[DetectorInput], Detector]] = {
     "labels": labels.create,
 }
 
-__all__ = ["DETECTORS", "Detector", "DetectorInput", "classify", "detect_all"]
+__all__ = ["DETECTORS", "Detector", "DetectorInput", "detect_all"]

@@ -8,7 +8,7 @@ from ..catalog import Catalog
 from ..model import ImageRecord, Instance, Manual
 from .expand import expand
 from .presence import see
-from .state import ImageTrace, Join, Kinds, Live, Units
+from .state import ImageTrace, Join, Live, TypeFacts, Units
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,15 +29,15 @@ def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -
 
     ``below`` gives, per instruction image, how many detections ``min_score`` dropped (for the record).
     """
-    kinds = Kinds.of(catalog)
+    facts = TypeFacts.of(catalog)
     live = Live()
     units = Units()
     instances: list[Instance] = []
     traces: list[ImageTrace] = []
     records: list[ImageRecord] = []
     for i, img in enumerate(manual.steps, start=1):
-        seen = see(live, kinds, i, img.detections, instances)
-        moved = expand(live, units, kinds, i, seen)
+        seen = see(live, facts, i, img.detections, instances)
+        moved = expand(live, units, facts, i, seen)
         present = tuple((a.root, seen.main_position.get(a.root, -1)) for a, _ in seen.present)
         traces.append(ImageTrace(i, present, tuple(seen.incorporated), tuple(moved)))
         records.append(ImageRecord(i, img.name, tuple(seen.records), below[i - 1] if below else 0))

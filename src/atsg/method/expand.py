@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..model import UnitOrigin
 from .presence import Seen
-from .state import Assembly, Join, Kinds, Live, Units, new_join
+from .state import Assembly, Join, Live, TypeFacts, Units, new_join
 
 
 def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
@@ -15,9 +15,9 @@ def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, 
     return join
 
 
-def expand(live: Live, units: Units, kinds: Kinds, image: int, seen: Seen) -> list[tuple[int, str]]:
+def expand(live: Live, units: Units, facts: TypeFacts, image: int, seen: Seen) -> list[tuple[int, str]]:
     """Add the units of ``image`` to ``units``; return the (root, type) of every part regrouped out."""
-    fastener, rank = kinds.fasteners, kinds.rank
+    fastener, rank = facts.fasteners, facts.rank
     new_body = [(a, p) for a, p in seen.new if a.type not in fastener]
     new_fasteners = [(a, p) for a, p in seen.new if a.type in fastener]
 
@@ -37,7 +37,7 @@ def expand(live: Live, units: Units, kinds: Kinds, image: int, seen: Seen) -> li
 
     def precedence(item: tuple[Assembly, int]) -> tuple[bool, int, int, int]:
         asm, pos = item
-        is_body, type_rank = kinds.precedence[asm.type]
+        is_body, type_rank = facts.precedence[asm.type]
         return (is_body, type_rank, asm.size, -pos)
 
     main, _ = max(inputs, key=precedence)
@@ -48,7 +48,7 @@ def expand(live: Live, units: Units, kinds: Kinds, image: int, seen: Seen) -> li
     # Step 5: a new body part of a type already joined onto this assembly, in an image that also joins
     # a type never joined onto it, was drawn late: it belongs after the earlier units of its type.
     regroup: dict[int, Join] = {}  # root of the part -> unit to insert after
-    if kinds.regroup and main.has_units:
+    if facts.regroup and main.has_units:
         before = main.joined_types
         if any(a.type not in before for a, _ in body):
             new_roots = {a.root for a, _ in new_body}

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..model import Detection, DetectionRecord, Fate, Instance, new_instance, new_record
-from .state import Assembly, Kinds, Live
+from .state import Assembly, Live, TypeFacts
 
 
 @dataclass(slots=True)
@@ -26,7 +26,7 @@ def _by_type(dets: tuple[Detection, ...], positions: list[int]) -> dict[str, lis
     return groups
 
 
-def see(live: Live, kinds: Kinds, image: int, dets: tuple[Detection, ...], instances: list[Instance]) -> Seen:
+def see(live: Live, facts: TypeFacts, image: int, dets: tuple[Detection, ...], instances: list[Instance]) -> Seen:
     """Match the detections of ``image`` against the live assemblies and return what is in the image.
 
     New parts are appended to ``instances`` and become live (lone) assemblies.
@@ -45,7 +45,7 @@ def see(live: Live, kinds: Kinds, image: int, dets: tuple[Detection, ...], insta
 
     # Step 2: a body detection of a part that a live assembly already holds is that part, up to the
     # number it holds; an assembly matched only here is present too.
-    fasteners = kinds.fasteners
+    fasteners = facts.fasteners
     rest = [p for p in range(len(dets)) if p not in fate and dets[p].label not in fasteners]
     for type_, positions in _by_type(dets, rest).items():
         holders = live.most_recent_first(live.holders, type_)

@@ -15,7 +15,7 @@ from ..model import Instance, UnitOrigin
 
 
 @dataclass(frozen=True, slots=True)
-class Kinds:
+class TypeFacts:
     """The per-type catalog facts pass 1 asks of every detection, as plain lookups built once per build:
     ``catalog[t].is_fastener`` goes through a mapping proxy and a property each time, which cost about
     a tenth of pass 1 at 100,000 parts."""
@@ -26,7 +26,7 @@ class Kinds:
     regroup: bool
 
     @classmethod
-    def of(cls, catalog: Catalog) -> Kinds:
+    def of(cls, catalog: Catalog) -> TypeFacts:
         return cls(frozenset(p.name for p in catalog.parts if p.is_fastener),
                    {p.name: p.precedence for p in catalog.parts}, {p.name: p.rank for p in catalog.parts},
                    catalog.regroup)

@@ -17,8 +17,8 @@ from itertools import groupby
 import numpy as np
 
 from ..catalog import Catalog
-from ..ingest.model import PARTS, STEP, InstructionImage
 from ..model import Detection
+from .model import PARTS, STEP, InstructionImage
 
 SHARE = 0.75  # of the catalog's types shown
 ONCE = 1.5  # detections per type shown, at most: a parts list shows each type about once

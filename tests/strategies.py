@@ -16,7 +16,7 @@ from typing import Any
 from hypothesis import strategies as st
 
 from atsg.catalog import Catalog, parse_catalog
-from atsg.model import Box, Detection, Image, Manual
+from atsg.model import Box, Detection, Image, ImageKind, Manual
 
 BODY_NAMES = ("base", "seat", "frame", "shelf", "leg", "panel")
 FASTENER_NAMES = ("screw", "bolt", "dowel")
@@ -129,7 +129,7 @@ def manuals(draw: st.DrawFn, catalog: Catalog, max_images: int = 7, max_detectio
     """Random detection sequences over ``catalog``'s types: parts pages, empty images, any order."""
     images: list[Image] = []
     for i in range(draw(st.integers(0, max_images)) or draw(st.integers(0, max_images))):
-        kind = draw(st.sampled_from(("step", "step", "step", "step", "parts")))
+        kind = draw(st.sampled_from((ImageKind.STEP,) * 4 + (ImageKind.PARTS,)))
         dets = draw(st.lists(detections(catalog.names), max_size=max_detections))
         images.append(Image(f"image-{i + 1}", tuple(dets), kind))
     return Manual(tuple(images), draw(st.sampled_from(("", "random"))))
@@ -172,7 +172,7 @@ def noisy(draw: st.DrawFn, manual: Manual, catalog: Catalog) -> Manual:
         if fault == "image" or not any(images):
             at = draw(st.integers(0, len(images)))
             images.insert(at, draw(st.lists(detections(catalog.names), max_size=3)) if draw(st.booleans()) else [])
-            kinds.insert(at, draw(st.sampled_from(("step", "parts"))))
+            kinds.insert(at, draw(st.sampled_from(tuple(ImageKind))))
             continue
         i = draw(st.sampled_from([k for k, im in enumerate(images) if im]))
         k = draw(st.integers(0, len(images[i]) - 1))

@@ -9,7 +9,7 @@ from atsg.errors import EmptyManualError, MissingActionError
 from atsg.method.collate import collate
 from atsg.method.pass1 import Pass1
 from atsg.method.state import Join
-from atsg.model import CorrectionKind, Detection, Image, Instance, Manual, UnitOrigin
+from atsg.model import CorrectionKind, Detection, Image, ImageKind, Instance, Manual, UnitOrigin
 from tests.handmade import CABINET, catalog, manual
 
 
@@ -137,7 +137,7 @@ def test_min_score_drops_weak_detections_before_the_method() -> None:
 
 
 def test_parts_pages_are_skipped_and_steps_numbered_from_one() -> None:
-    m = Manual((Image("parts", (Detection("door"),), "parts"),
+    m = Manual((Image("parts", (Detection("door"),), ImageKind.PARTS),
                 Image("s1", tuple(Detection(x) for x in ["side", "side", "top", "shelf", "shelf", "door"])),
                 Image("s2", tuple(Detection("screw") for _ in range(4)))))
     g = build(catalog(), m)
@@ -148,7 +148,7 @@ def test_an_empty_manual_is_an_error() -> None:
     with pytest.raises(EmptyManualError):
         build(catalog(), Manual(()))
     with pytest.raises(EmptyManualError):
-        build(catalog(), Manual((Image("p", (), "parts"),)))
+        build(catalog(), Manual((Image("p", (), ImageKind.PARTS),)))
 
 
 def test_a_pair_without_rule_names_the_pair() -> None:

@@ -1,5 +1,5 @@
-"""The HTML report without a browser: self-contained, faithful to the ATSG it shows, and tolerant of
-a plan.json whose shape moves on. The browser tests are in test_report_browser.py."""
+"""The HTML report without a browser: self-contained, faithful to the ATSG and the plan it shows, and
+never stopped by a plan.json it cannot read. The browser tests are in test_report_browser.py."""
 
 from __future__ import annotations
 
@@ -14,16 +14,17 @@ import pytest
 from typer.testing import CliRunner
 
 from atsg.cli import app
-from atsg.cli.report_cmd import find_images
 from atsg.io import atsg_json
+from atsg.io.run_folder import find_images
 from atsg.model import Atsg, NodeKind
+from atsg.plan.timeline import Lane, Plan
 from atsg.report import html as report_html
 from atsg.report import render
 from atsg.report.layout import layout, part_totals
 from atsg.report.manual import manual_view, picture
-from atsg.report.plan import read_plan
+from atsg.report.plan import plan_view
 from tests.corpus import CORPUS, built
-from tests.test_report_fixtures import pictures, plan_fixture, png, synthetic_graph
+from tests.test_report_fixtures import fixture_plan, pictures, plan_fixture, png, synthetic_graph
 
 runner = CliRunner()
 
@@ -47,12 +48,12 @@ def chair() -> Atsg:
 
 @pytest.fixture(scope="module")
 def chair_page(chair: Atsg) -> str:
-    return render(chair, plan_fixture(chair))
+    return render(chair, fixture_plan(chair))
 
 
 def test_the_page_is_self_contained(chair: Atsg) -> None:
     graph = synthetic_graph(30)
-    for page in (render(chair, plan_fixture(chair)), render(graph, plan_fixture(graph), pictures(graph))):
+    for page in (render(chair, fixture_plan(chair)), render(graph, fixture_plan(graph), pictures(graph))):
         assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", page, re.I)
         assert not re.search(r"<script[^>]*\ssrc=|<link\b|<iframe\b|@import|url\(\s*['\"]?(?:https?:)?//", page, re.I)
         assert "fetch(" not in page and "XMLHttpRequest" not in page
@@ -156,42 +157,46 @@ def test_a_regrouped_unit_is_badged(chair_page: str) -> None:
     assert len(re.findall(r"class='nd k[om] mr'", bands)) == 2  # the fifth caster and its motion
 
 
-# --- plan.json, read defensively ----------------------------------------------------------------------
-
-UNITS = frozenset({"u1", "u2", "u3"})
+# --- plan.json, as the planner's reader reads it -------------------------------------------------------
 
 
 def test_the_plan_fixture_reads_into_lanes_linked_to_units(chair: Atsg) -> None:
-    view = read_plan(plan_fixture(chair), frozenset(u.id for u in chair.units))
+    view = plan_view(fixture_plan(chair), frozenset(u.id for u in chair.units))
     assert view is not None
     assert [lane.arm for lane in view.lanes] == ["left", "right"]
     assert all(s.unit is not None for lane in view.lanes for s in lane.steps)
     assert view.tools == ("gripper", "wrench")
     assert view.makespan == max(s.end for lane in view.lanes for s in lane.steps)
     assert any(s.label == "screw" for lane in view.lanes for s in lane.steps)  # a motion shows its own name
-    assert ("makespan", f"{view.makespan:g}") in view.summary
+    assert view.summary[:5] == (("product", "office-chair"), ("cell", "dual-arm"), ("holding", "fixture"),
+                                ("scheduler", "fixture"), ("makespan", f"{view.makespan:g}"))
+    assert ("tool_changes", "left 0, right 0") in view.summary and not any(k == "optimal" for k, _ in view.summary)
 
 
-@pytest.mark.parametrize("plan", [
-    {"arms": {"left": [{"kind": "pick", "start": 0, "end": 2, "unit": "u1", "tool": "gripper"}]}},
-    {"arms": {"left": {"timeline": [{"primitive": "pick", "start": 0, "duration": 2, "task": 1}]}}},
-    {"arms": [{"name": "left", "steps": [{"action": "pick", "t0": 0, "t1": 2, "unit": "u1"}]}]},
-    {"timeline": [{"arm": "left", "kind": "pick", "start": 0, "end": 2, "unit": "u1"}]},
-])
-def test_other_plan_shapes_read_too(plan: dict[str, Any]) -> None:
-    view = read_plan(plan, UNITS)
+def test_steps_of_units_the_atsg_does_not_have_link_to_none(chair: Atsg) -> None:
+    view = plan_view(fixture_plan(chair), frozenset({"u1"}))
     assert view is not None
-    assert [lane.arm for lane in view.lanes] == ["left"]
-    (step,) = view.lanes[0].steps
-    assert (step.start, step.end, step.kind, step.unit) == (0.0, 2.0, "pick", "u1")
+    assert {s.unit for lane in view.lanes for s in lane.steps} == {"u1", None}
 
 
-@pytest.mark.parametrize("plan", [{}, {"arms": []}, {"arms": {"left": [{"start": "x"}]}}, {"arms": 3},
-                                  {"timeline": [{"arm": "l", "start": 5, "end": 1}]}])
-def test_a_plan_without_a_readable_timeline_is_left_out(plan: dict[str, Any], chair: Atsg) -> None:
-    assert read_plan(plan, UNITS) is None
-    page = render(chair, plan)
+def test_a_plan_without_steps_is_left_out(chair: Atsg) -> None:
+    empty = dataclasses.replace(fixture_plan(chair), lanes=(Lane("left", "gripper", ()),))
+    assert plan_view(empty, frozenset()) is None
+    page = render(chair, empty)
     assert 'id="no-plan"' in page and "holds no timeline" in page
+
+
+@pytest.mark.parametrize("text, fault", [
+    ('{"arms": {"left": [{"kind": "pick", "start": 0, "end": 2}]}}', "not a plan.json: no 'schema' field"),
+    ('{"schema": "atsg-plan/0"}', "schema 'atsg-plan/0' is not 'atsg-plan/1'"),
+    ('{"schema": "atsg-plan/1", "arms": []}', "not a plan.json: missing field 'metrics'"),
+])
+def test_a_plan_json_of_another_shape_is_named_on_the_page(tmp_path: Path, text: str, fault: str) -> None:
+    build_chair(tmp_path / "run")
+    (tmp_path / "run/plan.json").write_text(text)
+    assert runner.invoke(app, ["report", str(tmp_path / "run")]).exit_code == 0
+    page = (tmp_path / "run/report.html").read_text(encoding="utf-8")
+    assert f'id="no-plan">{tmp_path / "run/plan.json"}: {fault}'.replace("'", "&#x27;") in page
 
 
 def test_the_planners_own_plan_json_reads(chair: Atsg) -> None:
@@ -200,8 +205,8 @@ def test_the_planners_own_plan_json_reads(chair: Atsg) -> None:
     from atsg.plan import make_plan, parse_cell, plan_json
 
     cell = Path(__file__).resolve().parents[1] / "src/atsg/plan/cells/dual-arm.yaml"
-    data = plan_json.dump(make_plan(chair, parse_cell(yaml.safe_load(cell.read_text())), "list"))
-    view = read_plan(data, frozenset(u.id for u in chair.units))
+    plan: Plan = plan_json.load(plan_json.dump(make_plan(chair, parse_cell(yaml.safe_load(cell.read_text())), "list")))
+    view = plan_view(plan, frozenset(u.id for u in chair.units))
     assert view is not None and len(view.lanes) == 2
     linked = {s.unit for lane in view.lanes for s in lane.steps}
     assert linked == {u.id for u in chair.units}

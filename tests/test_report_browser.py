@@ -20,7 +20,7 @@ from atsg.io import atsg_json
 from atsg.model import Atsg, NodeKind
 from atsg.report import render
 from tests.corpus import CORPUS
-from tests.test_report_fixtures import pictures, plan_fixture, synthetic_graph
+from tests.test_report_fixtures import fixture_plan, pictures, plan_fixture, synthetic_graph
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -232,7 +232,7 @@ def test_the_slider_steps_through_the_plan(chair: Page, chair_run: Path, shots: 
 def synth_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Atsg, Path]:
     graph = synthetic_graph(30)
     path = tmp_path_factory.mktemp("synth") / "report.html"
-    path.write_text(render(graph, plan_fixture(graph), pictures(graph)), encoding="utf-8")
+    path.write_text(render(graph, fixture_plan(graph), pictures(graph)), encoding="utf-8")
     return graph, path
 
 
@@ -259,7 +259,7 @@ def test_a_thousand_image_manual_opens_and_answers_within_2_seconds(browser: Any
     graph = synthetic_graph(1000)
     assert len(graph.images) == 1000
     path = tmp_path / "report.html"
-    path.write_text(render(graph, plan_fixture(graph), pictures(graph)), encoding="utf-8")
+    path.write_text(render(graph, fixture_plan(graph), pictures(graph)), encoding="utf-8")
     # From navigation start to the first frame painted after the page's script finished, best of three
     # loads: the machine is shared, and what is measured is the page, not the neighbours.
     times: list[float] = []
@@ -294,12 +294,12 @@ def test_the_planners_own_plan_drives_the_slider(browser: Any, chair_run: Path, 
 
     graph = atsg_json.read(chair_run / "atsg.json")
     cell = Path(__file__).resolve().parents[1] / "src/atsg/plan/cells/dual-arm.yaml"
-    data = plan_json.dump(make_plan(graph, parse_cell(yaml.safe_load(cell.read_text())), "list"))
+    plan = plan_json.load(plan_json.dump(make_plan(graph, parse_cell(yaml.safe_load(cell.read_text())), "list")))
     path = tmp_path / "report.html"
-    path.write_text(render(graph, data), encoding="utf-8")
+    path.write_text(render(graph, plan), encoding="utf-8")
     page = Page(browser, path)
     page.page.locator("#tabb-plan").click()
-    half = data["metrics"]["makespan"] / 2
+    half = plan.metrics.makespan / 1000 / 2
     page.page.locator("#time").evaluate("(el, t) => { el.value = t; el.dispatchEvent(new Event('input')); }", half)
     current = (page.page.locator("body").get_attribute("data-current") or "").split()
     assert current and all(c in {u.id for u in graph.units} for c in current)

@@ -16,6 +16,7 @@ from typing import Any
 import atsg
 from atsg.catalog import Catalog, parse_catalog
 from atsg.model import Atsg, Detection, Image, Manual
+from atsg.plan import Plan, plan_json
 
 PIC_W, PIC_H = 480, 360
 
@@ -114,9 +115,18 @@ def plan_fixture(graph: Atsg) -> dict[str, Any]:
             lanes[arm].append(step)
             t += d
     return {"schema": "atsg-plan/1", "product": graph.product, "cell": "dual-arm", "holding": "fixture",
-            "scheduler": "fixture", "metrics": {"makespan": t, "tool_changes": {"left": 0, "right": 0}},
+            "scheduler": "fixture", "metrics": {"makespan": t, "lower_bound": t, "critical_path": t, "total_work": t,
+                                                "ratio": 1.0, "bound": t, "gap": 0.0, "optimal": None,
+                                                "solve_time": 0.0, "status": "",
+                                                "tool_changes": {"left": 0, "right": 0},
+                                                "idle": {"left": 0.0, "right": 0.0}},
             "critical_path": [u.id for u in graph.units],
             "arms": [{"arm": a, "start_tool": tools[a], "timeline": steps} for a, steps in lanes.items()]}
+
+
+def fixture_plan(graph: Atsg) -> Plan:
+    """Return :func:`plan_fixture` as the planner's reader reads it."""
+    return plan_json.load(plan_fixture(graph))
 
 
 def test_the_synthetic_manual_builds_one_consistent_product() -> None:

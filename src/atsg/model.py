@@ -44,6 +44,13 @@ class UnitOrigin(StrEnum):
     COUNT_ADDED = "count-added"
 
 
+class ImageKind(StrEnum):
+    """What an image of the manual shows: an assembly step, or a parts list (skipped by the method)."""
+
+    STEP = "step"
+    PARTS = "parts"
+
+
 class NodeKind(StrEnum):
     OBJECT = "object"
     MOTION = "motion"
@@ -79,11 +86,11 @@ class Detection:
 
 @dataclass(frozen=True, slots=True)
 class Image:
-    """One image of the manual; only ``kind == "step"`` images take part in the method."""
+    """One image of the manual; only ``ImageKind.STEP`` images take part in the method."""
 
     name: str
     detections: tuple[Detection, ...] = ()
-    kind: str = "step"
+    kind: ImageKind = ImageKind.STEP
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,7 +103,7 @@ class Manual:
     @property
     def steps(self) -> tuple[Image, ...]:
         """The instruction images, in order; the method numbers them 1, 2, ..."""
-        return tuple(im for im in self.images if im.kind == "step")
+        return tuple(im for im in self.images if im.kind is ImageKind.STEP)
 
     def above(self, min_score: float) -> Manual:
         """Return the manual without detections scoring below ``min_score``."""

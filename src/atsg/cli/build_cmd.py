@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Annotated
 
@@ -11,23 +10,10 @@ import typer
 from ..errors import EmptyManualError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import read_detections
-from ..io.files import Content, write_as_made
 from ..method import build as build_atsg
-from ..model import Atsg
-from ..outputs import EXPORTERS, RENDER_LIMIT, RENDERED, RENDERERS, not_rendered, should_render
+from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
+from ..pipeline.write import write_atsg
 from .common import EXIT_INCONSISTENT, handled, keep_until_exit
-
-
-def write_outputs(graph: Atsg, out: Path, render: bool | None) -> list[str]:
-    """Write every registered output of ``graph`` into ``out`` atomically; return the names written."""
-    def made() -> Iterator[dict[str, Content]]:  # each output is written while the next is made
-        for name, fn in EXPORTERS.items():
-            yield {name: fn(graph)}
-        if should_render(graph, render):
-            for renderer in RENDERERS.values():
-                yield renderer(graph)
-
-    return write_as_made(out, made())
 
 
 @handled
@@ -50,7 +36,7 @@ def build(
         raise exc.with_path(detections) from None
     if render is None and not should_render(graph, None):
         typer.echo(not_rendered(graph))
-    written = write_outputs(graph, out, render)
+    written = write_atsg(graph, out, render)
     keep_until_exit((cat, manual, graph))
     verdict = "consistent" if graph.consistent else "NOT consistent"
     typer.echo(f"{graph.product}: {len(graph.units)} units, {len(graph.nodes)} nodes, {verdict}; "

@@ -1,100 +1,31 @@
-"""``atsg run``: a manual's pages in, the ATSG out: ingest, detect, build, and draw what was found.
+"""``atsg run``: a manual's pages in, the ATSG and its plan out (:func:`atsg.pipeline.run_manual`).
 
-Writes into ``--out`` (atomically, all or nothing): ``images/`` (the instruction images, so a person can
-check the split), ``images.json`` (where each came from), ``detections.json`` (the format ``atsg build``
-reads), ``overlays/`` (each image with its detections and the ATSG's corrections), and everything
-``atsg build`` writes (atsg.json, report.md, drawings).
+Writes into ``--out`` stage by stage, each stage's files at once: ``images/`` (the instruction images, so a
+person can check the split), ``images.json`` (where each came from), ``detections.json`` (the format
+``atsg build`` reads), ``overlays/`` (each image with its detections, then with the ATSG's corrections),
+everything ``atsg build`` writes (atsg.json, report.md, drawings), the plan, and ``run.json`` (the stages
+done). A stage that cannot run stops the run (one line, exit 2) and the earlier stages' files stay.
 """
 
 from __future__ import annotations
 
-import io
-import json
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from ..errors import EmptyManualError, InputError, MissingActionError
-from ..io.catalog import read_catalog
-from ..io.detections import dump_detections
-from ..io.files import AtomicDir, write_files
-from ..method import build as build_atsg
-from ..model import Atsg, Image, Manual
+from ..detect.registry import DETECTOR_NAMES
+from ..errors import AtsgError
 from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
-from .build_cmd import write_outputs
-from .common import EXIT_INCONSISTENT, handled
+from ..plan.cell import BUNDLED_CELLS
+from .common import EXIT_INCONSISTENT, handled, keep_until_exit
 
-if TYPE_CHECKING:  # detection and ingest load numpy, OpenCV, pdfium: the functions below import them
+if TYPE_CHECKING:
     from rich.console import Console
     from rich.progress import Progress
 
-    from ..ingest import InstructionImage
-
-IMAGES_SCHEMA = "atsg-images/1"
-# typer builds every command's help at start-up: the names of atsg.detect.DETECTORS, written out so that
-# no other command imports the detectors (an unknown --detector is answered from the registry itself).
-DETECTOR_NAMES = "template, onnx, labels"
-
-
-def parse_parts_pages(value: str) -> tuple[bool, set[int]]:
-    """Return (detect automatically?, page numbers) for ``--parts-pages`` = auto | none | 1,2,..."""
-    v = value.strip().lower()
-    if v == "auto":
-        return True, set()
-    if v == "none":
-        return False, set()
-    try:
-        pages = {int(x) for x in v.split(",") if x.strip()}
-    except ValueError:
-        raise InputError(f"--parts-pages: {value!r} is not 'auto', 'none' or page numbers like 1,2") from None
-    if not pages or min(pages) < 1:
-        raise InputError(f"--parts-pages: {value!r} needs page numbers from 1")
-    return False, pages
-
-
-def png(pixels: Any) -> bytes:
-    """Return the PNG bytes of an RGB array."""
-    from PIL import Image as PILImage
-
-    buf = io.BytesIO()
-    PILImage.fromarray(pixels).save(buf, format="PNG")
-    return buf.getvalue()
-
-
-def images_json(images: list[InstructionImage], kinds: list[str], source: Path, dpi: float) -> str:
-    """Return ``images.json``: where each instruction image came from, for a person and for ``atsg eval``."""
-    from ..ingest import PARTS
-
-    steps = 0
-    rows = []
-    for im, kind in zip(images, kinds, strict=True):
-        steps += kind != PARTS
-        rows.append({"image": im.name, "file": f"images/{im.name}.png", "page": im.page, "page_name": im.page_name,
-                     "region": list(im.region), "kind": kind, "step": steps if kind != PARTS else None})
-    return json.dumps({"schema": IMAGES_SCHEMA, "source": str(source), "dpi": dpi, "images": rows}, indent=1) + "\n"
-
-
-def run_files(graph: Atsg, manual: Manual, images: list[InstructionImage], source: Path,
-              dpi: float) -> dict[str, bytes | str]:
-    """Return the files ``atsg run`` writes besides ``atsg build``'s: images, overlays, detections."""
-    from ..ingest import PARTS
-    from ..render.overlay import marks_for, overlay
-
-    files: dict[str, bytes | str] = {
-        "detections.json": json.dumps(dump_detections(manual), indent=1) + "\n",
-        "images.json": images_json(images, [im.kind for im in manual.images], source, dpi),
-    }
-    step = 0
-    for im, page in zip(manual.images, images, strict=True):
-        files[f"images/{im.name}.png"] = png(page.pixels)
-        if im.kind == PARTS:
-            files[f"overlays/{im.name}.png"] = overlay(page.pixels, im.detections)
-        else:
-            step += 1
-            marks, lines = marks_for(graph, step, im.detections)
-            files[f"overlays/{im.name}.png"] = overlay(page.pixels, im.detections, marks, lines)
-    return files
+    from ..io.run_folder import StageRecord
 
 
 def _progress(console: Console) -> Progress:
@@ -109,7 +40,7 @@ def run(
     manual: Annotated[Path, typer.Argument(help="The manual: a PDF, a folder of page images, or a YAML manifest.")],
     catalog: Annotated[Path, typer.Option("--catalog", "-c", help="The product's catalog (YAML).")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write images, detections, overlays, ATSG.")],
-    detector: Annotated[str, typer.Option(help=f"One of: {DETECTOR_NAMES}.")] = "template",
+    detector: Annotated[str, typer.Option(help=f"One of: {', '.join(DETECTOR_NAMES)}.")] = "template",
     model: Annotated[Path | None, typer.Option(help="The ONNX model (--detector onnx).")] = None,
     labels: Annotated[Path | None, typer.Option(help="The label file or folder (--detector labels).")] = None,
     classes: Annotated[Path | None, typer.Option(help="The class list of YOLO txt labels.")] = None,
@@ -125,81 +56,48 @@ def run(
     render: Annotated[bool | None, typer.Option(
         "--render/--no-render", help=f"Write {RENDERED} (default: only up to {RENDER_LIMIT} nodes).")] = None,
     cell: Annotated[str, typer.Option(
-        "--cell", help="Plan the built ATSG for this robot cell (as 'atsg plan --cell'), or 'none'.")] = "dual-arm",
+        "--cell", help="Plan the built ATSG for this robot cell (a cell YAML, or a bundled cell: "
+                       f"{', '.join(BUNDLED_CELLS)}), or 'none'.")] = "dual-arm",
 ) -> None:
     """Read a manual's pages, detect the parts in each instruction image, build the ATSG and plan it."""
     from rich.console import Console
 
-    from .plan_cmd import read_cell
+    from ..pipeline import Hooks, RunOptions, run_manual
+    from ..plan.summary import summary
 
-    # Read the cell first: a bad cell is bad input, found before any work is done or written.
-    the_cell = None if cell == "none" else read_cell(cell)
+    options = RunOptions(detector=detector, model=model, labels=labels, classes=classes, threshold=threshold,
+                         dpi=dpi, gutter=gutter, parts_pages=parts_pages, jobs=jobs, min_score=min_score,
+                         render=render, cell=None if cell == "none" else cell)
+    written: list[StageRecord] = []
+    with _progress(Console(stderr=True)) as progress:
+        def counter(what: str, total: int | None) -> Callable[[], None]:
+            task = progress.add_task(what, total=total)
+            return lambda: progress.advance(task)
 
-    from ..detect import DETECTORS, DetectorInput, detect_all
-    from ..ingest import PARTS, instruction_images
-    from ..ingest.pagekinds import classify
-
-    auto, listed = parse_parts_pages(parts_pages)
-    cat = read_catalog(catalog)
-    if detector not in DETECTORS:
-        raise InputError(f"--detector: unknown detector {detector!r}; choose from {', '.join(DETECTORS)}")
-    det = DETECTORS[detector](DetectorInput(cat, catalog, model, labels, classes, threshold))
-    console = Console(stderr=True)
-    for part in cat.parts:
-        if detector == "template" and not part.templates:
-            typer.echo(f"warning: {part.name} has no template image: the template detector cannot see it", err=True)
-    with _progress(console) as progress:
-        task = progress.add_task("pages")
-        images = instruction_images(manual, dpi, gutter, lambda: progress.advance(task))
-        check = getattr(det, "check", None)
-        warnings: list[str] = check(images) if callable(check) else []
-        task = progress.add_task("images", total=len(images))
-        found = detect_all(det, images, jobs, lambda _: progress.advance(task))
-    images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=frozenset(listed))
-    the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
-                        str(manual))
-    try:
-        graph = build_atsg(cat, the_manual, min_score=min_score)
-    except MissingActionError as exc:
-        # Detected, not typed: a missed or false detection may ask for a pair the product never joins.
-        raise MissingActionError(exc.main, exc.part, catalog) if detector == "labels" else InputError(
-            f"{exc.message}; the {detector} detector's findings asked for this pair: if the product never "
-            "joins them, a part was missed or falsely detected (try --threshold, or --detector labels with "
-            "corrected detections)", catalog) from None
-    except EmptyManualError as exc:
-        raise EmptyManualError(f"{exc.message}; {len(images)} image(s) were all taken as parts lists "
-                               "(see --parts-pages)", manual) from None
-    prob = None
-    if the_cell is not None and graph.consistent:
-        from ..plan import problem
+        def warn(text: str) -> None:
+            typer.echo(f"warning: {text}", err=True)
 
         try:
-            prob = problem(graph, the_cell[0])
-        except InputError as exc:
-            raise exc.with_path(the_cell[1]) from None
+            result = run_manual(manual, catalog, out, options, Hooks(counter, warn, written.append))
+        except AtsgError:
+            if written:  # the stages before the one that stopped the run keep their files: say where
+                typer.echo(f"kept {', '.join(f for s in written for f in s.files)} in {out}")
+            raise
+    graph = result.graph
+    keep_until_exit(result)
     if render is None and not should_render(graph, None):
         typer.echo(not_rendered(graph))
-    files = run_files(graph, the_manual, images, manual, dpi)
-    with AtomicDir(out) as stage:
-        write_files(stage, files)
-        written = write_outputs(graph, stage, render)
-    n_det = sum(len(d) for d in found)
-    parts = sum(k == PARTS for k in kinds)
     verdict = "consistent" if graph.consistent else "NOT consistent"
-    typer.echo(f"{graph.product}: {len(images)} images ({parts} parts list), {n_det} detections, "
-               f"{len(graph.units)} units, {verdict}; wrote images/, overlays/, detections.json, "
-               f"{', '.join(written)} to {out}")
-    for w in (*warnings, *graph.warnings):
+    atsg_files = [f for s in result.stages if s.stage == "build" for f in s.files if f != "overlays/"]
+    typer.echo(f"{graph.product}: {len(result.manual.images)} images ({result.parts_lists} parts list), "
+               f"{result.detections} detections, {len(graph.units)} units, {verdict}; wrote images/, overlays/, "
+               f"detections.json, {', '.join(atsg_files)} to {out}")
+    for w in graph.warnings:
         typer.echo(f"warning: {w}", err=True)
     if not graph.consistent:
         raise typer.Exit(EXIT_INCONSISTENT)
-    if prob is not None:
-        from ..plan import Options, schedule
-        from .plan_cmd import summary, write_plan
-        from .report_cmd import write_report
-
-        planned = schedule(prob, "cpsat", Options())
-        typer.echo(f"{summary(planned)}; wrote {', '.join(write_plan(prob, planned, out))}")
-        if (out / "report.html").exists():
-            typer.echo(f"updated {write_report(out)}")
-
+    if result.plan is not None:
+        plan_files = [f for s in result.stages if s.stage == "plan" for f in s.files if f != "report.html"]
+        typer.echo(f"{summary(result.plan)}; wrote {', '.join(plan_files)}")
+        if result.report is not None:
+            typer.echo(f"updated {result.report}")

@@ -17,6 +17,25 @@ class Detector(Protocol):
 
     def __call__(self, image: InstructionImage) -> tuple[Detection, ...]: ...
 
+    def check(self, images: list[InstructionImage]) -> list[str]:
+        """Return warnings about the detector's inputs against these images, before any is detected;
+        raise when they cannot be used at all."""
+        ...
+
+    def single_threaded(self) -> None:
+        """Use one thread from now on (each ``--jobs`` worker process then uses one core)."""
+        ...
+
+
+class DetectorBase:
+    """What a detector that needs neither does: no warnings before detecting, nothing to set for one thread."""
+
+    def check(self, images: list[InstructionImage]) -> list[str]:
+        return []
+
+    def single_threaded(self) -> None:
+        return None
+
 
 @dataclass(frozen=True, slots=True)
 class DetectorInput:

@@ -22,7 +22,7 @@ from ..ingest.model import InstructionImage
 from ..io.detections import parse_detections
 from ..io.files import read_json, read_text, read_yaml
 from ..model import Detection
-from .base import DetectorInput
+from .base import DetectorBase, DetectorInput
 from .labelfmt import Labels, LabelSet, parse_classes, parse_coco, parse_labelme, parse_yolo, stem
 from .nms import reading_order
 
@@ -102,7 +102,7 @@ def _scaled(d: Detection, w: float, h: float) -> Detection:
     return Detection(d.label, d.score, (x1 * w, y1 * h, x2 * w, y2 * h))
 
 
-class LabelsDetector:
+class LabelsDetector(DetectorBase):
     """Looks each instruction image up by name, else its page by name (sharing the page's boxes out)."""
 
     def __init__(self, labels: LabelSet, source: str) -> None:

@@ -18,7 +18,7 @@ from ..catalog import Catalog
 from ..errors import AtsgError, DetectorError
 from ..ingest.model import InstructionImage
 from ..model import Detection
-from .base import DetectorInput
+from .base import DetectorBase, DetectorInput
 from .nms import reading_order
 from .yolo import decode, layout, letterbox
 
@@ -70,7 +70,7 @@ def _input_size(shape: list[Any], meta: dict[str, str], path: Path) -> tuple[int
     return int(w), int(h)
 
 
-class OnnxDetector:
+class OnnxDetector(DetectorBase):
     """A YOLO ONNX model and the catalog types its classes stand for."""
 
     def __init__(self, path: Path, names: tuple[str, ...], size: tuple[int, int], kind: str,

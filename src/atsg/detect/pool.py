@@ -25,9 +25,7 @@ _worker: Detector | None = None
 def _init(detector: Detector) -> None:
     global _worker
     cv2.setNumThreads(1)
-    single = getattr(detector, "single_threaded", None)
-    if callable(single):
-        single()
+    detector.single_threaded()
     _worker = detector
 
 

@@ -23,7 +23,7 @@ from ..errors import AtsgError, DetectorError
 from ..ingest.folder import read_image
 from ..ingest.model import InstructionImage, grey
 from ..model import Detection
-from .base import DetectorInput
+from .base import DetectorBase, DetectorInput
 from .callouts import callouts, inside
 from .chamfer import MatchOptions, Pose, Template, distinct_poses, ink_of, make_pose
 from .explain import explain_away
@@ -39,7 +39,7 @@ _KEEP_BYTES = 8 * 2**20  # bytes of one pose kept between images
 _BUDGET = 384 * 2**20  # bytes of poses kept in all
 
 
-class TemplateDetector:
+class TemplateDetector(DetectorBase):
     """Chamfer template matching over scales and poses; see the module's docstring."""
 
     def __init__(self, templates: tuple[Template, ...], thresholds: Mapping[str, float],

@@ -23,6 +23,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from ..errors import AtsgError, ManualError
 from ..io.files import read_yaml
+from ..model import ImageKind
 from ..validation import describe
 from .folder import read_image
 from .model import Page, Region, RegionSpec
@@ -58,6 +59,10 @@ class _Manifest(BaseModel):
     source: str | None = None
     dpi: float | None = Field(default=None, gt=0, le=1200)
     pages: list[_Page] = Field(min_length=1)
+
+
+def _kind(kind: str | None) -> ImageKind | None:
+    return None if kind is None else ImageKind(kind)
 
 
 def _check_box(values: list[int], where: str) -> Region:
@@ -102,7 +107,7 @@ class ManifestPages:
         for k, r in enumerate(p.regions):
             try:
                 if isinstance(r, _Region):
-                    specs.append(RegionSpec(_check_box(r.box, f"pages.{i}.regions.{k}"), r.kind, r.name))
+                    specs.append(RegionSpec(_check_box(r.box, f"pages.{i}.regions.{k}"), _kind(r.kind), r.name))
                 else:
                     specs.append(RegionSpec(_check_box(r, f"pages.{i}.regions.{k}")))
             except AtsgError as exc:
@@ -127,4 +132,4 @@ class ManifestPages:
                 if spec.box[2] > w or spec.box[3] > h:
                     raise ManualError(f"pages.{i}.regions.{k}: {list(spec.box)} lies outside the page "
                                       f"({w} x {h} pixels)", self.path)
-            yield Page(p.page or i + 1, name, pixels, source, regions, p.kind, p.split)
+            yield Page(p.page or i + 1, name, pixels, source, regions, _kind(p.kind), p.split)

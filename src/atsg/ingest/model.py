@@ -11,11 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..model import ImageKind
+
 Pixels = npt.NDArray[np.uint8]
 Region = tuple[int, int, int, int]  # x1, y1, x2, y2 in page pixels, x2/y2 exclusive
 
-STEP = "step"
-PARTS = "parts"
+STEP = ImageKind.STEP
+PARTS = ImageKind.PARTS
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,7 +25,7 @@ class RegionSpec:
     """A region a manifest names on its page: the box, and optionally its kind and its name."""
 
     box: Region
-    kind: str | None = None
+    kind: ImageKind | None = None
     name: str | None = None
 
 
@@ -37,7 +39,7 @@ class Page:
     pixels: Pixels
     source: str
     regions: tuple[RegionSpec, ...] | None = None
-    kind: str | None = None
+    kind: ImageKind | None = None
     split: bool = True
 
 
@@ -50,7 +52,7 @@ class InstructionImage:
     page: int
     region: Region
     pixels: Pixels
-    kind: str | None = None
+    kind: ImageKind | None = None
     page_name: str = ""
     page_size: tuple[int, int] = (0, 0)
 

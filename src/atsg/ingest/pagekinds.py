@@ -17,7 +17,8 @@ from itertools import groupby
 import numpy as np
 
 from ..catalog import Catalog
-from ..model import Detection
+from ..errors import InputError
+from ..model import Detection, ImageKind
 from .model import PARTS, STEP, InstructionImage
 
 SHARE = 0.75  # of the catalog's types shown
@@ -64,7 +65,7 @@ def join_images(images: Sequence[InstructionImage], found: Sequence[Found]) -> t
 
 
 def classify(images: Sequence[InstructionImage], found: Sequence[Found], catalog: Catalog, *, auto: bool = True,
-             parts_pages: frozenset[int] = frozenset()) -> tuple[list[InstructionImage], list[Found], list[str]]:
+             parts_pages: frozenset[int] = frozenset()) -> tuple[list[InstructionImage], list[Found], list[ImageKind]]:
     """Return the images (a parts-list page joined into one), their detections, and each image's kind.
 
     A kind set on the image (by a manifest) is kept; pages in ``parts_pages`` are parts lists; with
@@ -72,7 +73,7 @@ def classify(images: Sequence[InstructionImage], found: Sequence[Found], catalog
     """
     out_images: list[InstructionImage] = []
     out_found: list[Found] = []
-    kinds: list[str] = []
+    kinds: list[ImageKind] = []
     leading = True
     indexed = list(enumerate(images))
     for page, group in groupby(indexed, key=lambda pair: pair[1].page):
@@ -101,3 +102,19 @@ def classify(images: Sequence[InstructionImage], found: Sequence[Found], catalog
             out_found.extend(fs)
             kinds.extend(STEP for _ in ims)
     return out_images, out_found, kinds
+
+
+def parse_parts_pages(value: str) -> tuple[bool, frozenset[int]]:
+    """Return (detect automatically?, page numbers) for ``--parts-pages`` = auto | none | 1,2,..."""
+    v = value.strip().lower()
+    if v == "auto":
+        return True, frozenset()
+    if v == "none":
+        return False, frozenset()
+    try:
+        pages = frozenset(int(x) for x in v.split(",") if x.strip())
+    except ValueError:
+        raise InputError(f"--parts-pages: {value!r} is not 'auto', 'none' or page numbers like 1,2") from None
+    if not pages or min(pages) < 1:
+        raise InputError(f"--parts-pages: {value!r} needs page numbers from 1")
+    return False, pages

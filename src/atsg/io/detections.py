@@ -11,6 +11,7 @@ A bare string is a detection with score 1.0 and no box. Labels are catalog types
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
@@ -19,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from ..catalog import Catalog
 from ..errors import AtsgError, FileFormatError
 from ..gcpause import collector_paused
-from ..model import Detection, Image, Manual, new_detection
+from ..model import Detection, Image, ImageKind, Manual, new_detection
 from ..validation import describe
 from .files import read_json
 
@@ -63,7 +64,18 @@ class _File(BaseModel):
 _FILE_KEYS = frozenset(_File.model_fields)
 _IMAGE_KEYS = frozenset(_Image.model_fields)
 _DET_KEYS = frozenset(_Det.model_fields)
-_KINDS = frozenset(get_args(_Image.model_fields["kind"].annotation))
+_KINDS = {k: ImageKind(k) for k in get_args(_Image.model_fields["kind"].annotation)}
+
+
+class _AsWritten(dict[str, str]):
+    """Labels taken as the types they name, for a file read without a catalog (a run's own detections)."""
+
+    def get(self, label: str, default: Any = None) -> Any:
+        return label or default
+
+
+def _types(catalog: Catalog | None) -> Mapping[str, str]:
+    return catalog.label_types if catalog is not None else _AsWritten()
 
 
 def _number(x: object) -> bool:
@@ -71,7 +83,7 @@ def _number(x: object) -> bool:
     return t is float or t is int  # exactly: a bool is an int to Python but not a number to the format
 
 
-def _well_formed(data: object, catalog: Catalog) -> Manual | None:
+def _well_formed(data: object, catalog: Catalog | None) -> Manual | None:
     """Return the :class:`Manual` of a document that is plainly well formed, in one pass; ``None`` for
     anything else, which the models of :func:`parse_detections` then judge and word.
 
@@ -86,7 +98,7 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
     source, raw_images = data.get("source", ""), data.get("images")
     if type(source) is not str or type(raw_images) is not list:
         return None
-    labels = catalog.label_types
+    labels = _types(catalog)
     images: list[Image] = []
     for i, im in enumerate(raw_images):
         if type(im) is not dict or not im.keys() <= _IMAGE_KEYS:
@@ -118,17 +130,19 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
             if type_ is None:  # unknown or empty: the models and the catalog say which, and where
                 return None
             dets.append(new_detection(type_, score, box))
-        images.append(Image(name or f"image-{i + 1}", tuple(dets), kind))
+        images.append(Image(name or f"image-{i + 1}", tuple(dets), _KINDS[kind]))
     return Manual(tuple(images), source)
 
 
-def parse_detections(data: object, catalog: Catalog) -> Manual:
-    """Validate loaded JSON against the format and the catalog's labels; return the :class:`Manual`."""
+def parse_detections(data: object, catalog: Catalog | None) -> Manual:
+    """Validate loaded JSON against the format and the catalog's labels; return the :class:`Manual`.
+
+    Without a catalog, each label is taken as the type it names (a run folder's own detections)."""
     manual = _well_formed(data, catalog)
     return manual if manual is not None else _by_models(data, catalog)
 
 
-def _by_models(data: object, catalog: Catalog) -> Manual:
+def _by_models(data: object, catalog: Catalog | None) -> Manual:
     """Return the :class:`Manual` of ``data`` as the pydantic models judge it: every fault raised, with
     where it is."""
     try:
@@ -143,17 +157,18 @@ def _by_models(data: object, catalog: Catalog) -> Manual:
             name = known.get(d.label)
             if name is None:
                 try:
-                    name = known[d.label] = catalog.resolve(d.label)
+                    name = known[d.label] = d.label if catalog is None else catalog.resolve(d.label)
                 except AtsgError as exc:
                     raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
             box = None if d.box is None else (d.box[0], d.box[1], d.box[2], d.box[3])
             dets.append(new_detection(name, d.score, box))
-        images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind))
+        images.append(Image(im.image or f"image-{i + 1}", tuple(dets), ImageKind(im.kind)))
     return Manual(tuple(images), raw.source)
 
 
-def read_detections(path: str | Path, catalog: Catalog) -> Manual:
-    """Read a detections file; every fault is raised naming ``path``."""
+def read_detections(path: str | Path, catalog: Catalog | None) -> Manual:
+    """Read a detections file (labels resolved by ``catalog``; see :func:`parse_detections` for ``None``);
+    every fault is raised naming ``path``."""
     try:
         with collector_paused():  # a value per detection, a few hundred thousand in all: see there
             manual = parse_detections(read_json(path), catalog)
@@ -174,6 +189,6 @@ def dump_detections(manual: Manual) -> dict[str, Any]:
 
     return {
         "source": manual.source,
-        "images": [{"image": im.name, "kind": im.kind, "detections": [det(d) for d in im.detections]}
+        "images": [{"image": im.name, "kind": im.kind.value, "detections": [det(d) for d in im.detections]}
                    for im in manual.images],
     }

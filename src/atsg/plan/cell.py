@@ -21,13 +21,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
+from pathlib import Path
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from ..errors import CellError
+from ..errors import AtsgError, CellError
+from ..io.files import read_yaml
 
 TICKS = 1000  # ticks per second
+# The cells shipped in the package (``--cell NAME``), by name: the folder is the registry.
+BUNDLED_DIR = Path(__file__).resolve().parent / "cells"
+BUNDLED_CELLS = tuple(sorted(p.stem for p in BUNDLED_DIR.glob("*.yaml")))
 
 
 def ticks(seconds: float) -> int:
@@ -188,3 +193,17 @@ def parse_cell(data: object) -> Cell:
     d = raw.durations
     return Cell(raw.cell, tuple(arms), ticks(raw.tool_change), ticks(d.pick), ticks(d.move), ticks(d.release),
                 motions, holding)
+
+
+def read_cell(cell: str | Path) -> tuple[Cell, str]:
+    """Return the cell at path ``cell``, or the bundled cell of that name, and where it was read from
+    (the path, or ``NAME (bundled)``); raise a one-line error naming that place."""
+    path = Path(cell)
+    if not path.exists() and str(cell) in BUNDLED_CELLS:
+        data, where = read_yaml(BUNDLED_DIR / f"{cell}.yaml"), f"{cell} (bundled)"
+    else:
+        data, where = read_yaml(path), str(path)
+    try:
+        return parse_cell(data), where
+    except AtsgError as exc:
+        raise exc.with_path(where) from None

@@ -35,28 +35,13 @@ def _prim(p: Primitive) -> dict[str, Any]:
 
 def dump(plan: Plan, problem: Problem | None = None) -> dict[str, Any]:
     """Return the JSON value of ``plan``; with ``problem``, also the tasks it schedules."""
-    m = plan.metrics
-    names = [lane.arm for lane in plan.lanes]
     out: dict[str, Any] = {
         "schema": SCHEMA,
         "product": plan.product,
         "cell": plan.cell,
         "holding": plan.holding.value,
         "scheduler": plan.scheduler,
-        "metrics": {
-            "makespan": seconds(m.makespan),
-            "lower_bound": seconds(m.lower_bound),
-            "critical_path": seconds(m.critical_path),
-            "total_work": seconds(m.total_work),
-            "ratio": round(m.ratio, 4),
-            "bound": seconds(m.bound),
-            "gap": round(m.gap, 4),
-            "optimal": m.optimal,
-            "solve_time": round(m.solve_time, 3),
-            "status": m.status,
-            "tool_changes": dict(zip(names, m.tool_changes, strict=True)),
-            "idle": {a: seconds(t) for a, t in zip(names, m.idle, strict=True)},
-        },
+        "metrics": metrics(plan),
         "critical_path": list(plan.critical),
         "arms": [{"arm": lane.arm, "start_tool": lane.start_tool, "timeline": [_prim(p) for p in lane.primitives]}
                  for lane in plan.lanes],
@@ -68,6 +53,26 @@ def dump(plan: Plan, problem: Problem | None = None) -> dict[str, Any]:
                          "duration": seconds(t.duration), "after": [tasks[p].unit for p in t.preds]}
                         for t in tasks]
     return out
+
+
+def metrics(plan: Plan) -> dict[str, Any]:
+    """Return plan.json's ``metrics``: the figures in seconds, ratios rounded, per-arm figures by arm."""
+    m = plan.metrics
+    names = [lane.arm for lane in plan.lanes]
+    return {
+        "makespan": seconds(m.makespan),
+        "lower_bound": seconds(m.lower_bound),
+        "critical_path": seconds(m.critical_path),
+        "total_work": seconds(m.total_work),
+        "ratio": round(m.ratio, 4),
+        "bound": seconds(m.bound),
+        "gap": round(m.gap, 4),
+        "optimal": m.optimal,
+        "solve_time": round(m.solve_time, 3),
+        "status": m.status,
+        "tool_changes": dict(zip(names, m.tool_changes, strict=True)),
+        "idle": {a: seconds(t) for a, t in zip(names, m.idle, strict=True)},
+    }
 
 
 def dumps(plan: Plan, problem: Problem | None = None) -> str:

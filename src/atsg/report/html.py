@@ -13,15 +13,18 @@ from collections.abc import Mapping
 from functools import cache
 from html import escape
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..model import Atsg, NodeKind
 from .gantt import draw_gantt, tool_colours
 from .layout import Layout, layout
 from .manual import Picture, manual_view, picture
-from .plan import PlanView, read_plan
+from .plan import PlanView, plan_view
 from .svg import draw
 from .tables import corrections, table_ii, table_iii, warnings
+
+if TYPE_CHECKING:
+    from ..plan.timeline import Plan
 
 # Above this many nodes the page leaves the drawing out: a browser cannot lay out and pan a drawing
 # of hundreds of thousands of elements smoothly, and the file would weigh hundreds of megabytes.
@@ -148,14 +151,15 @@ def _plan_tab(plan: PlanView | None, problem: str) -> str:
             f'<div id="plan-now" class="muted"></div><div class="plan-summary">{summary}{skipped}</div>')
 
 
-def render(graph: Atsg, plan: Mapping[str, Any] | None = None, images: Mapping[str, bytes] | None = None,
+def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | None = None,
            *, plan_problem: str = "") -> str:
-    """Return the report page of ``graph``, with its plan (a parsed ``plan.json``) and its images
-    (``{image name: PNG or JPEG bytes}``, matched to the instruction images by name) when given.
+    """Return the report page of ``graph``, with its plan and its images (``{image name: PNG or JPEG
+    bytes}``, matched to the instruction images by name) when given.
 
-    A plan whose timelines cannot be read is left out with a note; so are images of no known name.
+    A plan with no step is left out with a note, and so is one that could not be read (``plan_problem``
+    says why); images of no known name are left out.
     """
-    view = read_plan(dict(plan), frozenset(u.id for u in graph.units)) if plan is not None else None
+    view = plan_view(plan, frozenset(u.id for u in graph.units)) if plan is not None else None
     if plan is not None and view is None and not plan_problem:
         plan_problem = "plan.json holds no timeline this report can read."
     by_name = {im.name: im.image for im in graph.images}

@@ -26,7 +26,7 @@ from typing import Any
 from PIL import Image as PILImage
 
 from ..io.detections import dump_detections
-from ..model import Detection, Image, Manual
+from ..model import Detection, Image, ImageKind, Manual
 from .manual import SynthManual
 
 SCHEMA = "atsg-truth/1"
@@ -62,7 +62,7 @@ def truth_manual(m: SynthManual) -> Manual:
     images = []
     for name, pl in zip(image_names(m), m.images, strict=True):
         dets = tuple(Detection(o.label, 1.0, o.box) for o in pl.objects if o.visible and not o.inset)
-        images.append(Image(name, dets, pl.kind))
+        images.append(Image(name, dets, ImageKind(pl.kind)))
     return Manual(tuple(images), f"ground truth of the synthetic {m.product} manual (seed {m.seed})")
 
 

@@ -1,0 +1,274 @@
+"""The run folder's files, each with one typed reader and one writer: the one place that knows their shapes.
+
+    images.json      ImageIndex: where each instruction image came from (schema ``atsg-images/1``)
+    detections.json  Manual: what was detected in each image (:mod:`atsg.io.detections`, read here
+                     with or without a catalog)
+    run.json         RunRecord: what made the folder, and the files each finished stage wrote
+                     (schema ``atsg-run/1``)
+    plan.json        Plan: through :mod:`atsg.plan.plan_json` (schema ``atsg-plan/1``)
+    images/, overlays/  PNG files named after the images: :func:`image_file`, :func:`find_images`
+
+A folder is written by :mod:`atsg.pipeline` (``atsg run``) stage by stage; ``atsg eval``, ``atsg report``
+and the ``labels`` detector read it through the functions here.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..catalog import Catalog
+from ..errors import AtsgError, FileFormatError
+from ..model import ImageKind, Manual
+from .detections import read_detections
+from .files import check_schema, read_json
+
+if TYPE_CHECKING:  # plan.json's reader lives with the planner
+    from ..plan.timeline import Plan
+
+IMAGES = "images.json"
+DETECTIONS = "detections.json"
+RUN = "run.json"
+PLAN = "plan.json"
+ATSG = "atsg.json"
+IMAGES_DIR = "images"
+OVERLAYS_DIR = "overlays"
+
+IMAGES_SCHEMA = "atsg-images/1"
+RUN_SCHEMA = "atsg-run/1"
+_PICTURES = (".png", ".jpg", ".jpeg")
+
+
+def image_file(name: str) -> str:
+    """Return the path, inside the run folder, of instruction image ``name``'s PNG."""
+    return f"{IMAGES_DIR}/{name}.png"
+
+
+def overlay_file(name: str) -> str:
+    """Return the path, inside the run folder, of image ``name``'s overlay PNG."""
+    return f"{OVERLAYS_DIR}/{name}.png"
+
+
+# --- images.json ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class ImageEntry:
+    """One instruction image: its file, its page (1-based, and the page's name), its region of the page in
+    page pixels, its kind, and its step number among the step images (``None`` for a parts list)."""
+
+    image: str
+    file: str
+    page: int
+    page_name: str
+    region: tuple[int, int, int, int]
+    kind: ImageKind
+    step: int | None
+
+
+@dataclass(frozen=True, slots=True)
+class ImageIndex:
+    """``images.json``: the manual the images were cut from, the dpi its pages were read at, the images."""
+
+    source: str
+    dpi: float
+    images: tuple[ImageEntry, ...]
+
+
+def image_index(rows: list[tuple[str, int, str, tuple[int, int, int, int], ImageKind]], source: str,
+                dpi: float) -> ImageIndex:
+    """Return the index of images given as ``(name, page, page name, region, kind)``, numbering the steps."""
+    steps = 0
+    entries = []
+    for name, page, page_name, region, kind in rows:
+        steps += kind is not ImageKind.PARTS
+        entries.append(ImageEntry(name, image_file(name), page, page_name, region, kind,
+                                  None if kind is ImageKind.PARTS else steps))
+    return ImageIndex(source, dpi, tuple(entries))
+
+
+def dump_images(index: ImageIndex) -> str:
+    """Return the text of ``images.json``."""
+    rows = [{"image": e.image, "file": e.file, "page": e.page, "page_name": e.page_name, "region": list(e.region),
+             "kind": e.kind.value, "step": e.step} for e in index.images]
+    return json.dumps({"schema": IMAGES_SCHEMA, "source": index.source, "dpi": index.dpi, "images": rows},
+                      indent=1) + "\n"
+
+
+def _int(v: Any, what: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise TypeError(f"{what} must be an integer, not {v!r}")
+    return v
+
+
+def _str(v: Any, what: str) -> str:
+    if not isinstance(v, str):
+        raise TypeError(f"{what} must be a string, not {v!r}")
+    return v
+
+
+def parse_images(data: Any) -> ImageIndex:
+    """Return the :class:`ImageIndex` of a parsed ``images.json``; raise if it is not one (or another version)."""
+    data = check_schema(data, IMAGES_SCHEMA, "an images.json")
+    try:
+        dpi = data["dpi"]
+        if isinstance(dpi, bool) or not isinstance(dpi, int | float):
+            raise TypeError(f"dpi must be a number, not {dpi!r}")
+        entries = []
+        for i, r in enumerate(data["images"]):
+            at = f"images.{i}"
+            region = r["region"]
+            if not isinstance(region, list) or len(region) != 4:
+                raise TypeError(f"{at}.region must be 4 integers")
+            step = r["step"]
+            entries.append(ImageEntry(_str(r["image"], f"{at}.image"), _str(r["file"], f"{at}.file"),
+                                      _int(r["page"], f"{at}.page"), _str(r["page_name"], f"{at}.page_name"),
+                                      (_int(region[0], f"{at}.region"), _int(region[1], f"{at}.region"),
+                                       _int(region[2], f"{at}.region"), _int(region[3], f"{at}.region")),
+                                      ImageKind(r["kind"]), None if step is None else _int(step, f"{at}.step")))
+        return ImageIndex(_str(data["source"], "source"), float(dpi), tuple(entries))
+    except KeyError as exc:
+        raise FileFormatError(f"not an images.json: missing field {exc.args[0]!r}") from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise FileFormatError(f"not an images.json: {exc}") from None
+
+
+def read_images(folder: Path) -> ImageIndex:
+    """Read ``folder/images.json``; every fault is raised naming the file."""
+    path = folder / IMAGES
+    try:
+        return parse_images(read_json(path))
+    except AtsgError as exc:
+        raise exc.with_path(path) from None
+
+
+# --- detections.json, plan.json -------------------------------------------------------------------
+
+
+def read_run_detections(folder: Path, catalog: Catalog | None = None) -> Manual:
+    """Read ``folder/detections.json``: labels resolved by ``catalog``, or taken as they are without one
+    (a run folder's own detections name catalog types already)."""
+    return read_detections(folder / DETECTIONS, catalog)
+
+
+def read_plan(folder: Path) -> Plan:
+    """Read ``folder/plan.json`` through the planner's own reader; every fault is raised naming the file."""
+    from ..plan import plan_json
+
+    path = folder / PLAN
+    try:
+        return plan_json.load(read_json(path))
+    except AtsgError as exc:
+        raise exc.with_path(path) from None
+
+
+# --- images/ --------------------------------------------------------------------------------------
+
+
+def _natural(p: Path) -> list[Any]:
+    return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", p.name)]
+
+
+def find_images(folder: Path, names: list[str]) -> dict[str, bytes]:
+    """Return ``{image name: file bytes}`` for the instruction images in ``folder``.
+
+    A file matches an image whose name is the file's name or its stem; when no name matches but the
+    folder holds exactly one picture per image, they are paired in natural order (page-2 before page-10).
+    Overlays (a name holding ``overlay``) are not instruction images and are left out.
+    """
+    if not folder.is_dir():
+        return {}
+    files = sorted((p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in _PICTURES
+                    and "overlay" not in p.stem.lower()), key=_natural)
+    by_key: dict[str, Path] = {}
+    for p in files:
+        by_key.setdefault(p.name, p)
+        by_key.setdefault(p.stem, p)
+    found = {n: by_key.get(n) or by_key.get(Path(n).stem) for n in names}
+    pairs = {n: p for n, p in found.items() if p is not None}
+    if not pairs and len(files) == len(names):
+        pairs = dict(zip(names, files, strict=True))
+    return {n: p.read_bytes() for n, p in pairs.items()}
+
+
+# --- run.json -------------------------------------------------------------------------------------
+
+Scalar = str | int | float | bool | None
+
+
+@dataclass(frozen=True, slots=True)
+class StageRecord:
+    """One finished stage of a run and the files (or folders, ending in ``/``) it wrote."""
+
+    stage: str
+    files: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class RunRecord:
+    """``run.json``: the manual and catalog a run read, its options, the stages it finished in order,
+    and, when a stage could not run, which one and why (``stopped``, ``reason``)."""
+
+    manual: str
+    catalog: str
+    options: tuple[tuple[str, Scalar], ...]
+    stages: tuple[StageRecord, ...] = ()
+    stopped: str | None = None
+    reason: str | None = None
+
+    def files(self) -> tuple[str, ...]:
+        """Every file the finished stages wrote, in the order they wrote them."""
+        return tuple(f for s in self.stages for f in s.files)
+
+
+def dump_run(record: RunRecord) -> str:
+    """Return the text of ``run.json``."""
+    value: dict[str, Any] = {"schema": RUN_SCHEMA, "manual": record.manual, "catalog": record.catalog,
+                             "options": dict(record.options),
+                             "stages": [{"stage": s.stage, "files": list(s.files)} for s in record.stages]}
+    if record.stopped is not None:
+        value["stopped"] = {"stage": record.stopped, "reason": record.reason}
+    return json.dumps(value, indent=1) + "\n"
+
+
+def _scalar(v: Any, what: str) -> Scalar:
+    if v is None or isinstance(v, str | int | float | bool):
+        return v
+    raise TypeError(f"{what} must be a number, a string, a boolean or null, not {v!r}")
+
+
+def parse_run(data: Any) -> RunRecord:
+    """Return the :class:`RunRecord` of a parsed ``run.json``; raise if it is not one (or another version)."""
+    data = check_schema(data, RUN_SCHEMA, "a run.json")
+    try:
+        options = data["options"]
+        if not isinstance(options, dict):
+            raise TypeError("options must be a mapping")
+        stages = []
+        for i, s in enumerate(data["stages"]):
+            files = s["files"]
+            if not isinstance(files, list):
+                raise TypeError(f"stages.{i}.files must be a list")
+            stages.append(StageRecord(_str(s["stage"], f"stages.{i}.stage"),
+                                      tuple(_str(f, f"stages.{i}.files") for f in files)))
+        stopped = data.get("stopped")
+        return RunRecord(_str(data["manual"], "manual"), _str(data["catalog"], "catalog"),
+                         tuple((str(k), _scalar(v, f"options.{k}")) for k, v in options.items()), tuple(stages),
+                         None if stopped is None else _str(stopped["stage"], "stopped.stage"),
+                         None if stopped is None else _str(stopped["reason"], "stopped.reason"))
+    except KeyError as exc:
+        raise FileFormatError(f"not a run.json: missing field {exc.args[0]!r}") from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise FileFormatError(f"not a run.json: {exc}") from None
+
+
+def read_run_record(folder: Path) -> RunRecord:
+    """Read ``folder/run.json``; every fault is raised naming the file."""
+    path = folder / RUN
+    try:
+        return parse_run(read_json(path))
+    except AtsgError as exc:
+        raise exc.with_path(path) from None

@@ -1,0 +1,287 @@
+"""A manual's pages in, its run folder out: ``run_manual(manual, catalog, out, RunOptions(...)) -> RunResult``.
+
+The stages, each writing its files into ``out`` as it completes, each batch atomically:
+
+    detect   ingest the pages, cut the instruction images, detect: images/, overlays/, images.json,
+             detections.json
+    build    the ATSG: atsg.json, report.md, drawings, report.html; the overlays redrawn with its corrections
+    plan     the plan for the robot cell (unless ``cell`` is None) and the report refreshed with it
+
+and ``run.json`` (:class:`~atsg.io.run_folder.RunRecord`) rewritten with each, naming the stages done.
+A stage that cannot run (a join the catalog has no rule for, a unit the cell cannot do) raises its
+one-line :class:`~atsg.errors.AtsgError` and the earlier stages' files stay, with the reason in run.json.
+What the cell lacks for the catalog's actions and hands is found before anything is detected.
+This is what ``atsg run`` calls; a batch runner calls it the same way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..errors import AtsgError, CellError, EmptyManualError, InputError, MissingActionError
+from ..io import run_folder as rf
+from ..io.catalog import read_catalog
+from ..io.files import AtomicDir, write_files
+from ..method import build as build_atsg
+from ..model import Atsg, Image, ImageKind, Manual
+from .write import (
+    REPORT,
+    corrected_overlays,
+    detection_files,
+    plan_files,
+    png,
+    report_page,
+    write_atsg,
+    write_plan,
+    write_report,
+)
+
+if TYPE_CHECKING:  # the planner, the detectors and the ingest (numpy, OpenCV, pdfium) load where used
+    from ..plan import Plan
+
+__all__ = ["Hooks", "RunOptions", "RunResult", "png", "report_page", "run_manual", "write_atsg", "write_plan",
+           "write_report"]
+
+
+@dataclass(frozen=True, slots=True)
+class RunOptions:
+    """How to read, detect, build and plan; the defaults are ``atsg run``'s.
+
+    ``detector`` names an entry of ``atsg.detect.DETECTORS`` (``model``, ``labels``, ``classes`` and
+    ``threshold`` are its inputs); pages are rendered at ``dpi`` and split at white gutters of ``gutter``
+    inches; ``parts_pages`` is ``auto``, ``none`` or page numbers ``1,2``; ``jobs`` detector processes;
+    detections scoring below ``min_score`` are dropped before the method; ``render`` forces (True) or
+    refuses (False) the drawings, else by size; ``cell`` is a cell file or a bundled cell's name, or None
+    for no plan, scheduled by ``scheduler`` within ``time_limit`` seconds.
+    """
+
+    detector: str = "template"
+    model: Path | None = None
+    labels: Path | None = None
+    classes: Path | None = None
+    threshold: float | None = None
+    dpi: float = 150.0
+    gutter: float = 0.3
+    parts_pages: str = "auto"
+    jobs: int = 1
+    min_score: float = 0.0
+    render: bool | None = None
+    cell: str | None = "dual-arm"
+    scheduler: str = "cpsat"
+    time_limit: float = 10.0
+
+    def record(self) -> tuple[tuple[str, rf.Scalar], ...]:
+        """The options as run.json keeps them (paths as text)."""
+        out: list[tuple[str, rf.Scalar]] = []
+        for f in fields(self):
+            v = getattr(self, f.name)
+            out.append((f.name, str(v) if isinstance(v, Path) else v))
+        return tuple(out)
+
+
+def _no_counter(what: str, total: int | None) -> Callable[[], None]:
+    return lambda: None
+
+
+def _ignore(text: str) -> None:
+    pass
+
+
+@dataclass(frozen=True, slots=True)
+class Hooks:
+    """What :func:`run_manual` tells its caller while it works (each does nothing by default):
+    ``counter(what, total)`` returns the function to call as each page or image is done; ``warn(text)``
+    hears each warning about the inputs as it is found; ``stage(record)`` each stage as it is written."""
+
+    counter: Callable[[str, int | None], Callable[[], None]] = _no_counter
+    warn: Callable[[str], None] = _ignore
+    stage: Callable[[rf.StageRecord], None] = field(default=_ignore)  # type: ignore[assignment]
+
+
+@dataclass(frozen=True, slots=True)
+class RunResult:
+    """What a run made: the manual as detected (``manual``: images with their detections and kinds), the
+    ATSG, the plan (``None`` with no cell, or when the ATSG is not consistent), the warnings about the
+    inputs (the ATSG's own are in ``graph.warnings``), the stages written in order, and whether the
+    report was refreshed with the plan."""
+
+    out: Path
+    manual: Manual
+    graph: Atsg
+    plan: Plan | None
+    warnings: tuple[str, ...]
+    stages: tuple[rf.StageRecord, ...]
+    report: Path | None = None
+
+    @property
+    def detections(self) -> int:
+        return sum(len(im.detections) for im in self.manual.images)
+
+    @property
+    def parts_lists(self) -> int:
+        return sum(im.kind is ImageKind.PARTS for im in self.manual.images)
+
+
+def _check_choices(options: RunOptions) -> None:
+    from ..detect.registry import DETECTOR_NAMES
+    from ..plan.schedulers import SCHEDULERS
+
+    if options.detector not in DETECTOR_NAMES:
+        raise InputError(f"--detector: unknown detector {options.detector!r}; choose from {', '.join(DETECTOR_NAMES)}")
+    if options.cell is not None and options.scheduler not in SCHEDULERS:
+        raise InputError(f"--scheduler: unknown scheduler {options.scheduler!r}; choose from {', '.join(SCHEDULERS)}")
+
+
+class _Folder:
+    """The run folder as the stages fill it: each stage's files appear at once, with run.json naming them."""
+
+    def __init__(self, out: Path, record: rf.RunRecord, hooks: Hooks) -> None:
+        self.out, self.record, self.hooks = out, record, hooks
+
+    def _folders(self, names: list[str]) -> tuple[str, ...]:
+        return tuple(dict.fromkeys(n.split("/")[0] + "/" if "/" in n else n for n in names))
+
+    def done(self, stage: str, names: list[str]) -> rf.StageRecord:
+        """Record ``stage`` as written (``names``): run.json is rewritten on its own, atomically."""
+        rec = rf.StageRecord(stage, self._folders(names))
+        self.record = rf.RunRecord(self.record.manual, self.record.catalog, self.record.options,
+                                   (*self.record.stages, rec))
+        with AtomicDir(self.out) as tmp:
+            (tmp / rf.RUN).write_text(rf.dump_run(self.record), encoding="utf-8")
+        self.hooks.stage(rec)
+        return rec
+
+    def stopped(self, stage: str, exc: AtsgError) -> None:
+        """Say in run.json why ``stage`` could not run, when an earlier stage wrote files."""
+        if not self.record.stages:
+            return
+        self.record = rf.RunRecord(self.record.manual, self.record.catalog, self.record.options,
+                                   self.record.stages, stage, str(exc).replace("\n", " "))
+        with AtomicDir(self.out) as tmp:
+            (tmp / rf.RUN).write_text(rf.dump_run(self.record), encoding="utf-8")
+
+
+def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = RunOptions(),
+               hooks: Hooks = Hooks()) -> RunResult:
+    """Read the manual at ``manual`` (a PDF, a folder of page images or a YAML manifest), detect the parts
+    of ``catalog`` in it, build the ATSG and plan it, writing each stage into ``out`` as it completes.
+
+    Returns the :class:`RunResult`. Raises an :class:`~atsg.errors.AtsgError` with a one-line message for
+    input it cannot use: before anything is written for a bad catalog, cell, option or manual, or a cell
+    that lacks a motion or a tool the catalog's actions or hands name; after the stages before it were
+    written for a stage that cannot run.
+    """
+    from ..plan.cell import read_cell
+    from ..plan.needs import lacks
+
+    _check_choices(options)
+    # The cell first: a bad cell is bad input, found before any work is done or written.
+    the_cell = None if options.cell is None else read_cell(options.cell)
+    from ..detect import DETECTORS, DetectorInput, detect_all
+    from ..ingest import instruction_images
+    from ..ingest.pagekinds import classify, parse_parts_pages
+
+    auto, listed = parse_parts_pages(options.parts_pages)
+    cat = read_catalog(catalog)
+    if the_cell is not None and (missing := lacks(cat, the_cell[0])):
+        raise CellError(f"cell {the_cell[0].name!r} lacks {'; '.join(missing)}, which {catalog} needs to plan "
+                        "(add them to the cell, or run with no plan: --cell none)", the_cell[1])
+    spec = DETECTORS[options.detector]
+    det = spec.create(DetectorInput(cat, catalog, options.model, options.labels, options.classes, options.threshold))
+    warnings: list[str] = []
+
+    def warn(text: str) -> None:
+        warnings.append(text)
+        hooks.warn(text)
+
+    if spec.capabilities.templates:
+        for part in cat.parts:
+            if not part.templates:
+                warn(f"{part.name} has no template image: the {options.detector} detector cannot see it")
+    images = instruction_images(manual, options.dpi, options.gutter, hooks.counter("pages", None))
+    for w in det.check(images):
+        warn(w)
+    found = detect_all(det, images, options.jobs, _each(hooks.counter("images", len(images))))
+    images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
+    the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
+                        str(manual))
+
+    folder = _Folder(out, rf.RunRecord(str(manual), str(catalog), options.record()), hooks)
+    detected = detection_files(the_manual, images, manual, options.dpi)
+    with AtomicDir(out) as stage:
+        names = write_files(stage, detected)
+    stages = [folder.done("detect", names)]
+
+    try:
+        graph = _build(cat, the_manual, catalog, manual, options, len(images))
+    except AtsgError as exc:
+        folder.stopped("build", exc)
+        raise
+    overlays = corrected_overlays(graph, the_manual, images, detected)
+    stages.append(folder.done("build", write_atsg(graph, out, options.render, overlays)))
+    result = RunResult(out, the_manual, graph, None, tuple(warnings), tuple(stages))
+    if the_cell is None or not graph.consistent:
+        return result
+    try:
+        plan, refreshed = _plan(graph, the_cell, options, out)
+    except AtsgError as exc:
+        folder.stopped("plan", exc)
+        raise
+    stages.append(folder.done("plan", refreshed))
+    return RunResult(out, the_manual, graph, plan, tuple(warnings), tuple(stages),
+                     out / REPORT if REPORT in refreshed else None)
+
+
+def read_json_text(content: object) -> object:
+    """Return the JSON value of file content made in this run (text or bytes)."""
+    import orjson
+
+    assert isinstance(content, str | bytes)
+    return orjson.loads(content)
+
+
+def _each(tick: Callable[[], None]) -> Callable[[int], None]:
+    return lambda _: tick()
+
+
+def _build(cat: object, manual: Manual, catalog: Path, source: Path, options: RunOptions, n_images: int) -> Atsg:
+    from ..catalog import Catalog
+
+    assert isinstance(cat, Catalog)
+    try:
+        return build_atsg(cat, manual, min_score=options.min_score)
+    except MissingActionError as exc:
+        # Detected, not typed: a missed or false detection may ask for a pair the product never joins.
+        raise MissingActionError(exc.main, exc.part, catalog) if options.detector == "labels" else InputError(
+            f"{exc.message}; the {options.detector} detector's findings asked for this pair: if the product "
+            "never joins them, a part was missed or falsely detected (try --threshold, or --detector labels "
+            "with corrected detections)", catalog) from None
+    except EmptyManualError as exc:
+        raise EmptyManualError(f"{exc.message}; {n_images} image(s) were all taken as parts lists "
+                               "(see --parts-pages)", source) from None
+
+
+def _plan(graph: Atsg, cell: tuple[object, str], options: RunOptions, out: Path) -> tuple[Plan, list[str]]:
+    """Plan ``graph``; write the plan's files and, when the folder has a report, the report with the plan."""
+    from ..plan import Cell, Options, plan_json, problem, schedule
+    from ..report import render
+
+    the_cell, where = cell
+    assert isinstance(the_cell, Cell)
+    try:
+        prob = problem(graph, the_cell)
+    except InputError as exc:
+        raise exc.with_path(where) from None
+    plan = schedule(prob, options.scheduler, Options(time_limit=options.time_limit))
+    files = plan_files(prob, plan)
+    if (out / REPORT).exists():
+        # The report shows the plan as plan.json states it (its figures rounded as written), as
+        # `atsg report` would show it from the folder.
+        written = plan_json.load(read_json_text(files[rf.PLAN]))
+        images = rf.find_images(out / rf.IMAGES_DIR, [im.name for im in graph.images])
+        files[REPORT] = render(graph, written, images)
+    with AtomicDir(out) as stage:
+        return plan, write_files(stage, files)

@@ -1,0 +1,141 @@
+"""What each stage of a run writes into its folder, each batch atomically (:class:`~atsg.io.files.AtomicDir`).
+
+    detection_files   images/, overlays/ (as detected), images.json, detections.json
+    atsg_outputs      atsg.json, report.md, and the drawings and report.html (``atsg build``'s registry)
+    plan_files        plan.json, gantt.png and every export of a plan
+    write_report      report.html from what a folder holds (``atsg report``, and after ``atsg plan``)
+
+The contents are made by the pure functions of method/, render/, report/ and plan/; only the ``write_``
+functions here touch the folder.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import AtsgError
+from ..io import atsg_json
+from ..io import run_folder as rf
+from ..io.detections import dump_detections
+from ..io.files import AtomicDir, Content, write_as_made, write_atomically
+from ..model import Atsg, ImageKind, Manual
+from ..outputs import EXPORTERS, RENDERERS, should_render
+
+if TYPE_CHECKING:  # the planner, the renderers and the ingest's arrays are imported where used
+    from ..ingest import InstructionImage
+    from ..plan import Plan, Problem
+
+REPORT = "report.html"
+
+
+def png(pixels: Any) -> bytes:
+    """Return the PNG bytes of an RGB array."""
+    from PIL import Image as PILImage
+
+    buf = io.BytesIO()
+    PILImage.fromarray(pixels).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def detection_files(manual: Manual, images: Sequence[InstructionImage], source: str | Path,
+                    dpi: float) -> dict[str, Content]:
+    """Return the detection stage's files: detections.json, images.json, each image and its overlay as
+    detected (the ATSG stage redraws the overlays with its corrections)."""
+    from ..render.overlay import overlay
+
+    rows = [(im.name, page.page, page.page_name, page.region, im.kind)
+            for im, page in zip(manual.images, images, strict=True)]
+    files: dict[str, Content] = {
+        rf.DETECTIONS: _json(dump_detections(manual)),
+        rf.IMAGES: rf.dump_images(rf.image_index(rows, str(source), dpi)),
+    }
+    for im, page in zip(manual.images, images, strict=True):
+        files[rf.image_file(im.name)] = png(page.pixels)
+    for im, page in zip(manual.images, images, strict=True):
+        files[rf.overlay_file(im.name)] = overlay(page.pixels, im.detections)
+    return files
+
+
+def corrected_overlays(graph: Atsg, manual: Manual, images: Sequence[InstructionImage],
+                       plain: Mapping[str, Content]) -> dict[str, Content]:
+    """Return every overlay with what the ATSG made of each detection: the step images redrawn with their
+    marks, the parts lists as ``plain`` has them (the method does not read a parts list)."""
+    from ..render.overlay import marks_for, overlay
+
+    out: dict[str, Content] = {}
+    step = 0
+    for im, page in zip(manual.images, images, strict=True):
+        name = rf.overlay_file(im.name)
+        if im.kind is ImageKind.PARTS:
+            out[name] = plain[name]
+        else:
+            step += 1
+            marks, lines = marks_for(graph, step, im.detections)
+            out[name] = overlay(page.pixels, im.detections, marks, lines)
+    return out
+
+
+def _json(value: Any) -> str:
+    import json
+
+    return json.dumps(value, indent=1) + "\n"
+
+
+def write_atsg(graph: Atsg, out: Path, render: bool | None, first: Mapping[str, Content] | None = None) -> list[str]:
+    """Write ``first`` (when given) and every registered output of ``graph`` into ``out``, all appearing at
+    once; return the names written. Each output is written while the next is made."""
+    def made() -> Iterator[Mapping[str, Content]]:
+        if first:
+            yield first
+        for name, fn in EXPORTERS.items():
+            yield {name: fn(graph)}
+        if should_render(graph, render):
+            for renderer in RENDERERS.values():
+                yield renderer(graph)
+
+    return write_as_made(out, made())
+
+
+def plan_files(prob: Problem, plan: Plan) -> dict[str, Content]:
+    """Return plan.json, gantt.png and every export of ``plan``."""
+    from ..plan import plan_json
+    from ..plan.export import EXPORTERS as PLAN_EXPORTERS
+    from ..render.gantt import gantt
+
+    contents: dict[str, Content] = {rf.PLAN: plan_json.dumps(plan, prob), "gantt.png": gantt(plan)}
+    for export in PLAN_EXPORTERS.values():
+        contents.update(export(prob, plan))
+    return contents
+
+
+def write_plan(prob: Problem, plan: Plan, out: Path) -> list[str]:
+    """Write plan.json, gantt.png and every export of ``plan`` into ``out`` atomically; return the names."""
+    return write_atomically(out, plan_files(prob, plan))
+
+
+def report_page(folder: Path) -> str:
+    """Return report.html for run folder ``folder``: its ATSG, its plan when one is there (a plan that
+    cannot be read is named on the page instead: it never stops the report), and its images."""
+    from ..report import render  # imported here: only commands that write the report pay for it
+
+    graph = atsg_json.read(folder / rf.ATSG)
+    plan: Plan | None = None
+    problem = ""
+    if (folder / rf.PLAN).is_file():
+        try:
+            plan = rf.read_plan(folder)
+        except AtsgError as exc:  # unreadable, not a plan, another version: all named on the page
+            problem = str(exc)
+    images = rf.find_images(folder / rf.IMAGES_DIR, [im.name for im in graph.images])
+    return render(graph, plan, images, plan_problem=problem)
+
+
+def write_report(folder: Path) -> Path:
+    """Write ``folder/report.html`` atomically from what ``folder`` holds; return its path."""
+    page = report_page(folder)
+    with AtomicDir(folder) as stage:
+        (stage / REPORT).write_text(page, encoding="utf-8")
+    return folder / REPORT

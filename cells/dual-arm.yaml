@@ -1,13 +1,14 @@
-# A dual-arm robot cell (atsg plan --cell): two arms, each with its own gripper and wrench (and the driver,
-# mallet and hammer the bundled examples need) on a tool changer. Times are in seconds.
+# A dual-arm robot cell (atsg plan --cell): two arms, each with its own gripper and wrench (and the
+# screwdriver, driver, mallet and hammer the bundled and generated products need) on a tool changer.
+# Times are in seconds.
 # An arm may carry any tool it lists, one at a time.
 cell: dual-arm
 holding: fixture        # fixture: the main assembly sits in a fixture, any free arm works on it;
                         # arm: a second arm holds it (with the holding hand's tool) while a part is joined
 tool_change: 5.0        # unmount one tool and mount another at the tool changer
 arms:
-  - {name: left,  tools: [gripper, wrench, driver, mallet, hammer], start_tool: gripper}
-  - {name: right, tools: [gripper, wrench, driver, mallet, hammer], start_tool: wrench}
+  - {name: left,  tools: [gripper, wrench, screwdriver, driver, mallet, hammer], start_tool: gripper}
+  - {name: right, tools: [gripper, wrench, screwdriver, driver, mallet, hammer], start_tool: wrench}
 durations:
   pick: 1.5             # approach and grasp the part (or the sub-assembly)
   move: 2.0             # carry it to the main assembly
@@ -20,3 +21,4 @@ motions:                # the motion itself; a mapping gives per-part-type overr
   nail: 2.0
   slide: 3.0
   tap: 2.0
+  press: 2.0            # push a glide or cap home by hand

@@ -1,11 +1,11 @@
-# A single-arm robot cell (atsg plan --cell): one arm with a gripper and a wrench (and the driver, mallet
-# and hammer the bundled examples need) on a tool changer. Times are in seconds; the same motions and
-# durations as dual-arm.yaml, so the two compare directly.
+# A single-arm robot cell (atsg plan --cell): one arm with a gripper and a wrench (and the screwdriver,
+# driver, mallet and hammer the bundled and generated products need) on a tool changer. Times are in
+# seconds; the same motions and durations as dual-arm.yaml, so the two compare directly.
 cell: single-arm
 holding: fixture        # one arm cannot hold and join at once: the main assembly sits in a fixture
 tool_change: 5.0
 arms:
-  - {name: arm, tools: [gripper, wrench, driver, mallet, hammer], start_tool: gripper}
+  - {name: arm, tools: [gripper, wrench, screwdriver, driver, mallet, hammer], start_tool: gripper}
 durations:
   pick: 1.5
   move: 2.0
@@ -18,3 +18,4 @@ motions:
   nail: 2.0
   slide: 3.0
   tap: 2.0
+  press: 2.0            # push a glide or cap home by hand

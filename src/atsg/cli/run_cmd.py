@@ -81,7 +81,7 @@ def run(
             result = run_manual(manual, catalog, out, options, Hooks(counter, warn, written.append))
         except AtsgError:
             if written:  # the stages before the one that stopped the run keep their files: say where
-                typer.echo(f"kept {', '.join(f for s in written for f in s.files)} in {out}")
+                typer.echo(f"kept {', '.join(dict.fromkeys(f for s in written for f in s.files))} in {out}")
             raise
     graph = result.graph
     keep_until_exit(result)

@@ -21,6 +21,7 @@ from ..errors import AtsgError, DetectorError
 from ..ingest.model import InstructionImage
 from ..io.detections import parse_detections
 from ..io.files import read_json, read_text, read_yaml
+from ..io.run_folder import DETECTIONS, IMAGES, read_images
 from ..model import Detection
 from .base import DetectorBase, DetectorInput
 from .labelfmt import Labels, LabelSet, parse_classes, parse_coco, parse_labelme, parse_yolo, stem
@@ -53,15 +54,10 @@ def _classes(folder: Path, given: Path | None) -> list[str]:
 
 def _run_offsets(path: Path) -> dict[str, tuple[float, float]]:
     """Return where each image of an earlier ``atsg run`` lay on its page, from the ``images.json``
-    beside its ``detections.json`` (nothing when there is none)."""
-    beside = path.parent / "images.json"
-    if path.name != "detections.json" or not beside.is_file():
+    beside its ``detections.json`` (nothing when there is none; a broken one is named)."""
+    if path.name != DETECTIONS or not (path.parent / IMAGES).is_file():
         return {}
-    try:
-        rows = read_json(beside)["images"]
-        return {str(r["image"]): (float(r["region"][0]), float(r["region"][1])) for r in rows}
-    except (AtsgError, KeyError, TypeError, ValueError, IndexError):
-        return {}
+    return {e.image: (float(e.region[0]), float(e.region[1])) for e in read_images(path.parent).images}
 
 
 def read_labels(path: Path, catalog: Catalog, classes: Path | None = None) -> LabelSet:

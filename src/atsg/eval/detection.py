@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..detect.nms import iou
-from ..model import Box, Detection
+from ..model import Box, Detection, ImageKind
 from .truth import Truth, TruthImage
 
 Region = tuple[int, int, int, int]
@@ -28,7 +28,7 @@ class RunImage:
     name: str
     page: int
     region: Region
-    kind: str
+    kind: ImageKind
     step: int | None
     detections: tuple[Detection, ...]
 

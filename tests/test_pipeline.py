@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from atsg.catalog import parse_catalog
 from atsg.cli import app
-from atsg.errors import CellError, InputError
+from atsg.errors import InputError
 from atsg.io import run_folder as rf
 from atsg.method import build
 from atsg.pipeline import RunOptions, run_manual
@@ -71,8 +71,8 @@ def test_a_join_with_no_rule_stops_the_run_and_keeps_the_detections(tmp_path: Pa
     code, stdout, stderr = cli(out, catalog)
     assert code == 2
     assert stdout == f"kept detections.json, images.json, images/, overlays/ in {out}\n"
-    assert stderr == MATCHED + (f"atsg: error: {catalog}: no action rule joins 'seat' onto 'base'; add one under 'actions' "
-                      "(main: base, part: seat, or a '*' rule)\n")
+    assert stderr == MATCHED + (f"atsg: error: {catalog}: no action rule joins 'seat' onto 'base'; add one "
+                                "under 'actions' (main: base, part: seat, or a '*' rule)\n")
     assert sorted(p.name for p in out.iterdir()) == ["detections.json", "images", "images.json", "overlays",
                                                      "run.json"]
     record = rf.read_run_record(out)
@@ -93,8 +93,8 @@ def test_a_unit_the_cell_cannot_do_stops_the_plan_and_keeps_the_atsg(tmp_path: P
     code, stdout, stderr = cli(out, MANUAL / "catalog.yaml", "--cell", str(tmp_path / "cell.yaml"))
     assert code == 2
     assert stdout == (f"kept detections.json, images.json, images/, overlays/, atsg.json, report.md in {out}\n")
-    assert stderr == MATCHED + (f"atsg: error: {tmp_path / 'cell.yaml'}: unit u1 needs two arms, one with 'gripper' and one "
-                      "with 'gripper' to hold the seat; cell 'dual-arm' has only 'left'\n")
+    assert stderr == MATCHED + (f"atsg: error: {tmp_path / 'cell.yaml'}: unit u1 needs two arms, one with "
+                                "'gripper' and one with 'gripper' to hold the seat; cell 'dual-arm' has only 'left'\n")
     assert (out / "atsg.json").is_file() and not (out / "plan.json").exists()
     record = rf.read_run_record(out)
     assert [s.stage for s in record.stages] == ["detect", "build"] and record.stopped == "plan"
@@ -155,7 +155,8 @@ def test_the_bundled_cells_plan_every_generated_product(cell_name: str) -> None:
 def test_the_two_copies_of_each_bundled_cell_agree() -> None:
     root = Path(__file__).parents[1]
     for name in BUNDLED_CELLS:
-        assert (root / "cells" / f"{name}.yaml").read_text() == (root / "src/atsg/plan/cells" / f"{name}.yaml").read_text()
+        shipped = root / "src/atsg/plan/cells" / f"{name}.yaml"
+        assert (root / "cells" / f"{name}.yaml").read_text() == shipped.read_text()
     assert BUNDLED_CELLS == ("dual-arm", "single-arm")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import orjson
 import pytest
 
 from atsg.errors import FileFormatError
-from atsg.io import atsg_json
+from atsg.io import atsg_json, files
 from atsg.io.detections import dump_detections, parse_detections, read_detections
 from atsg.io.files import AtomicDir, read_json, write_as_made
 from tests.corpus import CORPUS, built, load
@@ -117,3 +118,73 @@ def test_a_large_atsg_json_in_pieces_is_the_same_document(monkeypatch: pytest.Mo
     assert len(pieces) > 20 and b"".join(pieces) == whole == atsg_json.encode(graph)
     write_as_made(tmp_path / "o", [{"atsg.json": iter(pieces)}])
     assert atsg_json.read(tmp_path / "o/atsg.json") == graph
+
+
+def _inode(p: Path) -> int:
+    return p.stat().st_ino
+
+
+@pytest.mark.parametrize("exchange", [True, False])
+def test_atomic_dir_swaps_the_whole_folder_in(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                              exchange: bool) -> None:
+    if not exchange:  # a system that cannot swap two folders in one step: two renames
+        monkeypatch.setattr(files, "_exchange", lambda a, b: False)
+    out = tmp_path / "out"
+    with AtomicDir(out) as stage:
+        (stage / "keep.txt").write_text("old")
+        (stage / "new.txt").write_text("old")
+        (stage / "images").mkdir()
+        (stage / "images/a.png").write_bytes(b"a")
+        (stage / "images/b.png").write_bytes(b"b")
+    kept, before = _inode(out / "keep.txt"), _inode(out)
+    with AtomicDir(out) as stage:
+        (stage / "new.txt").write_text("new")
+        (stage / "images").mkdir()
+        (stage / "images/a.png").write_bytes(b"A")
+    assert _inode(out) != before  # a new folder took the old one's place...
+    assert _inode(out / "keep.txt") == kept  # ...holding the files it did not write as they were (linked)
+    assert (out / "keep.txt").read_text() == "old" and (out / "new.txt").read_text() == "new"
+    assert sorted(p.name for p in (out / "images").iterdir()) == ["a.png"]  # a folder written replaces the old
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_reader_sees_the_old_folder_or_the_new_one_never_a_mix(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    seen: list[dict[str, str]] = []
+
+    def look(a: Path, b: Path) -> bool:  # stands in for the swap, looking at the target just before it
+        seen.append({p.name: p.read_text() for p in out.iterdir()})
+        return real(a, b)
+
+    real = files._exchange
+    with AtomicDir(out) as stage:
+        (stage / "atsg.json").write_text("1")
+        (stage / "plan.json").write_text("1")
+    files._exchange = look  # type: ignore[assignment]
+    try:
+        with AtomicDir(out) as stage:
+            (stage / "atsg.json").write_text("2")
+            (stage / "plan.json").write_text("2")
+    finally:
+        files._exchange = real  # type: ignore[assignment]
+    assert seen == [{"atsg.json": "1", "plan.json": "1"}]  # nothing moved in one file at a time
+    assert {p.name: p.read_text() for p in out.iterdir()} == {"atsg.json": "2", "plan.json": "2"}
+
+
+def test_staging_folders_of_dead_processes_are_cleared(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    child = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
+                           check=True)
+    dead, alive = int(child.stdout), os.getppid()
+    stale = [tmp_path / f".out.atsg-{dead}-0123abcd", tmp_path / f".out.atsg-{dead}-0123abcd-old"]
+    live = tmp_path / f".out.atsg-{alive}-4567cdef"
+    other = tmp_path / f".other.atsg-{dead}-89abcdef"
+    for p in (*stale, live, other):
+        p.mkdir()
+        (p / "atsg.json").write_text("{}")
+    with AtomicDir(tmp_path / "out") as stage:
+        (stage / "a.txt").write_text("1")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", live.name, other.name])
+    assert files.clean_stale(tmp_path, "other") == [other]

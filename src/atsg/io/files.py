@@ -1,15 +1,19 @@
 """Reading structured files with one-line errors, and writing outputs atomically.
 
-A failed run must leave no half-written file: :class:`AtomicDir` stages every output in a temporary
-folder beside the target and moves the files into place only when all of them were written.
+A failed run must leave no half-written file: :class:`AtomicDir` stages every output in a folder beside
+the target and swaps the whole folder in only when all of them were written.
 """
 
 from __future__ import annotations
 
+import ctypes
+import errno
 import json
 import os
+import re
+import secrets
 import shutil
-import tempfile
+import sys
 from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -146,10 +150,83 @@ def write_as_made(out: Path, batches: Iterable[Mapping[str, Content]]) -> list[s
     return names
 
 
-class AtomicDir:
-    """Stage files for ``target``; on a clean exit move them in, on an error leave ``target`` untouched.
+# A staging folder is named after its target and the process that writes it (".out.atsg-1234-9f2c"), so
+# that the staging folders a killed process left behind can be told from those of a live one.
+_STAGING = re.compile(r"\.(?P<name>.+)\.atsg-(?P<pid>\d+)-[0-9a-f]{8}(-old)?")
 
-    Use as ``with AtomicDir(out) as stage: (stage / "atsg.json").write_text(...)``.
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def clean_stale(parent: Path, name: str) -> list[Path]:
+    """Remove the staging folders for ``parent/name`` whose process is gone; return what was removed.
+
+    A process killed while writing (or between swapping a folder in and removing the old one) leaves its
+    staging folder; the next writer of the same target clears it. One whose process lives is left alone.
+    """
+    removed: list[Path] = []
+    try:
+        entries = list(parent.iterdir())
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _STAGING.fullmatch(entry.name)
+        if m is None or m["name"] != name or int(m["pid"]) == os.getpid() or _alive(int(m["pid"])):
+            continue
+        shutil.rmtree(entry, ignore_errors=True)
+        removed.append(entry)
+    return removed
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap the folders ``a`` and ``b`` in one step (Linux ``renameat2(RENAME_EXCHANGE)``); return False
+    where the system or the file system cannot, so that the caller falls back to two renames."""
+    if not sys.platform.startswith("linux"):
+        return False
+    libc = ctypes.CDLL(None, use_errno=True)
+    renameat2 = getattr(libc, "renameat2", None)
+    if renameat2 is None:
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.ENOTSUP, errno.EPERM):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _link(item: Path, dest: Path) -> None:
+    """Make ``dest`` hold what ``item`` holds: a folder anew, its files as hard links (no copy of their bytes)."""
+    if item.is_dir() and not item.is_symlink():
+        dest.mkdir()
+        shutil.copymode(item, dest)
+        for sub in item.iterdir():
+            _link(sub, dest / sub.name)
+        return
+    try:
+        os.link(item, dest, follow_symlinks=False)
+    except OSError:  # a file system without hard links: copy it (a symlink as a symlink)
+        shutil.copy2(item, dest, follow_symlinks=False)
+
+
+class AtomicDir:
+    """Stage files for ``target``; on a clean exit the whole folder appears at once, on an error ``target``
+    is left untouched.
+
+    Use as ``with AtomicDir(out) as stage: (stage / "atsg.json").write_text(...)``. The staging folder
+    beside ``target`` is completed with what ``target`` already holds (hard links; a top-level file or
+    folder written to the stage replaces the old one whole) and then swapped with ``target`` in one
+    rename, so a reader sees the old folder or the new one, never a mix of the two (where the system
+    cannot swap folders in one step, ``target`` is missing for the moment between two renames instead).
+    Staging folders of processes that died are cleared (:func:`clean_stale`).
     """
 
     def __init__(self, target: str | Path) -> None:
@@ -157,21 +234,47 @@ class AtomicDir:
         self.stage: Path | None = None
 
     def __enter__(self) -> Path:
+        if self.target.is_symlink():  # swap the folder the link names, not the link
+            self.target = self.target.resolve()
         parent = self.target.parent
         parent.mkdir(parents=True, exist_ok=True)
-        self.stage = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", dir=parent))
-        return self.stage
+        clean_stale(parent, self.target.name)
+        while True:
+            stage = parent / f".{self.target.name}.atsg-{os.getpid()}-{secrets.token_hex(4)}"
+            try:
+                stage.mkdir()  # mode 0o777 less the umask, as the target would be made
+            except FileExistsError:
+                continue
+            self.stage = stage
+            return stage
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:
         assert self.stage is not None
         try:
             if kind is None:
-                self.target.mkdir(parents=True, exist_ok=True)
-                for item in sorted(self.stage.iterdir()):
-                    dest = self.target / item.name
-                    if dest.is_dir() and not dest.is_symlink():
-                        shutil.rmtree(dest)
-                    os.replace(item, dest)
+                self._publish(self.stage)
         finally:
-            shutil.rmtree(self.stage, ignore_errors=True)
+            shutil.rmtree(self.stage, ignore_errors=True)  # after a swap it holds the old folder
+
+    def _publish(self, stage: Path) -> None:
+        target = self.target
+        try:
+            os.rename(stage, target)  # a new target (or an empty one): one rename
+            return
+        except OSError as exc:
+            if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY):
+                raise
+        if not target.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(target))
+        for item in target.iterdir():
+            dest = stage / item.name
+            if not (dest.exists() or dest.is_symlink()):  # one written anew replaces the old one whole
+                _link(item, dest)
+        shutil.copymode(target, stage)
+        if not _exchange(stage, target):
+            old = stage.with_name(stage.name + "-old")
+            os.rename(target, old)
+            os.rename(stage, target)
+            os.rename(old, stage)  # removed with the stage
+

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from atsg.eval.detection import RunImage, score_detections
 from atsg.eval.truth import Truth, TruthImage, TruthObject
-from atsg.model import Detection
+from atsg.model import Detection, ImageKind
 
 WHEEL = (10.0, 10.0, 50.0, 50.0)
 REPEAT = (200.0, 20.0, 260.0, 80.0)  # the wheel again, larger, in a callout
@@ -15,7 +15,7 @@ TRUTH = Truth(150, (TruthImage("step-1", 1, (0, 0, 300, 200), "step", (
 
 
 def run(*dets: Detection) -> list[RunImage]:
-    return [RunImage("step-1", 1, (0, 0, 300, 200), "step", 1, dets)]
+    return [RunImage("step-1", 1, (0, 0, 300, 200), ImageKind.STEP, 1, dets)]
 
 
 def test_an_inset_repeat_is_neither_a_part_to_find_nor_a_false_one() -> None:

@@ -160,13 +160,13 @@ def test_a_reader_sees_the_old_folder_or_the_new_one_never_a_mix(tmp_path: Path)
     with AtomicDir(out) as stage:
         (stage / "atsg.json").write_text("1")
         (stage / "plan.json").write_text("1")
-    files._exchange = look  # type: ignore[assignment]
+    files._exchange = look
     try:
         with AtomicDir(out) as stage:
             (stage / "atsg.json").write_text("2")
             (stage / "plan.json").write_text("2")
     finally:
-        files._exchange = real  # type: ignore[assignment]
+        files._exchange = real
     assert seen == [{"atsg.json": "1", "plan.json": "1"}]  # nothing moved in one file at a time
     assert {p.name: p.read_text() for p in out.iterdir()} == {"atsg.json": "2", "plan.json": "2"}
 

@@ -15,6 +15,7 @@ from atsg.model import (
     Instance,
     Node,
     NodeKind,
+    NodeOrigin,
     Unit,
     UnitOrigin,
     new_instance,
@@ -25,7 +26,7 @@ from atsg.model import (
 
 
 def test_a_fast_value_is_the_frozen_value() -> None:
-    args = ("o3", NodeKind.OBJECT, "seat", 2, (("screw", 4),), None, "built")
+    args = ("o3", NodeKind.OBJECT, "seat", 2, (("screw", 4),), None, NodeOrigin.BUILT)
     fast, slow = new_node(*args), Node(*args)
     assert type(fast) is Node and fast == slow and hash(fast) == hash(slow) and repr(fast) == repr(slow)
     assert fast.note == "" and new_node("g1", NodeKind.HAND, "gripper", 1) == Node("g1", NodeKind.HAND, "gripper", 1)

@@ -51,6 +51,19 @@ class ImageKind(StrEnum):
     PARTS = "parts"
 
 
+class NodeOrigin(StrEnum):
+    """Where a node comes from: a lone part's object node as its instance came (detected, regrouped,
+    count-added), a unit's motion node as its unit came, the joined part's hand node (``joined``), a
+    chain's holding hand node (``holding``), and a unit's output (``built``)."""
+
+    DETECTED = "detected"
+    REGROUPED = "regrouped"
+    COUNT_ADDED = "count-added"
+    JOINED = "joined"
+    HOLDING = "holding"
+    BUILT = "built"
+
+
 class NodeKind(StrEnum):
     OBJECT = "object"
     MOTION = "motion"
@@ -193,7 +206,7 @@ class Node:
     image: int
     parts: Counts = ()
     instance: int | None = None
-    origin: str = ""
+    origin: NodeOrigin = NodeOrigin.DETECTED
     note: str = ""
 
 

@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from atsg.model import Atsg, Final, Instance, Node, NodeKind, Stats, Totals, Unit, UnitOrigin
+from atsg.model import Atsg, Final, Instance, Node, NodeKind, NodeOrigin, Stats, Totals, Unit, UnitOrigin
 from atsg.plan import Options, Plan, Problem, problem, schedule
 from atsg.plan.cell import Cell, parse_cell
 from atsg.plan.validate import violation
@@ -73,14 +73,14 @@ def tiny(*joins: Join, holding: dict[str, str] | None = None, product: str = "ti
         motion = join[3] if len(join) == 4 else ("screw" if hand == "wrench" else "place")
         mi, pi = lone(main), lone(part)
         out = new_object()
-        nodes.append(Node(out, NodeKind.OBJECT, _type(main), 1))
+        nodes.append(Node(out, NodeKind.OBJECT, _type(main), 1, origin=NodeOrigin.BUILT))
         current[main] = out
         del current[part]
         if main not in roots:
             roots[main] = f"g{len(roots) + 1}"
             hold = (holding or {}).get(main, "gripper")
-            nodes.append(Node(roots[main], NodeKind.HAND, hold, 1, origin="holding"))
-        nodes.append(Node(f"h{k}", NodeKind.HAND, hand, 1, origin="joined"))
+            nodes.append(Node(roots[main], NodeKind.HAND, hold, 1, origin=NodeOrigin.HOLDING))
+        nodes.append(Node(f"h{k}", NodeKind.HAND, hand, 1, origin=NodeOrigin.JOINED))
         units.append(Unit(f"u{k}", 1, motion, _type(main), _type(part), hand, UnitOrigin.DETECTED, ids[main],
                           ids[part], mi, pi, out, f"m{k}", f"h{k}", roots[main], "hand-made"))
     instances = tuple(Instance(i, _type(n), 1, i, 1.0) for n, i in ids.items())

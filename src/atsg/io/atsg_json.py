@@ -30,6 +30,7 @@ from ..model import (
     ImageStats,
     Node,
     NodeKind,
+    NodeOrigin,
     Stats,
     Totals,
     Unit,
@@ -189,7 +190,9 @@ def _load_unit(u: dict[str, Any]) -> Unit:
                 u["hand_node"], u["holding_node"], u["provenance"])
 
 
-_NODE_KINDS = {k.value: k for k in NodeKind}  # a dict lookup: NodeKind(...) is a Python-level call per node
+# Dict lookups: NodeKind(...) and NodeOrigin(...) are Python-level calls per node.
+_NODE_KINDS = {k.value: k for k in NodeKind}
+_NODE_ORIGINS = {o.value: o for o in NodeOrigin}
 
 
 def _load_node(n: dict[str, Any]) -> Node:
@@ -197,8 +200,11 @@ def _load_node(n: dict[str, Any]) -> Node:
     kind = _NODE_KINDS.get(n["kind"])
     if kind is None:
         raise ValueError(f"{n['kind']!r} is not a valid NodeKind")
+    origin = _NODE_ORIGINS.get(n["origin"])
+    if origin is None:
+        raise ValueError(f"{n['origin']!r} is not a valid NodeOrigin")
     return new_node(n["id"], kind, n["name"], n["image"], () if parts is None else _counts(parts),
-                    n.get("instance"), n["origin"], n["note"])
+                    n.get("instance"), origin, n["note"])
 
 
 def load(data: Any) -> Atsg:

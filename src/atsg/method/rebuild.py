@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..catalog import Catalog
-from ..model import Counts, Final, Instance, Node, NodeKind, Unit, UnitOrigin, counts, new_node, new_unit
+from ..model import Counts, Final, Instance, Node, NodeKind, NodeOrigin, Unit, UnitOrigin, counts, new_node, new_unit
 from .state import Join
 
 
@@ -85,9 +85,10 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
     held: dict[int, _Holdings] = {}  # root -> subordinate parts, as in that node
     holding: dict[int, str] = {}  # root -> its chain's holding hand node
     actions: dict[tuple[str, str], tuple[str, str]] = {}  # (main, part) -> (motion, hand), looked up once
-    # Enum .value is a Python-level descriptor call; a unit reads it for up to three nodes.
-    origin_text = {o: o.value for o in UnitOrigin}
+    # A node's origin, from its unit's or instance's, looked up once per origin (a unit makes up to three nodes).
+    origin_text = {o: NodeOrigin(o.value) for o in UnitOrigin}
     regrouped = origin_text[UnitOrigin.REGROUPED]
+    joined, holding_origin, built = NodeOrigin.JOINED, NodeOrigin.HOLDING, NodeOrigin.BUILT
     object_kind, motion_kind, hand_kind = NodeKind.OBJECT, NodeKind.MOTION, NodeKind.HAND
     add_node, add_edges, add_unit = nodes.append, edges.extend, units.append
     objects = 0  # object nodes made so far: o1, o2, ...
@@ -119,12 +120,12 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
         hold = holding.get(main_root)
         if hold is None:
             hold = holding[main_root] = f"g{len(holding) + 1}"
-            add_node(new_node(hold, hand_kind, catalog[j.main].hand, image, origin="holding",
+            add_node(new_node(hold, hand_kind, catalog[j.main].hand, image, origin=holding_origin,
                               note=f"holds the {j.main} assembly while parts are joined to it"))
         objects += 1
         m_id, h_id, out = f"m{k}", f"h{k}", f"o{objects}"
         add_node(new_node(m_id, motion_kind, motion, image, (), None, unit_origin))
-        add_node(new_node(h_id, hand_kind, hand, image, (), None, "joined"))
+        add_node(new_node(h_id, hand_kind, hand, image, (), None, joined))
 
         sub = held.get(main_root)
         if sub is None:
@@ -134,7 +135,7 @@ def rebuild(catalog: Catalog, joins: tuple[Join, ...], instances: tuple[Instance
             for t, n in gained.pairs.values():
                 sub.add(t, n)
         sub.add(j.part, 1)
-        add_node(new_node(out, object_kind, j.main, image, sub.counts(), None, "built"))
+        add_node(new_node(out, object_kind, j.main, image, sub.counts(), None, built))
         current[main_root] = out
         add_edges(((main_in, m_id), (part_in, m_id), (h_id, m_id), (hold, m_id), (m_id, out)))
         add_unit(new_unit(f"u{k}", image, motion, j.main, j.part, hand, j.origin, main_root, part_root,

@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from ..catalog import Catalog
 from ..errors import AtsgError, FileFormatError
@@ -36,6 +38,8 @@ PLAN = "plan.json"
 ATSG = "atsg.json"
 IMAGES_DIR = "images"
 OVERLAYS_DIR = "overlays"
+
+_T = TypeVar("_T")
 
 IMAGES_SCHEMA = "atsg-images/1"
 RUN_SCHEMA = "atsg-run/1"
@@ -98,6 +102,26 @@ def dump_images(index: ImageIndex) -> str:
                       indent=1) + "\n"
 
 
+@contextmanager
+def _fields_of(what: str) -> Iterator[None]:
+    """Turn a missing key or a wrong type met while reading ``what`` (say "an images.json") into one line."""
+    try:
+        yield
+    except KeyError as exc:
+        raise FileFormatError(f"not {what}: missing field {exc.args[0]!r}") from None
+    except (TypeError, ValueError, AttributeError) as exc:
+        raise FileFormatError(f"not {what}: {exc}") from None
+
+
+def _read(folder: Path, name: str, parse: Callable[[Any], _T]) -> _T:
+    """Return ``parse`` of ``folder/name``'s JSON; every fault is raised naming the file."""
+    path = folder / name
+    try:
+        return parse(read_json(path))
+    except AtsgError as exc:
+        raise exc.with_path(path) from None
+
+
 def _int(v: Any, what: str) -> int:
     if isinstance(v, bool) or not isinstance(v, int):
         raise TypeError(f"{what} must be an integer, not {v!r}")
@@ -113,7 +137,7 @@ def _str(v: Any, what: str) -> str:
 def parse_images(data: Any) -> ImageIndex:
     """Return the :class:`ImageIndex` of a parsed ``images.json``; raise if it is not one (or another version)."""
     data = check_schema(data, IMAGES_SCHEMA, "an images.json")
-    try:
+    with _fields_of("an images.json"):
         dpi = data["dpi"]
         if isinstance(dpi, bool) or not isinstance(dpi, int | float):
             raise TypeError(f"dpi must be a number, not {dpi!r}")
@@ -130,19 +154,11 @@ def parse_images(data: Any) -> ImageIndex:
                                        _int(region[2], f"{at}.region"), _int(region[3], f"{at}.region")),
                                       ImageKind(r["kind"]), None if step is None else _int(step, f"{at}.step")))
         return ImageIndex(_str(data["source"], "source"), float(dpi), tuple(entries))
-    except KeyError as exc:
-        raise FileFormatError(f"not an images.json: missing field {exc.args[0]!r}") from None
-    except (TypeError, ValueError, AttributeError) as exc:
-        raise FileFormatError(f"not an images.json: {exc}") from None
 
 
 def read_images(folder: Path) -> ImageIndex:
     """Read ``folder/images.json``; every fault is raised naming the file."""
-    path = folder / IMAGES
-    try:
-        return parse_images(read_json(path))
-    except AtsgError as exc:
-        raise exc.with_path(path) from None
+    return _read(folder, IMAGES, parse_images)
 
 
 # --- detections.json, plan.json -------------------------------------------------------------------
@@ -158,11 +174,7 @@ def read_plan(folder: Path) -> Plan:
     """Read ``folder/plan.json`` through the planner's own reader; every fault is raised naming the file."""
     from ..plan import plan_json
 
-    path = folder / PLAN
-    try:
-        return plan_json.load(read_json(path))
-    except AtsgError as exc:
-        raise exc.with_path(path) from None
+    return _read(folder, PLAN, plan_json.load)
 
 
 # --- images/ --------------------------------------------------------------------------------------
@@ -243,7 +255,7 @@ def _scalar(v: Any, what: str) -> Scalar:
 def parse_run(data: Any) -> RunRecord:
     """Return the :class:`RunRecord` of a parsed ``run.json``; raise if it is not one (or another version)."""
     data = check_schema(data, RUN_SCHEMA, "a run.json")
-    try:
+    with _fields_of("a run.json"):
         options = data["options"]
         if not isinstance(options, dict):
             raise TypeError("options must be a mapping")
@@ -259,16 +271,8 @@ def parse_run(data: Any) -> RunRecord:
                          tuple((str(k), _scalar(v, f"options.{k}")) for k, v in options.items()), tuple(stages),
                          None if stopped is None else _str(stopped["stage"], "stopped.stage"),
                          None if stopped is None else _str(stopped["reason"], "stopped.reason"))
-    except KeyError as exc:
-        raise FileFormatError(f"not a run.json: missing field {exc.args[0]!r}") from None
-    except (TypeError, ValueError, AttributeError) as exc:
-        raise FileFormatError(f"not a run.json: {exc}") from None
 
 
 def read_run_record(folder: Path) -> RunRecord:
     """Read ``folder/run.json``; every fault is raised naming the file."""
-    path = folder / RUN
-    try:
-        return parse_run(read_json(path))
-    except AtsgError as exc:
-        raise exc.with_path(path) from None
+    return _read(folder, RUN, parse_run)

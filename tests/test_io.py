@@ -188,3 +188,30 @@ def test_staging_folders_of_dead_processes_are_cleared(tmp_path: Path) -> None:
         (stage / "a.txt").write_text("1")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", live.name, other.name])
     assert files.clean_stale(tmp_path, "other") == [other]
+
+
+def test_the_working_folder_is_written_in_place_not_swapped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("user")
+    monkeypatch.chdir(out)
+    before = _inode(out)
+    with AtomicDir(".") as stage:
+        (stage / "atsg.json").write_text("{}")
+    assert _inode(out) == before and sorted(p.name for p in out.iterdir()) == ["atsg.json", "mine.txt"]
+    files.write_file_atomically(Path("eval.json"), "{}\n")
+    assert _inode(out) == before and (out / "eval.json").read_text() == "{}\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_folder_left_between_the_two_renames_is_put_back(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    child = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True,
+                           check=True)
+    old = tmp_path / f".out.atsg-{int(child.stdout)}-0123abcd-old"
+    old.mkdir()
+    (old / "atsg.json").write_text("old")
+    assert files.clean_stale(tmp_path, "out") == []
+    assert (tmp_path / "out/atsg.json").read_text() == "old" and not old.exists()

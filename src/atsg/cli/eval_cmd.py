@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from ..io.files import AtomicDir
+from ..io.files import write_file_atomically
 from .common import EXIT_INCONSISTENT, handled
 
 if TYPE_CHECKING:  # the evaluation loads the detectors (numpy, OpenCV): only `atsg eval` imports it
@@ -82,7 +82,6 @@ def eval_run(
     ev = evaluate(run_dir, gt)
     print_evaluation(ev, Console())
     if json_out is not None:
-        with AtomicDir(json_out.parent) as stage:
-            (stage / json_out.name).write_text(json.dumps(as_json(ev), indent=1) + "\n", encoding="utf-8")
+        write_file_atomically(json_out, json.dumps(as_json(ev), indent=1) + "\n")
     if not ev.units.exact:
         raise typer.Exit(EXIT_INCONSISTENT)

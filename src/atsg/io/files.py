@@ -180,6 +180,9 @@ def clean_stale(parent: Path, name: str) -> list[Path]:
         m = _STAGING.fullmatch(entry.name)
         if m is None or m["name"] != name or int(m["pid"]) == os.getpid() or _alive(int(m["pid"])):
             continue
+        if m[3] and not (parent / name).exists():  # killed between the two renames: the old folder is all there is
+            os.rename(entry, parent / name)
+            continue
         shutil.rmtree(entry, ignore_errors=True)
         removed.append(entry)
     return removed
@@ -217,6 +220,25 @@ def _link(item: Path, dest: Path) -> None:
         shutil.copy2(item, dest, follow_symlinks=False)
 
 
+def _holds(folder: Path, path: Path) -> bool:
+    try:
+        return path.resolve().is_relative_to(folder.resolve())
+    except OSError:
+        return False
+
+
+def write_file_atomically(path: Path, content: str) -> None:
+    """Write one file in place at once (a temporary file beside it, then renamed over it), as UTF-8; the
+    folder it is in is left as it is otherwise."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.atsg-{os.getpid()}-{secrets.token_hex(4)}")
+    try:
+        tmp.write_text(content, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 class AtomicDir:
     """Stage files for ``target``; on a clean exit the whole folder appears at once, on an error ``target``
     is left untouched.
@@ -226,6 +248,7 @@ class AtomicDir:
     folder written to the stage replaces the old one whole) and then swapped with ``target`` in one
     rename, so a reader sees the old folder or the new one, never a mix of the two (where the system
     cannot swap folders in one step, ``target`` is missing for the moment between two renames instead).
+    The working folder (or one holding it) is not swapped: its items are moved in one by one.
     Staging folders of processes that died are cleared (:func:`clean_stale`).
     """
 
@@ -234,8 +257,8 @@ class AtomicDir:
         self.stage: Path | None = None
 
     def __enter__(self) -> Path:
-        if self.target.is_symlink():  # swap the folder the link names, not the link
-            self.target = self.target.resolve()
+        # Absolute, and the folder a link names rather than the link: "." has a name to stage beside.
+        self.target = self.target.resolve() if self.target.is_symlink() else Path(os.path.abspath(self.target))
         parent = self.target.parent
         parent.mkdir(parents=True, exist_ok=True)
         clean_stale(parent, self.target.name)
@@ -267,6 +290,15 @@ class AtomicDir:
                 raise
         if not target.is_dir():
             raise NotADirectoryError(errno.ENOTDIR, "not a folder", str(target))
+        if _holds(target, Path.cwd()):
+            # A working folder swapped away would leave this process (and the user's shell) in the old
+            # one: move the items in one by one instead.
+            for item in sorted(stage.iterdir()):
+                dest = target / item.name
+                if dest.is_dir() and not dest.is_symlink():
+                    shutil.rmtree(dest)
+                os.replace(item, dest)
+            return
         for item in target.iterdir():
             dest = stage / item.name
             if not (dest.exists() or dest.is_symlink()):  # one written anew replaces the old one whole

@@ -18,7 +18,8 @@ from atsg.io import run_folder as rf
 from atsg.method import build
 from atsg.pipeline import RunOptions, run_manual
 from atsg.plan import problem, schedule
-from atsg.plan.cell import BUNDLED_CELLS, read_cell
+from atsg.plan.bundled import BUNDLED_CELLS
+from atsg.plan.cell import read_cell
 from atsg.plan.needs import lacks
 from tests.corpus import EXAMPLES
 

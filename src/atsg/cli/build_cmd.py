@@ -12,7 +12,6 @@ from ..io.catalog import read_catalog
 from ..io.detections import read_detections
 from ..method import build as build_atsg
 from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
-from ..pipeline.write import write_atsg
 from .common import EXIT_INCONSISTENT, handled, keep_until_exit
 
 
@@ -26,6 +25,8 @@ def build(
         "--render/--no-render", help=f"Write {RENDERED} (default: only up to {RENDER_LIMIT} nodes).")] = None,
 ) -> None:
     """Build the ATSG of a manual from its detections and the product's catalog."""
+    from ..pipeline.write import write_atsg
+
     cat = read_catalog(catalog)
     manual = read_detections(detections, cat)
     try:

@@ -17,7 +17,7 @@ import typer
 from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
 from ..io.files import read_json
-from ..plan.cell import BUNDLED_CELLS, read_cell
+from ..plan.bundled import BUNDLED_CELLS
 from ..plan.schedulers import SCHEDULERS
 from .common import EXIT_INCONSISTENT, fail, handled, keep_until_exit
 
@@ -64,6 +64,7 @@ def plan(
     """Schedule an ATSG on a robot cell: a validated, timed plan for each arm, with Gantt chart and exports."""
     from ..pipeline.write import write_plan, write_report
     from ..plan import Options, problem, schedule
+    from ..plan.cell import read_cell
     from ..plan.summary import summary
     from ..plan.validate import validate
 

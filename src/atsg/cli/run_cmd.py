@@ -18,7 +18,7 @@ import typer
 from ..detect.registry import DETECTOR_NAMES
 from ..errors import AtsgError
 from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
-from ..plan.cell import BUNDLED_CELLS
+from ..plan.bundled import BUNDLED_CELLS
 from .common import EXIT_INCONSISTENT, handled, keep_until_exit
 
 if TYPE_CHECKING:

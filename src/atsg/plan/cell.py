@@ -22,17 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, Literal
-
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import AtsgError, CellError
 from ..io.files import read_yaml
+from .bundled import BUNDLED_CELLS, BUNDLED_DIR
 
 TICKS = 1000  # ticks per second
-# The cells shipped in the package (``--cell NAME``), by name: the folder is the registry.
-BUNDLED_DIR = Path(__file__).resolve().parent / "cells"
-BUNDLED_CELLS = tuple(sorted(p.stem for p in BUNDLED_DIR.glob("*.yaml")))
 
 
 def ticks(seconds: float) -> int:
@@ -106,64 +101,6 @@ class Cell:
         return tuple(i for i, a in enumerate(self.arms) if tool in a.tools)
 
 
-# --- schema ---------------------------------------------------------------------------------------
-
-Seconds = Annotated[float, Field(ge=0)]
-
-
-class _Arm(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
-    name: str = Field(min_length=1)
-    tools: list[str] = Field(min_length=1)
-    start_tool: str | None = None
-
-
-class _Durations(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
-    pick: Seconds
-    move: Seconds
-    release: Seconds
-
-
-class _Motion(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
-    default: Seconds
-    parts: dict[str, Seconds] = {}
-
-
-class _Cell(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-    cell: str = Field(min_length=1)
-    holding: Literal["fixture", "arm"] = "fixture"
-    tool_change: Seconds
-    arms: list[_Arm] = Field(min_length=1)
-    durations: _Durations
-    motions: dict[str, Seconds | _Motion] = Field(min_length=1)
-
-
-def _where(loc: tuple[int | str, ...]) -> str:
-    if loc[:1] == ("motions",) and len(loc) >= 3:
-        loc = loc[:2] + loc[3:]  # drop the name of the union's branch pydantic tried
-    return ".".join(str(x) for x in loc) or "(top level)"
-
-
-def _message(exc: ValidationError) -> str:
-    errors = exc.errors()
-    first = errors[0]
-    union = first["loc"][:1] == ("motions",) and len(first["loc"]) >= 3
-    if union and first["type"] == "float_type":
-        # a motion is a number or a mapping: a mapping's fault lies in its own branch
-        first = next((e for e in errors if len(e["loc"]) > 3), first)
-    msg = "missing" if first["type"] == "missing" else first["msg"]
-    if first["type"] == "greater_than_equal":
-        msg = f"a duration must be >= 0 (got {first['input']})"
-    elif first["type"] == "float_type" and union and len(first["loc"]) == 3:
-        msg = "a motion is a number of seconds or {default: seconds, parts: {type: seconds}}"
-    elif first["type"] == "too_short" and first["loc"] == ("arms",):
-        msg = "the cell needs at least one arm"
-    return f"{_where(first['loc'])}: {msg}"
-
-
 def parse_cell(data: object) -> Cell:
     """Validate a loaded YAML mapping and return the :class:`Cell`.
 
@@ -171,10 +108,14 @@ def parse_cell(data: object) -> Cell:
     duration, an empty arm list, a start tool the arm does not carry, two arms of one name, ``holding: arm``
     with a single arm.
     """
+    from pydantic import ValidationError  # the schema loads when a cell is first read, not at start-up
+
+    from .cell_schema import CellModel, message
+
     try:
-        raw = _Cell.model_validate(data)
+        raw = CellModel.model_validate(data)
     except ValidationError as exc:
-        raise CellError(_message(exc)) from None
+        raise CellError(message(exc)) from None
     arms: list[Arm] = []
     for i, a in enumerate(raw.arms):
         if any(b.name == a.name for b in arms):

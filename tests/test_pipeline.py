@@ -16,6 +16,7 @@ from atsg.cli import app
 from atsg.errors import InputError
 from atsg.io import run_folder as rf
 from atsg.method import build
+from atsg.model import ImageKind
 from atsg.pipeline import RunOptions, run_manual
 from atsg.plan import problem, schedule
 from atsg.plan.bundled import BUNDLED_CELLS
@@ -170,3 +171,26 @@ def test_run_json_is_valid_json_with_its_schema(tmp_path: Path) -> None:
     run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o", labels_options(cell=None))
     data = json.loads((tmp_path / "o/run.json").read_text())
     assert data["schema"] == "atsg-run/1" and [s["stage"] for s in data["stages"]] == ["detect", "build"]
+
+
+def test_the_overlays_show_the_atsgs_corrections_as_a_single_pass_would(tmp_path: Path) -> None:
+    from atsg.ingest import instruction_images
+    from atsg.pipeline.write import png
+    from atsg.render.overlay import marks_for, overlay
+
+    out = tmp_path / "o"
+    result = run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", out, labels_options(cell=None))
+    pages = {im.name: im for im in instruction_images(MANUAL / "manual.pdf")}
+    corrected = 0
+    step = 0
+    for im in result.manual.images:
+        page = pages.get(im.name) or next(p for p in pages.values() if p.page == 1)  # the joined parts list
+        if im.kind is ImageKind.PARTS:
+            continue
+        step += 1
+        marks, lines = marks_for(result.graph, step, im.detections)
+        expected = overlay(page.pixels, im.detections, marks, lines)
+        assert (out / rf.overlay_file(im.name)).read_bytes() == expected, im.name
+        assert (out / rf.image_file(im.name)).read_bytes() == png(page.pixels)
+        corrected += bool(lines) or any(m.note for m in marks)
+    assert corrected >= 1  # the chair's truth needs a regrouping: at least one overlay was redrawn

@@ -61,20 +61,21 @@ def detection_files(manual: Manual, images: Sequence[InstructionImage], source: 
 
 def corrected_overlays(graph: Atsg, manual: Manual, images: Sequence[InstructionImage],
                        plain: Mapping[str, Content]) -> dict[str, Content]:
-    """Return every overlay with what the ATSG made of each detection: the step images redrawn with their
-    marks, the parts lists as ``plain`` has them (the method does not read a parts list)."""
-    from ..render.overlay import marks_for, overlay
+    """Return every overlay with what the ATSG made of each detection: a step image that the ATSG corrected
+    redrawn with its marks; the others as ``plain`` has them (a parts list, which the method does not read,
+    and a step whose detections were all used as they were look the same either way)."""
+    from ..render.overlay import DETECTED, Mark, marks_for, overlay
 
     out: dict[str, Content] = {}
     step = 0
     for im, page in zip(manual.images, images, strict=True):
         name = rf.overlay_file(im.name)
-        if im.kind is ImageKind.PARTS:
-            out[name] = plain[name]
-        else:
+        out[name] = plain[name]
+        if im.kind is not ImageKind.PARTS:
             step += 1
             marks, lines = marks_for(graph, step, im.detections)
-            out[name] = overlay(page.pixels, im.detections, marks, lines)
+            if lines or any(m != Mark(DETECTED) for m in marks):
+                out[name] = overlay(page.pixels, im.detections, marks, lines)
     return out
 
 

@@ -194,3 +194,19 @@ def test_the_overlays_show_the_atsgs_corrections_as_a_single_pass_would(tmp_path
         assert (out / rf.image_file(im.name)).read_bytes() == png(page.pixels)
         corrected += bool(lines) or any(m.note for m in marks)
     assert corrected >= 1  # the chair's truth needs a regrouping: at least one overlay was redrawn
+
+
+def test_each_stage_and_its_run_json_appear_in_one_swap(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from atsg.io import files
+
+    swaps: list[list[str]] = []
+    real = files._exchange
+
+    def watched(stage: Path, target: Path) -> bool:
+        swaps.append(sorted(p.name for p in stage.iterdir()))
+        return real(stage, target)
+
+    monkeypatch.setattr(files, "_exchange", watched)
+    run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o", labels_options(cell=None))
+    # The detection stage makes the folder (one rename); the ATSG stage swaps in the whole folder once.
+    assert swaps == [["atsg.json", "detections.json", "images", "images.json", "overlays", "report.md", "run.json"]]

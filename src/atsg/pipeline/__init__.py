@@ -16,19 +16,21 @@ This is what ``atsg run`` calls; a batch runner calls it the same way.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass, field, fields
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass, field, fields, replace
+from itertools import chain
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import AtsgError, CellError, EmptyManualError, InputError, MissingActionError
 from ..io import run_folder as rf
 from ..io.catalog import read_catalog
-from ..io.files import AtomicDir, write_files
+from ..io.files import Content, write_as_made, write_atomically
 from ..method import build as build_atsg
 from ..model import Atsg, Image, ImageKind, Manual
 from .write import (
     REPORT,
+    atsg_outputs,
     corrected_overlays,
     detection_files,
     plan_files,
@@ -141,27 +143,30 @@ class _Folder:
     def __init__(self, out: Path, record: rf.RunRecord, hooks: Hooks) -> None:
         self.out, self.record, self.hooks = out, record, hooks
 
-    def _folders(self, names: list[str]) -> tuple[str, ...]:
-        return tuple(dict.fromkeys(n.split("/")[0] + "/" if "/" in n else n for n in names))
+    def publish(self, stage: str, batches: Iterable[Mapping[str, Content]]) -> rf.StageRecord:
+        """Write ``stage``'s ``batches`` (each written while the next is made) and run.json naming them, all
+        appearing at once; return the stage's record."""
+        names: list[str] = []
 
-    def done(self, stage: str, names: list[str]) -> rf.StageRecord:
-        """Record ``stage`` as written (``names``): run.json is rewritten on its own, atomically."""
-        rec = rf.StageRecord(stage, self._folders(names))
-        self.record = rf.RunRecord(self.record.manual, self.record.catalog, self.record.options,
-                                   (*self.record.stages, rec))
-        with AtomicDir(self.out) as tmp:
-            (tmp / rf.RUN).write_text(rf.dump_run(self.record), encoding="utf-8")
-        self.hooks.stage(rec)
-        return rec
+        def with_record() -> Iterator[Mapping[str, Content]]:
+            for batch in batches:
+                names.extend(batch)
+                yield batch
+            folders = tuple(dict.fromkeys(n.split("/")[0] + "/" if "/" in n else n for n in names))
+            self.record = replace(self.record, stages=(*self.record.stages, rf.StageRecord(stage, folders)))
+            yield {rf.RUN: rf.dump_run(self.record)}
+
+        write_as_made(self.out, with_record())
+        done = self.record.stages[-1]
+        self.hooks.stage(done)
+        return done
 
     def stopped(self, stage: str, exc: AtsgError) -> None:
         """Say in run.json why ``stage`` could not run, when an earlier stage wrote files."""
         if not self.record.stages:
             return
-        self.record = rf.RunRecord(self.record.manual, self.record.catalog, self.record.options,
-                                   self.record.stages, stage, str(exc).replace("\n", " "))
-        with AtomicDir(self.out) as tmp:
-            (tmp / rf.RUN).write_text(rf.dump_run(self.record), encoding="utf-8")
+        self.record = replace(self.record, stopped=stage, reason=str(exc).replace("\n", " "))
+        write_atomically(self.out, {rf.RUN: rf.dump_run(self.record)})
 
 
 def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = RunOptions(),
@@ -211,9 +216,7 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
 
     folder = _Folder(out, rf.RunRecord(str(manual), str(catalog), options.record()), hooks)
     detected = detection_files(the_manual, images, manual, options.dpi)
-    with AtomicDir(out) as stage:
-        names = write_files(stage, detected)
-    stages = [folder.done("detect", names)]
+    stages = [folder.publish("detect", [detected])]
 
     try:
         graph = _build(cat, the_manual, catalog, manual, options, len(images))
@@ -221,18 +224,18 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         folder.stopped("build", exc)
         raise
     overlays = corrected_overlays(graph, the_manual, images, detected)
-    stages.append(folder.done("build", write_atsg(graph, out, options.render, overlays)))
+    stages.append(folder.publish("build", chain([overlays], atsg_outputs(graph, options.render))))
     result = RunResult(out, the_manual, graph, None, tuple(warnings), tuple(stages))
     if the_cell is None or not graph.consistent:
         return result
     try:
-        plan, refreshed = _plan(graph, the_cell, options, out)
+        plan, files = _plan(graph, the_cell, options, out)
     except AtsgError as exc:
         folder.stopped("plan", exc)
         raise
-    stages.append(folder.done("plan", refreshed))
+    stages.append(folder.publish("plan", [files]))
     return RunResult(out, the_manual, graph, plan, tuple(warnings), tuple(stages),
-                     out / REPORT if REPORT in refreshed else None)
+                     out / REPORT if REPORT in files else None)
 
 
 def read_json_text(content: object) -> object:
@@ -264,8 +267,8 @@ def _build(cat: object, manual: Manual, catalog: Path, source: Path, options: Ru
                                "(see --parts-pages)", source) from None
 
 
-def _plan(graph: Atsg, cell: tuple[object, str], options: RunOptions, out: Path) -> tuple[Plan, list[str]]:
-    """Plan ``graph``; write the plan's files and, when the folder has a report, the report with the plan."""
+def _plan(graph: Atsg, cell: tuple[object, str], options: RunOptions, out: Path) -> tuple[Plan, dict[str, Content]]:
+    """Return the plan of ``graph`` and its files, with the report showing it when the folder has a report."""
     from ..plan import Cell, Options, plan_json, problem, schedule
     from ..report import render
 
@@ -283,5 +286,4 @@ def _plan(graph: Atsg, cell: tuple[object, str], options: RunOptions, out: Path)
         written = plan_json.load(read_json_text(files[rf.PLAN]))
         images = rf.find_images(out / rf.IMAGES_DIR, [im.name for im in graph.images])
         files[REPORT] = render(graph, written, images)
-    with AtomicDir(out) as stage:
-        return plan, write_files(stage, files)
+    return plan, files

@@ -2,6 +2,7 @@
 
     detection_files   images/, overlays/ (as detected), images.json, detections.json
     atsg_outputs      atsg.json, report.md, and the drawings and report.html (``atsg build``'s registry)
+    corrected_overlays  the overlays the ATSG corrected, redrawn
     plan_files        plan.json, gantt.png and every export of a plan
     write_report      report.html from what a folder holds (``atsg report``, and after ``atsg plan``)
 
@@ -85,19 +86,19 @@ def _json(value: Any) -> str:
     return json.dumps(value, indent=1) + "\n"
 
 
-def write_atsg(graph: Atsg, out: Path, render: bool | None, first: Mapping[str, Content] | None = None) -> list[str]:
-    """Write ``first`` (when given) and every registered output of ``graph`` into ``out``, all appearing at
-    once; return the names written. Each output is written while the next is made."""
-    def made() -> Iterator[Mapping[str, Content]]:
-        if first:
-            yield first
-        for name, fn in EXPORTERS.items():
-            yield {name: fn(graph)}
-        if should_render(graph, render):
-            for renderer in RENDERERS.values():
-                yield renderer(graph)
+def atsg_outputs(graph: Atsg, render: bool | None) -> Iterator[Mapping[str, Content]]:
+    """Yield every registered output of ``graph`` in turn (the renderings only when ``render`` or the size
+    says so), so that each can be written while the next is made."""
+    for name, fn in EXPORTERS.items():
+        yield {name: fn(graph)}
+    if should_render(graph, render):
+        for renderer in RENDERERS.values():
+            yield renderer(graph)
 
-    return write_as_made(out, made())
+
+def write_atsg(graph: Atsg, out: Path, render: bool | None) -> list[str]:
+    """Write every registered output of ``graph`` into ``out``, all appearing at once; return the names."""
+    return write_as_made(out, atsg_outputs(graph, render))
 
 
 def plan_files(prob: Problem, plan: Plan) -> dict[str, Content]:

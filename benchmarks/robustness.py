@@ -56,9 +56,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run as a script: make `benchmarks.` importable
 
+from atsg import build  # noqa: E402
 from atsg.errors import AtsgError  # noqa: E402
 from atsg.eval.units import compare_units  # noqa: E402
-from atsg.method import build  # noqa: E402
 from benchmarks.robustness_cases import (  # noqa: E402
     DROPS,
     FALSES,

@@ -19,10 +19,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run as a script: make `benchmarks.` importable
 
+from atsg import build  # noqa: E402
 from atsg.catalog import Catalog, parse_catalog  # noqa: E402
 from atsg.eval.units import UnitKey  # noqa: E402
 from atsg.io.detections import parse_detections  # noqa: E402
-from atsg.method import build  # noqa: E402
 from atsg.model import Atsg, Detection, Fate, Image, Manual  # noqa: E402
 from benchmarks.synth_manuals import synthesize as synth_modules  # noqa: E402
 

@@ -13,14 +13,19 @@ from __future__ import annotations
 
 from .catalog import ActionRule, Catalog, PartType, parse_catalog
 from .errors import AtsgError
+from .gcpause import collector_paused
 from .graph import to_networkx
 from .io.catalog import read_catalog as load_catalog
 from .io.detections import parse_detections
 from .io.detections import read_detections as load_detections
-from .method import build
+from .method import build as _build
 from .model import Atsg, Detection, Image, Manual, Node, Unit
 
 __version__ = "0.1.0"
+
+# The public entry point pauses the cyclic collector (see atsg.gcpause); atsg.method.build, the pure
+# function it calls, leaves the collector alone.
+build = collector_paused()(_build)
 
 __all__ = [
     "ActionRule",

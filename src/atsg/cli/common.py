@@ -9,6 +9,7 @@ from typing import ParamSpec, TypeVar
 import typer
 
 from ..errors import AtsgError
+from ..gcpause import collector_paused
 
 P = ParamSpec("P")
 R = TypeVar("R")
@@ -35,12 +36,17 @@ def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
 
 
 def handled(fn: Callable[P, R]) -> Callable[P, R]:
-    """Wrap a command so that an :class:`AtsgError` becomes one line on stderr and exit code 2."""
+    """Wrap a command so that an :class:`AtsgError` becomes one line on stderr and exit code 2.
+
+    The command runs with the cyclic garbage collector paused (:mod:`atsg.gcpause`): a command is a public
+    entry point, and the values it reads, builds and writes hold no reference cycle.
+    """
 
     @functools.wraps(fn)
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         try:
-            return fn(*args, **kwargs)
+            with collector_paused():
+                return fn(*args, **kwargs)
         except AtsgError as exc:
             raise fail(str(exc).replace("\n", " ")) from None
 

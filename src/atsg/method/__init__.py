@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from ..catalog import Catalog
 from ..errors import EmptyManualError
-from ..gcpause import collector_paused
 from ..model import Atsg, Manual, counts
 from .collate import collate
 from .pass1 import read_images
@@ -27,11 +26,6 @@ def build(catalog: Catalog, manual: Manual, *, min_score: float = 0.0) -> Atsg:
     exactly ``count`` times. Raises :class:`~atsg.errors.EmptyManualError` for a manual without
     instruction images and :class:`~atsg.errors.MissingActionError` for a needed pair with no rule.
     """
-    with collector_paused():
-        return _build(catalog, manual, min_score)
-
-
-def _build(catalog: Catalog, manual: Manual, min_score: float) -> Atsg:
     steps = manual.steps
     if not steps:
         raise EmptyManualError("the manual has no instruction image (every image is empty or a parts page)")

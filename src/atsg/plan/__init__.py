@@ -16,18 +16,27 @@
 from __future__ import annotations
 
 from ..errors import InputError
+from ..gcpause import collector_paused
 from ..model import Atsg
+from . import tasks
+from . import validate as validation
 from .cell import Cell, Holding, parse_cell
 from .schedule import Options
 from .schedulers import SCHEDULERS
-from .tasks import Problem, problem
+from .tasks import Problem
 from .timeline import Plan, expand
-from .validate import validate
+
+# This package's functions are the planner's public entry points: they pause the cyclic collector (see
+# atsg.gcpause) around the hundreds of thousands of tasks and primitives a large plan makes; the modules
+# they call leave it alone.
+problem = collector_paused()(tasks.problem)
+validate = collector_paused()(validation.validate)
 
 __all__ = ["SCHEDULERS", "Cell", "Holding", "Options", "Plan", "Problem", "make_plan", "parse_cell", "problem",
            "schedule", "validate"]
 
 
+@collector_paused()
 def schedule(prob: Problem, scheduler: str = "list", options: Options | None = None) -> Plan:
     """Return the plan of ``prob`` by the named scheduler, checked by the validator.
 
@@ -42,6 +51,7 @@ def schedule(prob: Problem, scheduler: str = "list", options: Options | None = N
     return plan
 
 
+@collector_paused()
 def make_plan(graph: Atsg, cell: Cell, scheduler: str = "list", options: Options | None = None) -> Plan:
     """Return the validated plan of ``graph`` in ``cell`` by the named scheduler."""
     return schedule(problem(graph, cell), scheduler, options)

@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from ..errors import CellError, FileFormatError
-from ..gcpause import collector_paused
 from ..model import Atsg, NodeKind
 from .cell import Cell, Holding
 
@@ -100,7 +99,6 @@ def _topological(n: int, preds: list[tuple[int, ...]], succs: list[list[int]]) -
     return order
 
 
-@collector_paused()
 def problem(graph: Atsg, cell: Cell) -> Problem:
     """Return the tasks of ``graph`` in ``cell``.
 

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import NamedTuple
 
-from ..gcpause import collector_paused
 from .cell import Holding
 from .schedule import Role, Schedule
 from .tasks import Problem, Task
@@ -113,7 +112,6 @@ def hold_primitive(task: Task, start: int) -> Primitive:
                      task.part_instance, task.main, task.target_node)
 
 
-@collector_paused()
 def expand(problem: Problem, schedule: Schedule, scheduler: str) -> Plan:
     """Return the plan of ``schedule``: primitives per arm, tool changes inserted, measured."""
     cell = problem.cell

@@ -19,7 +19,6 @@ data, so a scheduler cannot vouch for itself. The checks, in the order their vio
 from __future__ import annotations
 
 from ..errors import PlanViolationError
-from ..gcpause import collector_paused
 from .cell import Holding, seconds
 from .tasks import Problem
 from .timeline import Kind, Lane, Plan, Primitive, measure
@@ -164,7 +163,6 @@ def _precedence(problem: Problem, work: dict[str, _Work], holds: dict[str, list[
     return None
 
 
-@collector_paused()
 def violation(problem: Problem, plan: Plan) -> str | None:
     """Return the first constraint ``plan`` breaks, in words, or None when it keeps them all."""
     found = _header(problem, plan)

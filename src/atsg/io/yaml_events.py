@@ -1,13 +1,13 @@
 """YAML read from libyaml's events straight into Python values, for the plain documents our files are.
 
 ``yaml.load`` makes a node object per scalar, resolves each node's tag in Python and then constructs the
-value from the node: for a catalog of 8,465 part types that took 0.25 s, of which libyaml's parser
-needs 0.06 s. :func:`load_plain` goes from the parser's events to the values, and resolves and constructs
-each distinct plain scalar once, with PyYAML's own resolver and constructors: a document it reads has
-exactly the value ``yaml.safe_load`` gives it (a property test holds it to that). What it does not
-handle, it leaves to ``yaml.load`` by returning :data:`UNHANDLED`: anchors and aliases, explicit tags,
-merge keys and other special tags, a key that is a list or mapping, more than one document, and any
-syntax error (whose wording ``yaml.load`` gives).
+value from the node; on a large catalog most of the time goes to those nodes, not to libyaml's parser
+(``benchmarks/build_scale.py`` times the reading). :func:`load_plain` goes from the parser's events to
+the values, and resolves and constructs each distinct plain scalar once, with PyYAML's own resolver and
+constructors: a document it reads has exactly the value ``yaml.safe_load`` gives it (a property test
+holds it to that). What it does not handle, it leaves to ``yaml.load`` by returning :data:`UNHANDLED`:
+anchors and aliases, explicit tags, merge keys and other special tags, a key that is a list or mapping,
+more than one document, and any syntax error (whose wording ``yaml.load`` gives).
 """
 
 from __future__ import annotations

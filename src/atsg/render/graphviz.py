@@ -172,7 +172,8 @@ def deferred_edges(graph: Atsg) -> list[tuple[str, str]]:
 
     ``dot`` turns an edge spanning k ranks into k virtual nodes, and a holding hand has an edge to
     every motion of its chain, so a chain of c units costs about c squared of them, and crossing
-    minimisation on those grows faster still (measured: a 50-unit chain 0.7 s, 100 units 28 s). The
+    minimisation on those grows faster still (doubling a chain's length multiplies its layout time many
+    times over). The
     chains are taken shortest first while the sum of c squared stays within ``SINGLE_PASS_BUDGET``;
     each longer chain's holding hand keeps only its first edge in the layout (which places it at its
     chain's start), the others are returned.
@@ -202,7 +203,7 @@ def deferred_edges(graph: Atsg) -> list[tuple[str, str]]:
 def _png_dpi(width: float, height: float) -> float:
     """Return the PNG resolution for a layout of ``width`` x ``height`` points: 96 dpi, less when the
     bitmap would pass ``MAX_PNG_SIDE`` pixels a side (Cairo's limit, else it scales down with a warning)
-    or ``MAX_PNG_PIXELS`` in all (a gigapixel PNG of 5,000 nodes took 70 s and 27 MB, unreadable anyway)."""
+    or ``MAX_PNG_PIXELS`` in all (a gigapixel PNG takes minutes to write and is unreadable anyway)."""
     inches_w, inches_h = max(width, 1.0) / 72, max(height, 1.0) / 72
     return min(96.0, MAX_PNG_SIDE / max(inches_w, inches_h), math.sqrt(MAX_PNG_PIXELS / (inches_w * inches_h)))
 
@@ -210,7 +211,7 @@ def _png_dpi(width: float, height: float) -> float:
 def drawings(graph: Atsg, formats: Iterable[str] = FORMATS) -> dict[str, bytes]:
     """Return ``graph`` drawn in each of ``formats`` ("svg", "png"), laid out once by Graphviz ``dot``.
 
-    Layout time grows faster than linearly with the number of nodes (5 to 8 s for 5,000 nodes): the
+    Layout time grows faster than linearly with the number of nodes (``benchmarks/build_scale.py``): the
     caller decides whether a graph is small enough to draw. Raises ValueError for another format.
     """
     wanted = list(formats)

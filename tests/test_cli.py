@@ -13,7 +13,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from atsg.cli import app
+from atsg.cli import COMMANDS, app
 from atsg.io import atsg_json
 from tests.corpus import CORPUS, EXAMPLES
 
@@ -37,13 +37,16 @@ def test_build_writes_every_output_and_exits_0(tmp_path: Path) -> None:
     assert written == ["atsg.json", "atsg.png", "atsg.svg", "report.html", "report.md"]
     graph = atsg_json.read(tmp_path / "o/atsg.json")
     assert graph.consistent and len(graph.units) == 17
-    assert "17 units" in out and "consistent" in out
+    assert out == ("office-chair: 17 units, 71 nodes, consistent; wrote atsg.json, report.md, report.html, "
+                   f"atsg.svg, atsg.png to {tmp_path / 'o'}\n")
+    assert err == ""
 
 
 def test_no_render_skips_the_drawings_and_the_html_report(tmp_path: Path) -> None:
-    code, _, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o", "--no-render"))
+    code, out, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o", "--no-render"))
     assert code == 0
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["atsg.json", "report.md"]
+    assert out == f"office-chair: 17 units, 71 nodes, consistent; wrote atsg.json, report.md to {tmp_path / 'o'}\n"
 
 
 def test_over_the_render_limit_renderings_are_skipped_unless_forced(tmp_path: Path,
@@ -54,18 +57,15 @@ def test_over_the_render_limit_renderings_are_skipped_unless_forced(tmp_path: Pa
     code, out, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o"))
     assert code == 0
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["atsg.json", "report.md"]
-    assert "71 nodes: over 10, not writing atsg.svg/png and report.html (--render forces them" in out
+    assert out == ("71 nodes: over 10, not writing atsg.svg/png and report.html (--render forces them; "
+                   "'atsg report DIR' writes report.html alone)\n"
+                   f"office-chair: 17 units, 71 nodes, consistent; wrote atsg.json, report.md to {tmp_path / 'o'}\n")
     code, out, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "f", "--render"))
-    assert code == 0 and "not writing" not in out
+    assert code == 0
+    assert out == ("office-chair: 17 units, 71 nodes, consistent; wrote atsg.json, report.md, report.html, "
+                   f"atsg.svg, atsg.png to {tmp_path / 'f'}\n")
     assert sorted(p.name for p in (tmp_path / "f").iterdir()) == [
         "atsg.json", "atsg.png", "atsg.svg", "report.html", "report.md"]
-
-
-def test_tables_prints_both_tables(tmp_path: Path) -> None:
-    run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o", "--no-render"))
-    code, out, _ = run("tables", tmp_path / "o/atsg.json")
-    assert code == 0
-    assert "Entire" in out and "35" in out and "22" in out
 
 
 def write(path: Path, text: str) -> Path:
@@ -100,28 +100,32 @@ CASES: dict[str, tuple[PathOf, PathOf, str]] = {
     "missing catalog": (lambda t: t / "nope.yaml", lambda t: CHAIR.detections, "nope.yaml: no such file"),
     "missing detections": (lambda t: CHAIR.catalog, lambda t: t / "nope.json", "nope.json: no such file"),
     "catalog not YAML": (lambda t: write(t / "c.yaml", "parts: [unclosed"), lambda t: CHAIR.detections,
-                         "c.yaml: not valid YAML"),
+                         "c.yaml: not valid YAML: expected ',' or ']', but got '<stream end>' at line 1, column 17"),
     "detections not JSON": (lambda t: CHAIR.catalog, lambda t: write(t / "d.json", "{'images': }"),
-                            "d.json: not valid JSON"),
+                            "d.json: not valid JSON: Expecting property name enclosed in double quotes at line 1, "
+                            "column 2"),
     "detections wrong types": (lambda t: CHAIR.catalog,
                                lambda t: write(t / "d.json", '{"images": [{"detections": [{"label": "seat", '
                                                              '"score": "high"}]}]}'),
-                               "d.json: images.0.detections.0.score"),
+                               "d.json: images.0.detections.0.score: Input should be a valid number"),
     "unknown label": (lambda t: CHAIR.catalog,
                       lambda t: write(t / "d.json", '{"images": [{"detections": ["seat", "armrest"]}]}'),
-                      "d.json: images.0.detections.1: unknown label 'armrest'"),
+                      "d.json: images.0.detections.1: unknown label 'armrest'; the catalog knows 'base', 'seat', "
+                      "'back_rest', 'seat_plate', 'cylinder', 'caster', 'screw'"),
     "catalog without a count": (lambda t: bad_catalog(t, "no-count"), lambda t: CHAIR.detections,
                                 "catalog.yaml: parts.screw.count: missing"),
     "negative count": (lambda t: bad_catalog(t, "negative-count"), lambda t: CHAIR.detections,
                        "catalog.yaml: parts.screw.count: Input should be greater than or equal to 1"),
     "rule with unknown type": (lambda t: bad_catalog(t, "unknown-type-in-rule"), lambda t: CHAIR.detections,
-                               "catalog.yaml: actions.6.part: unknown part type 'armrest'"),
+                               "catalog.yaml: actions.6.part: unknown part type 'armrest' (known: back_rest, base, "
+                               "caster, cylinder, screw, seat, seat_plate)"),
     "catalog wrong type": (lambda t: bad_catalog(t, "wrong-type"), lambda t: CHAIR.detections,
-                           "catalog.yaml: parts.seat.rank"),
+                           "catalog.yaml: parts.seat.rank: Input should be a valid integer"),
     "pair without rule": (lambda t: bad_catalog(t, "no-rule-for-pair"), lambda t: CHAIR.detections,
-                          "catalog.yaml: no action rule joins 'caster' onto 'base'"),
+                          "catalog.yaml: no action rule joins 'caster' onto 'base'; add one under 'actions' "
+                          "(main: base, part: caster, or a '*' rule)"),
     "empty manual": (lambda t: CHAIR.catalog, lambda t: write(t / "d.json", '{"images": []}'),
-                     "d.json: the manual has no instruction image"),
+                     "d.json: the manual has no instruction image (every image is empty or a parts page)"),
 }
 
 
@@ -131,10 +135,8 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path, case: 
     out = tmp_path / "out"
     code, stdout, stderr = run(*build_args(catalog(tmp_path), detections(tmp_path), out))
     assert code == 2
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1, stderr
-    assert message in lines[0]
-    assert "Traceback" not in stderr + stdout
+    # The one faulty file, always the one made in tmp_path, named in full, then the fault.
+    assert (stdout, stderr) == ("", f"atsg: error: {tmp_path}/{message}\n")
     assert not out.exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out.")]  # no staging left behind
 
@@ -142,12 +144,20 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path: Path, case: 
 def test_a_manual_that_does_not_converge_exits_1_with_the_graph_written(tmp_path: Path) -> None:
     data = json.loads(CHAIR.detections.read_text())
     data["images"] = data["images"][:5]  # never joins the seat onto the base
-    code, _, err = run(*build_args(CHAIR.catalog, write(tmp_path / "d.json", json.dumps(data)), tmp_path / "o"))
+    code, out, err = run(*build_args(CHAIR.catalog, write(tmp_path / "d.json", json.dumps(data)), tmp_path / "o"))
     assert code == 1
     graph = atsg_json.read(tmp_path / "o/atsg.json")
     assert not graph.consistent
-    assert any("does not converge" in w for w in graph.warnings)
-    assert "does not converge" in err
+    assert out == ("office-chair: 16 units, 68 nodes, NOT consistent; wrote atsg.json, report.md, report.html, "
+                   f"atsg.svg, atsg.png to {tmp_path / 'o'}\n")
+    assert err == NOT_CONVERGING
+    assert err == "".join(f"warning: {w}\n" for w in graph.warnings)
+
+
+# The warnings of the chair's first five images: the seat is never joined onto the base.
+NOT_CONVERGING = ("warning: the manual does not converge: 2 assemblies remain: seat (from image 1), base (from "
+                  "image 4)\nwarning: the final base does not hold the catalog's parts: back_rest 0/1, screw 0/8, "
+                  "seat 0/1, seat_plate 0/1\n")
 
 
 def test_tables_of_another_schema_version_is_exit_2(tmp_path: Path) -> None:
@@ -155,8 +165,8 @@ def test_tables_of_another_schema_version_is_exit_2(tmp_path: Path) -> None:
     data = json.loads((tmp_path / "o/atsg.json").read_text())
     data["schema"] = "atsg/0"
     bad = write(tmp_path / "old.json", json.dumps(data))
-    code, _, err = run("tables", bad)
-    assert code == 2 and "old.json: schema 'atsg/0' is not 'atsg/1'" in err
+    assert run("tables", bad) == (2, "", f"atsg: error: {bad}: schema 'atsg/0' is not 'atsg/1', the version this "
+                                       "atsg reads\n")
 
 
 def test_a_failed_run_keeps_the_previous_outputs(tmp_path: Path) -> None:
@@ -185,11 +195,10 @@ def test_tables_output_is_exact(tmp_path: Path) -> None:
     from tests.test_render import CHAIR_TABLES
 
     run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o", "--no-render"))
-    code, out, _ = run("tables", tmp_path / "o/atsg.json")
-    assert code == 0
-    assert out == CHAIR_TABLES
+    assert run("tables", tmp_path / "o/atsg.json") == (0, CHAIR_TABLES, "")
 
 
+@pytest.mark.slow  # four fresh interpreters
 def test_the_console_script_exits_with_the_command_s_code_and_all_its_output(tmp_path: Path) -> None:
     """``atsg.cli.main`` ends the process with ``os._exit``: the exit codes, the printed lines and the
     files must be just what the command made (nothing lost in an unflushed buffer)."""
@@ -203,11 +212,18 @@ def test_the_console_script_exits_with_the_command_s_code_and_all_its_output(tmp
                          f"wrote atsg.json, report.md to {tmp_path / 'o'}\n")
     assert atsg_json.read(tmp_path / "o/atsg.json").consistent
     bad = script(*build_args(CHAIR.catalog, write(tmp_path / "d.json", "{"), tmp_path / "x"))
-    assert (bad.returncode, bad.stdout) == (2, "")
-    assert bad.stderr.startswith("atsg: error: ") and bad.stderr.count("\n") == 1 and not (tmp_path / "x").exists()
+    assert (bad.returncode, bad.stdout, bad.stderr) == (2, "", f"atsg: error: {tmp_path / 'd.json'}: not valid JSON: "
+                                                        "Expecting property name enclosed in double quotes at line 1, "
+                                                        "column 2\n")
+    assert not (tmp_path / "x").exists()
     data = json.loads(CHAIR.detections.read_text())
     data["images"] = data["images"][:5]
-    partial = script(*build_args(CHAIR.catalog, write(tmp_path / "p.json", json.dumps(data)), tmp_path / "p"))
-    assert partial.returncode == 1 and "does not converge" in partial.stderr
-    assert (tmp_path / "p/atsg.json").exists()
-    assert script("--help").returncode == 0
+    partial = script(*build_args(CHAIR.catalog, write(tmp_path / "p.json", json.dumps(data)), tmp_path / "p",
+                                 "--no-render"))
+    assert (partial.returncode, partial.stdout, partial.stderr) == (
+        1, f"office-chair: 16 units, 68 nodes, NOT consistent; wrote atsg.json, report.md to {tmp_path / 'p'}\n",
+        NOT_CONVERGING)
+    assert not atsg_json.read(tmp_path / "p/atsg.json").consistent
+    helped = script("--help")
+    assert helped.returncode == 0 and helped.stderr == ""
+    assert [c for c in COMMANDS if f" {c} " in helped.stdout] == list(COMMANDS)  # every command is listed

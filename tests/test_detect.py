@@ -34,7 +34,7 @@ from atsg.detect.labelfmt import (
 from atsg.detect.labels import LabelsDetector, read_labels
 from atsg.detect.nms import iou, nms, reading_order
 from atsg.detect.onnx import create as create_onnx
-from atsg.detect.template import TemplateDetector
+from atsg.detect.template import TemplateDetector, calibrate
 from atsg.detect.template import create as create_template
 from atsg.detect.yolo import V5, V8, V8T, decode, layout, letterbox
 from atsg.errors import DetectorError, LabelError
@@ -262,6 +262,7 @@ def test_the_template_detector_pickles_for_worker_processes() -> None:
     assert again(image_of(g)) == found_by_template()[0]
 
 
+@pytest.mark.slow  # spawns two worker processes
 def test_two_jobs_give_the_same_detections_as_one() -> None:
     images = [image_of(g, f"i{k}") for k, (g, _) in enumerate(scenes()[:2])]
     done: list[int] = []
@@ -270,13 +271,26 @@ def test_two_jobs_give_the_same_detections_as_one() -> None:
 
 
 def test_calibration_raises_the_threshold_of_a_type_that_fits_inside_another(tmp_path: Path) -> None:
+    # A "bracket" that is the left third of the plate's drawing fits inside the plate perfectly: it needs a
+    # clearer match, raised to the cap (0.75); the plate and the star fit inside nothing and keep the base.
+    plate = draw("plate")
+    bracket = plate[:, : plate.shape[1] // 3 + 4]
+    labels = ("plate", "bracket", "star")
+    templates = tuple(Template.prepare(k, g, FAST.ink) for k, g in zip(labels, (plate, bracket, draw("star")),
+                                                                       strict=True))
+    det = TemplateDetector(templates, dict.fromkeys(labels, 0.5), FAST)
+    assert calibrate(det, 0.5) == {"plate": 0.5, "bracket": 0.75, "star": 0.5}
+    assert det.thresholds == dict.fromkeys(labels, 0.5)  # calibrating leaves the detector's own as they were
+    # The test catalog: the screw and the tube partly fit other parts' drawings, so each is raised a little
+    # above the base (not to the cap: they fit less well than the bracket); the plate, wheel and star keep it.
     cat_path = write_catalog(tmp_path)
     cat = parse_catalog(__import__("yaml").safe_load(cat_path.read_text()))
-    det = create_template(DetectorInput(cat, cat_path), FAST)
-    assert set(det.thresholds) == set(KINDS)
-    assert all(0.5 <= v <= 0.75 for v in det.thresholds.values())
+    made = create_template(DetectorInput(cat, cat_path), FAST)
+    assert {k for k, v in made.thresholds.items() if v != 0.5} == {"screw", "tube"}
+    assert 0.5 < made.thresholds["tube"] < made.thresholds["screw"] < 0.75
+    assert set(made.thresholds) == set(KINDS)
     fixed = create_template(DetectorInput(cat, cat_path, threshold=0.6), FAST)
-    assert set(fixed.thresholds.values()) == {0.6}
+    assert fixed.thresholds == dict.fromkeys(KINDS, 0.6)
 
 
 @pytest.mark.parametrize("fault", ["missing", "empty", "blank", "garbage"])

@@ -212,6 +212,7 @@ def run_cli(*args: str | Path) -> tuple[int, str]:
     return result.exit_code, result.stderr
 
 
+@pytest.mark.slow  # atsg run makes the template detector (calibrating it) before it opens the manual
 @pytest.mark.parametrize("case", ["encrypted", "unreadable", "empty-folder", "blank-page"])
 def test_bad_manuals_exit_2_with_one_line_and_write_nothing(tmp_path: Path, case: str) -> None:
     catalog = write_catalog(tmp_path / "cat")

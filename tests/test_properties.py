@@ -238,6 +238,7 @@ def check_any(g: Atsg, catalog: Catalog, manual: Manual, min_score: float) -> No
 # --- 1-3: random input ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @QUICK
 @given(catalog_dicts(faulty=True))
 def test_random_catalog_values_parse_or_raise_catalog_error(data: dict[str, Any]) -> None:
@@ -249,6 +250,7 @@ def test_random_catalog_values_parse_or_raise_catalog_error(data: dict[str, Any]
     assert set(catalog.names) == set(data["parts"])
 
 
+@pytest.mark.slow
 @THOROUGH
 @given(st.data(), catalogs(), min_scores)
 def test_random_manuals_raise_only_our_errors(data: st.DataObject, catalog: Catalog, min_score: float) -> None:
@@ -258,6 +260,7 @@ def test_random_manuals_raise_only_our_errors(data: st.DataObject, catalog: Cata
         check_any(g, catalog, manual, min_score)
 
 
+@pytest.mark.slow
 @QUICK
 @given(st.data(), catalogs(), min_scores)
 def test_random_detection_files_raise_only_our_errors(data: st.DataObject, catalog: Catalog,
@@ -272,6 +275,7 @@ def test_random_detection_files_raise_only_our_errors(data: st.DataObject, catal
         check_any(g, catalog, manual, min_score)
 
 
+@pytest.mark.slow
 @THOROUGH
 @given(st.data(), catalogs())
 def test_the_one_pass_reading_of_detections_agrees_with_the_models(data: st.DataObject, catalog: Catalog) -> None:
@@ -287,6 +291,7 @@ def test_the_one_pass_reading_of_detections_agrees_with_the_models(data: st.Data
     assert fast is None or fast == judged
 
 
+@pytest.mark.slow
 @THOROUGH
 @given(st.data(), true_manuals(), min_scores)
 def test_noisy_true_manuals_raise_only_our_errors(data: st.DataObject, truth: TrueManual, min_score: float) -> None:
@@ -316,6 +321,7 @@ def _count_fixes(g: Atsg) -> list[Any]:
     return [c for c in g.corrections if c.kind is not CorrectionKind.REGROUPED]
 
 
+@pytest.mark.slow
 @THOROUGH
 @given(true_manuals())
 def test_true_manuals_converge_to_their_parts(truth: TrueManual) -> None:
@@ -338,6 +344,7 @@ def test_true_manuals_converge_to_their_parts(truth: TrueManual) -> None:
         assert not _count_fixes(g) and not g.warnings, (g.corrections, truth.steps)
 
 
+@pytest.mark.slow
 @QUICK
 @given(true_manuals(misses=False, false=False))
 def test_clean_true_manuals_need_no_correction(truth: TrueManual) -> None:
@@ -349,6 +356,7 @@ def test_clean_true_manuals_need_no_correction(truth: TrueManual) -> None:
 # --- 5: round trips -------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @LIGHT
 @given(st.data(), catalogs(star=True), min_scores)
 def test_atsg_json_round_trips_random_graphs(data: st.DataObject, catalog: Catalog, min_score: float) -> None:
@@ -357,12 +365,14 @@ def test_atsg_json_round_trips_random_graphs(data: st.DataObject, catalog: Catal
         check_round_trip(g)
 
 
+@pytest.mark.slow
 @LIGHT
 @given(true_manuals())
 def test_atsg_json_round_trips_true_graphs(truth: TrueManual) -> None:
     check_round_trip(atsg.build(truth.catalog, truth.manual, min_score=truth.min_score))
 
 
+@pytest.mark.slow
 @QUICK
 @given(st.data(), catalogs())
 def test_detections_round_trip(data: st.DataObject, catalog: Catalog) -> None:
@@ -371,6 +381,7 @@ def test_detections_round_trip(data: st.DataObject, catalog: Catalog) -> None:
     assert parse_detections(dump_detections(manual), catalog) == manual
 
 
+@pytest.mark.slow
 @QUICK
 @given(true_manuals())
 def test_detections_round_trip_through_aliases(truth: TrueManual) -> None:

@@ -98,6 +98,7 @@ def test_chair_marks_the_regrouped_caster_and_the_count_added_ones() -> None:
         assert word in svg
 
 
+@pytest.mark.slow  # three Graphviz layouts
 def test_drawing_is_deterministic_and_png_is_a_png() -> None:
     graph = built("office-chair")
     both = graphviz.drawings(graph)

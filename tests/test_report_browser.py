@@ -2,7 +2,7 @@
 
 The pages open from disk (file://) with the network unused. In CI (``CI=true``) a missing Chromium or
 Playwright fails these tests instead of skipping them. Screenshots go to the session's tmp dir
-(``screenshots/``), printed at the end of the run with ``-s``.
+(``screenshots/``), each checked to show the page; the folder is printed at the end of the module with ``-s``.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ from atsg.model import Atsg, NodeKind
 from atsg.report import render
 from tests.corpus import CORPUS
 from tests.test_report_fixtures import pictures, plan_fixture, synthetic_graph
+
+pytestmark = pytest.mark.slow  # Chromium's start-up, and a 1,000-image report opened three times
 
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -50,8 +52,23 @@ def browser() -> Iterator[Any]:
 
 
 @pytest.fixture(scope="module")
-def shots(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("screenshots")
+def shots(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    folder = tmp_path_factory.mktemp("screenshots")
+    yield folder
+    print(f"\nscreenshots: {folder} ({', '.join(sorted(p.name for p in folder.iterdir()))})")
+
+
+def shoot(page: Any, shots: Path, name: str) -> None:
+    """Save a screenshot of ``page`` as ``shots/name``, and check that it is one: a PNG of the viewport's
+    size showing more than a blank page does."""
+    from PIL import Image
+
+    page.screenshot(path=shots / name)
+    with Image.open(shots / name) as picture:
+        assert (picture.format, picture.size) == ("PNG", (VIEWPORT["width"], VIEWPORT["height"]))
+        colours = picture.convert("RGB").getcolors(maxcolors=256)  # None: more than 256
+    found = 257 if colours is None else len(colours)
+    assert found > 16, f"{name}: only {found} colours, a blank page"
 
 
 class Page:
@@ -129,7 +146,7 @@ def test_the_chair_opens_offline_and_shows_the_counts_of_its_atsg_json(chair: Pa
     chair.page.locator("#tabb-tables").click()
     assert int(chair.text("#t2-object_nodes")) == graph.stats.entire.object_nodes
     assert int(chair.text("#t2-hand_nodes")) == graph.stats.entire.hand_nodes
-    chair.page.screenshot(path=shots / "chair-tables.png")
+    shoot(chair.page, shots, "chair-tables.png")
 
 
 def test_clicking_a_node_shows_its_child_parts_provenance_and_image(chair: Page, chair_run: Path,
@@ -139,7 +156,7 @@ def test_clicking_a_node_shows_its_child_parts_provenance_and_image(chair: Page,
     node = next(n for n in graph.nodes if n.id == seat)
     chair.page.locator(f"#n-{seat}").click()
     assert chair.text("#panel-title").startswith("seat")
-    assert f"#n-{seat}.sel" and chair.count(f"#n-{seat}.sel") == 1
+    assert chair.count(f"#n-{seat}.sel") == 1
     parts = chair.text("#child-parts")
     assert "Main part" in parts and "seat" in parts
     total = sum(c for _, c in node.parts)
@@ -149,13 +166,13 @@ def test_clicking_a_node_shows_its_child_parts_provenance_and_image(chair: Page,
         assert any(r.split("\t")[0].strip() == t and r.split("\t")[-1].strip() == str(c) for r in rows), (t, rows)
     assert "image 2" in chair.text("#panel-body")
     assert chair.text("#panel-origin") == node.origin
-    chair.page.screenshot(path=shots / "chair-node.png")
+    shoot(chair.page, shots, "chair-node.png")
 
     chair.page.locator("#n-o31").click()  # the fifth caster, regrouped from image 5 into image 4
     assert chair.text("#panel-origin") == "regrouped"
     assert "detected in image 5" in chair.text("#panel-note")
     assert "image 4" in chair.text("#panel-body")
-    chair.page.screenshot(path=shots / "chair-regrouped.png")
+    shoot(chair.page, shots, "chair-regrouped.png")
 
 
 def test_a_proxy_selects_the_node_it_stands_for(chair: Page) -> None:
@@ -196,7 +213,7 @@ def test_searching_a_part_highlights_its_nodes_and_units(chair: Page, chair_run:
     assert count.get_attribute("data-units") == str(joined) == "5"
     assert chair.count("#graph .nd.match") == objects + joined
     assert chair.count("#graph .match.focus") >= 1
-    chair.page.screenshot(path=shots / "chair-search.png")
+    shoot(chair.page, shots, "chair-search.png")
     chair.page.locator("#search").press("Escape")
     assert chair.count("#graph .match") == 0
 
@@ -217,7 +234,7 @@ def test_the_slider_steps_through_the_plan(chair: Page, chair_run: Path, shots: 
     done = {s["unit"] for a in plan["arms"] for s in a["timeline"]} - want
     done = {u for u in done if max(s["end"] for a in plan["arms"] for s in a["timeline"] if s["unit"] == u) <= t}
     assert chair.count("#graph .nd.km.done") == len(done)
-    chair.page.screenshot(path=shots / "chair-plan.png")
+    shoot(chair.page, shots, "chair-plan.png")
 
     chair.page.locator("#step-fwd").click()
     later = float(chair.page.locator("body").get_attribute("data-time") or 0)
@@ -250,7 +267,7 @@ def test_images_show_their_detections_and_light_up_their_units(browser: Any, syn
     names = {n.id: n.name for n in graph.nodes}
     assert page.text("#panel-title").startswith(names[str(node)])
     assert page.count(f"#n-{node}.sel") == 1  # the graph panned to it and mounted its band
-    page.page.screenshot(path=shots / "synth-images.png")
+    shoot(page.page, shots, "synth-images.png")
     page.close()
 
 
@@ -282,7 +299,7 @@ def test_a_thousand_image_manual_opens_and_answers_within_2_seconds(browser: Any
     page.page.locator("#search").press("Enter")
     page.page.wait_for_selector("#graph .match.focus")
     print(f"click + search across the manual: {1000 * (time.perf_counter() - t0):.0f} ms")
-    page.page.screenshot(path=shots / "synth-1000.png")
+    shoot(page.page, shots, "synth-1000.png")
     page.close()
 
 
@@ -303,11 +320,5 @@ def test_the_planners_own_plan_drives_the_slider(browser: Any, chair_run: Path, 
     page.page.locator("#time").evaluate("(el, t) => { el.value = t; el.dispatchEvent(new Event('input')); }", half)
     current = (page.page.locator("body").get_attribute("data-current") or "").split()
     assert current and all(c in {u.id for u in graph.units} for c in current)
-    page.page.screenshot(path=shots / "chair-real-plan.png")
+    shoot(page.page, shots, "chair-real-plan.png")
     page.close()
-
-
-def test_screenshots_are_saved(shots: Path) -> None:
-    # runs last in this module: say where the pictures are
-    print(f"\nscreenshots: {shots}")
-    assert shots.is_dir()

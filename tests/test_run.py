@@ -108,14 +108,26 @@ def ran(cart: Path) -> tuple[Path, int, str, str]:
     return out, code, stdout, stderr
 
 
+def planned(out: Path, product: str, makespan: str) -> str:
+    """Return the line ``atsg run`` prints for its cpsat plan on the dual-arm cell: exact, but for the idle
+    times, which are the plan's own (cpsat's two threads may settle on another optimal plan)."""
+    idle = json.loads((out / "plan.json").read_text())["metrics"]["idle"]
+    return (f"{product} on dual-arm (fixture), cpsat: makespan {makespan} s, lower bound {makespan} s (ratio 1.000, "
+            f"optimal); tool changes: left 0, right 0; idle: left {idle['left']:g} s, right {idle['right']:g} s; "
+            "wrote plan.json, gantt.png, domain.pddl, problem.pddl, plan.pddl, plan.bt.xml, plan.csv\n")
+
+
+@pytest.mark.slow  # the template detector on three pages (the `ran` fixture)
 def test_run_goes_from_pixels_to_the_true_atsg(ran: tuple[Path, int, str, str]) -> None:
     out, code, stdout, stderr = ran
-    assert code == 0, stderr
-    assert "1 parts list" in stdout and "consistent" in stdout
+    assert (code, stderr) == (0, "")
+    assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units, consistent; wrote images/, overlays/, "
+                      f"detections.json, atsg.json, report.md to {out}\n") + planned(out, "cart", "87")
     graph = atsg_json.read(out / "atsg.json")
     assert [[u.image, u.motion, u.main, u.part] for u in graph.units] == UNITS
 
 
+@pytest.mark.slow
 def test_run_writes_images_overlays_and_detections_for_a_person_to_check(ran: tuple[Path, int, str, str]) -> None:
     out, *_ = ran
     names = ["page-001", "page-002-1", "page-002-2", "page-003"]
@@ -129,36 +141,65 @@ def test_run_writes_images_overlays_and_detections_for_a_person_to_check(ran: tu
     assert (out / "report.md").exists() and not (out / "atsg.svg").exists()
 
 
+@pytest.mark.slow
 def test_eval_scores_the_run_against_the_truth(ran: tuple[Path, int, str, str], cart: Path, tmp_path: Path) -> None:
     out, *_ = ran
     code, stdout, stderr = run_cli("eval", out, "--truth", cart / "truth.json", "--json", tmp_path / "e.json")
-    assert code == 0, stderr
-    assert "exact match" in stdout
+    assert (code, stdout, stderr) == (0, CART_DETECTIONS + "ATSG: 10 units vs 10 true: exact match\n"
+                                      "corrections needed: none\n", "")
     figures = json.loads((tmp_path / "e.json").read_text())
-    assert figures["atsg"]["exact"] and figures["detection"]["all"]["recall"] >= 0.9
-    assert figures["detection"]["all"]["precision"] >= 0.8
+    assert figures["atsg"] == {"exact": True, "same_units_per_image": True, "consistent": True, "units": 10,
+                               "true_units": 10, "differences": [], "corrections": {}, "corrected": []}
+    every = {k: {"label": k, "tp": COUNTS[k] * (2 if k in ("star", "tube") else 1), "fp": 0, "fn": 0,
+                 "precision": 1.0, "recall": 1.0} for k in sorted(COUNTS)}  # the star and the tube twice
+    assert figures["detection"]["classes"] == list(every.values())
+    assert figures["detection"]["all"] == {"label": "all", "tp": 13, "fp": 0, "fn": 0, "precision": 1.0,
+                                           "recall": 1.0}
     assert figures["step_map"] == {"1": 1, "2": 2, "3": 3}
 
 
+# Every part of the three steps found, nothing else (the star and the tube are drawn in two steps each).
+CART_DETECTIONS = "\n".join([
+    "  Detection (assembly-step images, IoU 0.5)  ",
+    "┏━━━━━━━┳━━━━┳━━━━┳━━━━┳━━━━━━━━━━━┳━━━━━━━━┓",
+    "┃ type  ┃ TP ┃ FP ┃ FN ┃ precision ┃ recall ┃",
+    "┡━━━━━━━╇━━━━╇━━━━╇━━━━╇━━━━━━━━━━━╇━━━━━━━━┩",
+    "│ plate │  1 │  0 │  0 │      1.00 │   1.00 │",
+    "│ screw │  4 │  0 │  0 │      1.00 │   1.00 │",
+    "│ star  │  2 │  0 │  0 │      1.00 │   1.00 │",
+    "│ tube  │  2 │  0 │  0 │      1.00 │   1.00 │",
+    "│ wheel │  4 │  0 │  0 │      1.00 │   1.00 │",
+    "│ all   │ 13 │  0 │  0 │      1.00 │   1.00 │",
+    "└───────┴────┴────┴────┴───────────┴────────┘",
+]) + "\n"
+
+
+@pytest.mark.slow
 def test_eval_lists_the_differences_and_exits_1(ran: tuple[Path, int, str, str], cart: Path, tmp_path: Path) -> None:
     out, *_ = ran
     truth = json.loads((cart / "truth.json").read_text())
     truth["units"] = truth["units"][:4] + truth["units"][5:]
     (tmp_path / "t.json").write_text(json.dumps(truth))
-    code, stdout, _ = run_cli("eval", out, "--truth", tmp_path / "t.json")
-    assert code == 1
-    assert "extra: image 2: insert star <- tube" in stdout
+    assert run_cli("eval", out, "--truth", tmp_path / "t.json") == (
+        1, CART_DETECTIONS + "ATSG: 10 units vs 9 true: differs\n  extra: image 2: insert star <- tube\n"
+        "corrections needed: none\n", "")
 
 
+@pytest.mark.slow
 def test_the_run_detections_feed_the_labels_detector_and_give_the_same_atsg(ran: tuple[Path, int, str, str],
                                                                           cart: Path, tmp_path: Path) -> None:
     out, *_ = ran
-    code, _, stderr = run_cli("run", cart / "manual.pdf", "--catalog", cart / "catalog.yaml", "--out", tmp_path / "o",
-                              "--detector", "labels", "--labels", out / "detections.json", "--no-render")
-    assert code == 0, stderr
+    code, stdout, stderr = run_cli("run", cart / "manual.pdf", "--catalog", cart / "catalog.yaml", "--out",
+                                   tmp_path / "o", "--detector", "labels", "--labels", out / "detections.json",
+                                   "--no-render")
+    assert (code, stderr) == (0, "")  # the image names are the run's own: no warning
+    assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units, consistent; wrote images/, overlays/, "
+                      f"detections.json, atsg.json, report.md to {tmp_path / 'o'}\n") + planned(tmp_path / "o",
+                                                                                                "cart", "87")
     assert atsg_json.read(tmp_path / "o/atsg.json").units == atsg_json.read(out / "atsg.json").units
 
 
+@pytest.mark.slow  # renders the bundled PDF, plans with cpsat
 def test_bundled_office_chair_manual_with_its_true_detections(tmp_path: Path) -> None:
     example = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
     if not (example / "truth-detections.json").exists():
@@ -167,10 +208,34 @@ def test_bundled_office_chair_manual_with_its_true_detections(tmp_path: Path) ->
                               tmp_path / "o", "--detector", "labels", "--labels", example / "truth-detections.json",
                               "--no-render")
     assert code == 0, stderr
-    code, stdout, _ = run_cli("eval", tmp_path / "o", "--truth", example / "truth.json")
-    assert code == 0 and "exact match" in stdout
+    assert run_cli("eval", tmp_path / "o", "--truth", example / "truth.json") == (0, CHAIR_TRUE_EVAL, "")
 
 
+TRUTH_FAULT = "atsg: error: {}: not an atsg-truth/1 file: schema: Input should be 'atsg-truth/1' (and 1 more)\n"
+
+# The true detections of the bundled chair: everything found; the caster step 4 hides is added by the count.
+CHAIR_TRUE_EVAL = "\n".join([
+    "    Detection (assembly-step images, IoU 0.5)     ",
+    "┏━━━━━━━━━━━━┳━━━━┳━━━━┳━━━━┳━━━━━━━━━━━┳━━━━━━━━┓",
+    "┃ type       ┃ TP ┃ FP ┃ FN ┃ precision ┃ recall ┃",
+    "┡━━━━━━━━━━━━╇━━━━╇━━━━╇━━━━╇━━━━━━━━━━━╇━━━━━━━━┩",
+    "│ back_rest  │  2 │  0 │  0 │      1.00 │   1.00 │",
+    "│ base       │  3 │  0 │  0 │      1.00 │   1.00 │",
+    "│ caster     │ 12 │  0 │  0 │      1.00 │   1.00 │",
+    "│ cylinder   │  2 │  0 │  0 │      1.00 │   1.00 │",
+    "│ screw      │  8 │  0 │  0 │      1.00 │   1.00 │",
+    "│ seat       │  4 │  0 │  0 │      1.00 │   1.00 │",
+    "│ seat_plate │  3 │  0 │  0 │      1.00 │   1.00 │",
+    "│ all        │ 34 │  0 │  0 │      1.00 │   1.00 │",
+    "└────────────┴────┴────┴────┴───────────┴────────┘",
+    "ATSG: 17 units vs 17 true: exact match",
+    "corrections needed: 1 added",
+    "  added: caster (image 4): the catalog counts 5 caster, the units held 4: added ",
+    "after the last caster unit",
+]) + "\n"
+
+
+@pytest.mark.slow  # the template detector on the bundled chair's four pages
 def test_bundled_office_chair_manual_from_its_pixels(tmp_path: Path) -> None:
     # The whole chain with the default detector: pages rendered from the PDF, parts matched with the
     # templates cut from its parts list, the ATSG built and corrected: it must be the true one.
@@ -234,8 +299,7 @@ def test_bad_detector_input_exits_2_with_one_line_and_writes_nothing(cart: Path,
 
 
 def test_eval_of_a_folder_that_is_not_a_run_is_bad_input(cart: Path, tmp_path: Path) -> None:
-    code, _, stderr = run_cli("eval", tmp_path, "--truth", cart / "truth.json")
-    assert code == 2 and "images.json: no such file" in stderr
+    assert run_cli("eval", tmp_path, "--truth", cart / "truth.json") == (
+        2, "", f"atsg: error: {tmp_path / 'images.json'}: no such file\n")
     (tmp_path / "t.json").write_text(json.dumps({"schema": "other"}))
-    code, _, stderr = run_cli("eval", tmp_path, "--truth", tmp_path / "t.json")
-    assert code == 2 and "not an atsg-truth/1 file" in stderr
+    assert run_cli("eval", tmp_path, "--truth", tmp_path / "t.json") == (2, "", TRUTH_FAULT.format(tmp_path / "t.json"))

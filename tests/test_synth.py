@@ -31,6 +31,9 @@ from atsg.synth.writer import bundled_products, manual_files, read_product
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "examples" / "office-chair-manual"
 PRODUCTS = ("office-chair", "stool", "bookshelf")
+# The chair is drawn at 150 dpi, as it is bundled (seconds, once per session): its tests are slow.
+SLOW = pytest.mark.slow
+DRAWN = [pytest.param(name, marks=SLOW) if name == "office-chair" else name for name in PRODUCTS]
 
 
 @cache
@@ -128,6 +131,7 @@ def test_a_bad_product_file_is_named_and_the_cli_writes_nothing(tmp_path: Path) 
 # --- the drawn manual and its truth -------------------------------------------------------------
 
 
+@SLOW  # three manuals drawn
 def test_the_same_seed_draws_the_same_manual_and_another_seed_does_not() -> None:
     a, b = manual("stool", 3, 80), synthesize(read_product("stool"), seed=3, dpi=80)
     assert all(np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a.pages, b.pages, strict=True))
@@ -137,7 +141,7 @@ def test_the_same_seed_draws_the_same_manual_and_another_seed_does_not() -> None
     assert any(not np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a.pages, c.pages, strict=True))
 
 
-@pytest.mark.parametrize("name", PRODUCTS)
+@pytest.mark.parametrize("name", DRAWN)
 def test_truth_boxes_lie_inside_their_images_and_regions_on_their_pages(name: str) -> None:
     m = manual(name, 0, 100 if name != "office-chair" else 150)
     truth = truth_json(m)
@@ -153,7 +157,7 @@ def test_truth_boxes_lie_inside_their_images_and_regions_on_their_pages(name: st
             assert any(o["visible"] for o in im["objects"])
 
 
-@pytest.mark.parametrize("name", PRODUCTS)
+@pytest.mark.parametrize("name", DRAWN)
 def test_truth_detections_build_the_true_units(name: str) -> None:
     m = manual(name, 0, 100 if name != "office-chair" else 150)
     assert units_built(m) == m.units
@@ -161,6 +165,7 @@ def test_truth_detections_build_the_true_units(name: str) -> None:
     assert again == truth_manual(m)
 
 
+@SLOW
 def test_the_office_chair_is_the_papers_manual() -> None:
     m = manual("office-chair")
     kinds = [im.kind for im in m.images]
@@ -224,6 +229,7 @@ def _strip_boxes(truth: dict[str, Any]) -> tuple[Any, list[list[float]]]:
     return truth, boxes + regions
 
 
+@SLOW
 def test_the_bundled_office_chair_manual_is_what_the_generator_draws() -> None:
     m = manual("office-chair")
     # Boxes may move by a pixel where another machine rounds a float differently; the rest is exact.

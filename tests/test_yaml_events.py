@@ -37,6 +37,7 @@ values = st.recursive(scalars, lambda inner: st.one_of(
                                                            st.integers()), inner, max_size=4)), max_leaves=20)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(values, st.sampled_from((None, True, False)))
 def test_what_safe_dump_writes_reads_back_as_safe_load_reads_it(value: Any, flow: bool | None) -> None:

@@ -6,6 +6,7 @@ import itertools
 import random
 from typing import Any
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -45,6 +46,7 @@ def plans(seed: int, parts: int, cell: dict[str, Any], schedulers: tuple[str, ..
     return [checked(prob, s, opts) for s in schedulers]
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 10**6), st.integers(1, 40), cells())
 def test_heuristic_plans_never_double_book_an_arm(seed: int, parts: int, cell: dict[str, Any]) -> None:
@@ -55,6 +57,7 @@ def test_heuristic_plans_never_double_book_an_arm(seed: int, parts: int, cell: d
         assert plan.metrics.makespan >= plan.metrics.lower_bound
 
 
+@pytest.mark.slow
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(0, 10**6), st.integers(1, 7), cells())
 def test_cpsat_plans_never_double_book_an_arm(seed: int, parts: int, cell: dict[str, Any]) -> None:

@@ -21,7 +21,9 @@ def busy(plan: Plan) -> list[list[tuple[int, int, str]]]:
     return [[(p.start, p.end, p.unit) for p in lane.primitives] for lane in plan.lanes]
 
 
-@pytest.mark.parametrize("scheduler", list(SCHEDULERS))
+# cpsat searches for up to the 3 s it is given (the held cell's whole limit): slow.
+@pytest.mark.parametrize("scheduler", [pytest.param(s, marks=pytest.mark.slow) if s == "cpsat" else s
+                                       for s in SCHEDULERS])
 @pytest.mark.parametrize("which", list(CELLS))
 def test_every_scheduler_gives_a_valid_chair_plan(scheduler: str, which: str) -> None:
     prob = problem(built("office-chair"), CELLS[which])

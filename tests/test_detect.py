@@ -608,6 +608,13 @@ def test_overlay_draws_boxes_and_marks_a_count_removed_part_in_red() -> None:
     assert marks[3].note == "removed (count)" and any(line.startswith("count-added") for line in lines)
     png = overlay(np.full((200, 200, 3), 255, np.uint8), steps, marks, lines)
     pic = np.asarray(PILImage.open(io.BytesIO(png)).convert("RGB"))
-    assert pic.shape[1] == 200 and (pic != 255).any()
+    assert pic.shape[1] == 200 and pic.shape[0] > 200  # the lines are listed in a strip underneath
+    # Each box's left edge, half-way down (clear of the labels above the boxes), in its mark's colour:
+    # the star's and the wheels' own, the removed wheel's red.
+    for d, m in zip(steps, marks, strict=True):
+        assert d.box is not None
+        x1, y1, _, y2 = (round(v) for v in d.box)
+        assert tuple(pic[(y1 + y2) // 2, x1]) == m.colour, (d, m)
+    assert tuple(pic[95, 120]) == REMOVED != marks[0].colour
     plain = np.asarray(PILImage.open(io.BytesIO(overlay(np.full((50, 60), 255, np.uint8), ()))).convert("RGB"))
     assert plain.shape == (50, 60, 3) and (plain == 255).all()

@@ -213,8 +213,13 @@ def run_cli(*args: str | Path) -> tuple[int, str]:
 
 
 @pytest.mark.slow  # atsg run makes the template detector (calibrating it) before it opens the manual
-@pytest.mark.parametrize("case", ["encrypted", "unreadable", "empty-folder", "blank-page"])
-def test_bad_manuals_exit_2_with_one_line_and_write_nothing(tmp_path: Path, case: str) -> None:
+@pytest.mark.parametrize(("case", "message"), [
+    ("encrypted", "m.pdf: the PDF is encrypted (it needs a password); save an unprotected copy"),
+    ("unreadable", "m.pdf: not a readable PDF (PDFium cannot load it)"),
+    ("empty-folder", "pages: the folder holds no PNG or JPEG page image"),
+    ("blank-page", "m.pdf: page 2 has no content (it is blank)"),
+])
+def test_bad_manuals_exit_2_with_one_line_and_write_nothing(tmp_path: Path, case: str, message: str) -> None:
     catalog = write_catalog(tmp_path / "cat")
     if case == "encrypted":
         manual = encrypted_pdf(tmp_path / "m.pdf")
@@ -228,9 +233,5 @@ def test_bad_manuals_exit_2_with_one_line_and_write_nothing(tmp_path: Path, case
         page, _ = step_page(1)
         manual = write_pdf(tmp_path / "m.pdf", [page, np.full_like(page, 255)])
     code, err = run_cli("run", manual, "--catalog", catalog, "--out", tmp_path / "out")
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("atsg: error: ") and str(manual) in lines[0]
-    if case == "blank-page":
-        assert "page 2 has no content" in lines[0]
+    assert (code, err) == (2, f"atsg: error: {tmp_path}/{message}\n")
     assert not (tmp_path / "out").exists()

@@ -291,8 +291,9 @@ def test_report_command_adds_the_plan_and_the_images(tmp_path: Path, chair: Atsg
 def test_report_command_takes_the_atsg_json_path_too(tmp_path: Path) -> None:
     build_chair(tmp_path / "run")
     (tmp_path / "run/report.html").unlink()
-    assert runner.invoke(app, ["report", str(tmp_path / "run/atsg.json")]).exit_code == 0
-    assert (tmp_path / "run/report.html").is_file()
+    result = runner.invoke(app, ["report", str(tmp_path / "run/atsg.json")])
+    assert (result.exit_code, result.stdout, result.stderr) == (0, f"{tmp_path / 'run/report.html'}\n", "")
+    assert header_count((tmp_path / "run/report.html").read_text(encoding="utf-8"), "count-nodes") == 71
 
 
 def test_a_broken_plan_json_is_named_on_the_page_not_fatal(tmp_path: Path) -> None:
@@ -303,15 +304,17 @@ def test_a_broken_plan_json_is_named_on_the_page_not_fatal(tmp_path: Path) -> No
     assert re.search(r'id="no-plan">[^<]*plan\.json: not valid JSON', page)
 
 
-@pytest.mark.parametrize("what", ["no folder", "no atsg.json", "bad atsg.json"])
-def test_report_of_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, what: str) -> None:
+@pytest.mark.parametrize(("what", "message"), [
+    ("no folder", "run: no such folder"),
+    ("no atsg.json", "run/atsg.json: no such file"),
+    ("bad atsg.json", "run/atsg.json: schema 'atsg/0' is not 'atsg/1', the version this atsg reads"),
+])
+def test_report_of_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path: Path, what: str, message: str) -> None:
     run = tmp_path / "run"
     if what != "no folder":
         run.mkdir()
     if what == "bad atsg.json":
         (run / "atsg.json").write_text('{"schema": "atsg/0"}')
     result = runner.invoke(app, ["report", str(run)])
-    assert result.exit_code == 2
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and str(run) in lines[0], result.stderr
+    assert (result.exit_code, result.stdout, result.stderr) == (2, "", f"atsg: error: {tmp_path}/{message}\n")
     assert not (run / "report.html").exists()

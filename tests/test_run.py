@@ -240,11 +240,42 @@ def test_bundled_office_chair_manual_from_its_pixels(tmp_path: Path) -> None:
     # The whole chain with the default detector: pages rendered from the PDF, parts matched with the
     # templates cut from its parts list, the ATSG built and corrected: it must be the true one.
     example = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
-    code, _, stderr = run_cli("run", example / "manual.pdf", "--catalog", example / "catalog.yaml", "--out",
-                              tmp_path / "o", "--no-render", "--cell", "none")
-    assert code == 0, stderr
-    code, stdout, _ = run_cli("eval", tmp_path / "o", "--truth", example / "truth.json")
-    assert code == 0 and "exact match" in stdout, stdout
+    assert run_cli("run", example / "manual.pdf", "--catalog", example / "catalog.yaml", "--out", tmp_path / "o",
+                   "--no-render", "--cell", "none") == (
+        0, "office-chair: 7 images (1 parts list), 32 detections, 17 units, consistent; wrote images/, overlays/, "
+        f"detections.json, atsg.json, report.md to {tmp_path / 'o'}\n", "")
+    assert run_cli("eval", tmp_path / "o", "--truth", example / "truth.json") == (0, CHAIR_PIXELS_EVAL, "")
+
+
+# 23 of the 34 parts found and 2 false screws; the count check removes those and adds the three casters
+# step 4 missed, which gives the true ATSG.
+CHAIR_PIXELS_EVAL = "\n".join([
+    "    Detection (assembly-step images, IoU 0.5)     ",
+    "┏━━━━━━━━━━━━┳━━━━┳━━━━┳━━━━┳━━━━━━━━━━━┳━━━━━━━━┓",
+    "┃ type       ┃ TP ┃ FP ┃ FN ┃ precision ┃ recall ┃",
+    "┡━━━━━━━━━━━━╇━━━━╇━━━━╇━━━━╇━━━━━━━━━━━╇━━━━━━━━┩",
+    "│ back_rest  │  2 │  0 │  0 │      1.00 │   1.00 │",
+    "│ base       │  2 │  0 │  1 │      1.00 │   0.67 │",
+    "│ caster     │  5 │  0 │  7 │      1.00 │   0.42 │",
+    "│ cylinder   │  2 │  0 │  0 │      1.00 │   1.00 │",
+    "│ screw      │  8 │  2 │  0 │      0.80 │   1.00 │",
+    "│ seat       │  2 │  0 │  2 │      1.00 │   0.50 │",
+    "│ seat_plate │  2 │  0 │  1 │      1.00 │   0.67 │",
+    "│ all        │ 23 │  2 │ 11 │      0.92 │   0.68 │",
+    "└────────────┴────┴────┴────┴───────────┴────────┘",
+    "ATSG: 17 units vs 17 true: exact match",
+    "corrections needed: 3 added, 2 removed",
+    "  removed: screw (image 5): the catalog counts 8 screw, the units held 10: ",
+    "removed the weakest, latest one (image 5, detection 2, score 0.7004)",
+    "  removed: screw (image 6): the catalog counts 8 screw, the units held 10: ",
+    "removed the weakest, latest one (image 6, detection 3, score 0.7051)",
+    "  added: caster (image 4): the catalog counts 5 caster, the units held 2: added ",
+    "after the last caster unit",
+    "  added: caster (image 4): the catalog counts 5 caster, the units held 2: added ",
+    "after the last caster unit",
+    "  added: caster (image 4): the catalog counts 5 caster, the units held 2: added ",
+    "after the last caster unit",
+]) + "\n"
 
 
 # --- bad input ----------------------------------------------------------------------------------------
@@ -258,16 +289,19 @@ def _coco_unknown(folder: Path) -> Path:
     return folder / "coco.json"
 
 
+# What follows "atsg: error: ", with {T} for the test's tmp_path.
 @pytest.mark.parametrize(("case", "message"), [
-    ("unknown-detector", "unknown detector 'magic'"),
-    ("parts-pages", "--parts-pages"),
-    ("missing-template", "template of 'wheel': no such file"),
-    ("empty-template", "template of 'wheel': the file is empty"),
-    ("not-a-detector", "not a YOLO detector"),
-    ("class-count", "is for 9 classes, but 5 class names were given"),
-    ("no-model", "needs --model"),
-    ("coco-unknown", "COCO category 99 'sofa' is not a part type"),
-    ("no-labels", "needs --labels"),
+    ("unknown-detector", "--detector: unknown detector 'magic'; choose from template, onnx, labels"),
+    ("parts-pages", "--parts-pages: 'first' is not 'auto', 'none' or page numbers like 1,2"),
+    ("missing-template", "{T}/cat/templates/wheel.png: template of 'wheel': no such file"),
+    ("empty-template", "{T}/cat/templates/wheel.png: template of 'wheel': the file is empty"),
+    ("not-a-detector", "{T}/m.onnx: not a YOLO detector: its output has shape [1, 10], not (1, 4 + classes, boxes) or "
+                       "(1, boxes, 5 + classes) (class names from the catalog)"),
+    ("class-count", "{T}/m.onnx: the model's output [1, 13, 40] is for 9 classes, but 5 class names were given (class "
+                    "names from the catalog)"),
+    ("no-model", "the onnx detector needs --model MODEL.onnx"),
+    ("coco-unknown", "{T}/coco.json: COCO category 99 'sofa' is not a part type or alias of the catalog"),
+    ("no-labels", "the labels detector needs --labels FILE_OR_FOLDER"),
 ])
 def test_bad_detector_input_exits_2_with_one_line_and_writes_nothing(cart: Path, tmp_path: Path, case: str,
                                                                      message: str) -> None:
@@ -291,10 +325,7 @@ def test_bad_detector_input_exits_2_with_one_line_and_writes_nothing(cart: Path,
         args += ["--detector", "labels", "--labels", _coco_unknown(tmp_path)]
     else:
         args += ["--detector", "labels"]
-    code, _, stderr = run_cli(*args)
-    assert code == 2, stderr
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("atsg: error: ") and message in lines[0], lines
+    assert run_cli(*args) == (2, "", f"atsg: error: {message.format(T=tmp_path)}\n")
     assert not (tmp_path / "out").exists()
 
 

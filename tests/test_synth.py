@@ -123,8 +123,8 @@ def test_a_bad_product_file_is_named_and_the_cli_writes_nothing(tmp_path: Path) 
         read_product(bad)
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["synth", str(bad), "--out", str(out)])
-    assert result.exit_code == 2
-    assert "bad.yaml: parts.ring.shape.0.radius: missing" in result.output
+    assert (result.exit_code, result.stdout, result.stderr) == (
+        2, "", f"atsg: error: {bad}: parts.ring.shape.0.radius: missing\n")
     assert not out.exists()
 
 
@@ -206,8 +206,10 @@ def test_the_pdf_has_one_page_per_image() -> None:
 def test_the_cli_writes_a_manual_that_atsg_build_reads(tmp_path: Path) -> None:
     out = tmp_path / "stool"
     result = CliRunner().invoke(app, ["synth", "stool", "--out", str(out), "--dpi", "80", "--seed", "1"])
-    assert result.exit_code == 0, result.output
+    assert (result.exit_code, result.stderr) == (0, ""), result.output
+    assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 12 files to {out}\n"
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+    assert len(names) == 12
     assert {"manual.pdf", "catalog.yaml", "truth.json", "truth-detections.json", "pages/page-001.png",
             "pages/page-003.png", "templates/leg.png", "templates/screw.png"} <= names
     catalog = atsg.load_catalog(out / "catalog.yaml")

@@ -176,7 +176,8 @@ def test_holding_constraints() -> None:
     short = with_lane(plan, arm, [p._replace(end=p.end - 1000) if p == h else p for p in prims(plan, arm)])
     assert "does not hold the a from pick to release" in (violation(prob, short) or "")
     wrong = with_lane(plan, arm, [p._replace(tool="wrench") if p == h else p for p in prims(plan, arm)])
-    assert violation(prob, wrong) is not None
+    assert violation(prob, wrong) == ("arm right: hold of u1 at 5 s uses 'wrench', but the arm carries 'gripper': a "
+                                      "tool change is missing")
     # the same hold in a fixture cell is a violation too
     fixture = dataclasses.replace(plan, holding=PROB.holding)
     assert "held by arm" in (violation(PROB, fixture) or "")

@@ -50,13 +50,18 @@ def cell_data(name: str) -> dict[str, Any]:
     return data
 
 
-def synth_cell() -> Cell:
-    """The dual-arm cell with the tools and motions of benchmarks/synth_manuals.py added."""
+def synth_cell_data() -> dict[str, Any]:
+    """The dual-arm cell's YAML data with the tools and motions of benchmarks/synth_manuals.py added."""
     data = cell_data("dual-arm")
     for arm in data["arms"]:
         arm["tools"] = [*arm["tools"], *SYNTH_TOOLS]
     data["motions"].update(SYNTH_MOTIONS)
-    return parse_cell(data)
+    return data
+
+
+def synth_cell() -> Cell:
+    """The dual-arm cell with the tools and motions of benchmarks/synth_manuals.py added."""
+    return parse_cell(synth_cell_data())
 
 
 def small_manual(units: int) -> tuple[Catalog, Manual]:

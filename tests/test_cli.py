@@ -227,3 +227,21 @@ def test_the_console_script_exits_with_the_command_s_code_and_all_its_output(tmp
     helped = script("--help")
     assert helped.returncode == 0 and helped.stderr == ""
     assert [c for c in COMMANDS if f" {c} " in helped.stdout] == list(COMMANDS)  # every command is listed
+
+
+@pytest.mark.slow  # a fresh interpreter
+def test_the_console_script_does_not_cut_off_a_thread_a_command_left_running() -> None:
+    """``os._exit`` would end a thread mid-way: with one still running, ``main`` ends the process as usual."""
+    code = ("import threading, time\n"
+            "from atsg.cli import app, main\n"
+            "def late() -> None:\n"
+            "    time.sleep(0.3)\n"
+            "    print('the thread finished', flush=True)\n"
+            "@app.command('leave-a-thread')\n"
+            "def leave() -> None:\n"
+            "    threading.Thread(target=late).start()\n"
+            "    print('the command returned', flush=True)\n"
+            "main()\n")
+    done = subprocess.run([sys.executable, "-c", code, "leave-a-thread"], capture_output=True, text=True,
+                          check=False, timeout=120)
+    assert (done.returncode, done.stdout, done.stderr) == (0, "the command returned\nthe thread finished\n", "")

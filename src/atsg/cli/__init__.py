@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -42,9 +43,10 @@ for _name, _fn in COMMANDS.items():
 def main() -> None:
     """Console-script entry point: run the command, then end the process at once.
 
-    Ending it with ``os._exit`` skips freeing, one by one, the millions of values a large build leaves
-    (the commands keep them: ``common.keep_until_exit``); every file is closed by then, and the
-    standard streams are flushed here.
+    Ending it with ``os._exit`` skips the interpreter's teardown and the freeing, one by one, of the values
+    a large command leaves (the commands keep them: ``common.keep_until_exit``); ``benchmarks/exit_cost.py``
+    measures what that saves. Every file is closed by then, and the standard streams are flushed here. A
+    command that left a thread running is not cut off: then the process ends as usual, joining it.
     """
     common.kept = []
     code: int | str | None = 0
@@ -57,4 +59,6 @@ def main() -> None:
         code = 1
     sys.stdout.flush()
     sys.stderr.flush()
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        sys.exit(code)
     os._exit(code or 0)

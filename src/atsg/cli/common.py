@@ -18,8 +18,8 @@ EXIT_INCONSISTENT = 1
 EXIT_BAD_INPUT = 2
 
 # Set by the console script (atsg.cli.main), which ends the process without tearing down its heap:
-# what a command leaves here is then never freed value by value (at 100,000 parts, freeing the graph
-# took ~0.15 s after everything was written). Left None under a test runner, where nothing is kept.
+# what a command leaves here is then never freed value by value (benchmarks/exit_cost.py measures what
+# that saves). Left None under a test runner, where nothing is kept.
 kept: list[object] | None = None
 
 

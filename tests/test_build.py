@@ -164,3 +164,17 @@ def test_a_fastener_only_image_fastens_the_assembly_shown_last() -> None:
     g = build(c, manual("side side top", "door shelf shelf", "side", "screw screw screw screw", "side door"))
     screwed = {u.main for u in g.units if u.part == "screw"}
     assert screwed == {"side"}
+
+
+def test_the_collector_is_paused_by_the_entry_point_not_by_the_method(monkeypatch: pytest.MonkeyPatch) -> None:
+    import gc
+
+    import atsg
+    from atsg import method
+
+    seen: list[bool] = []
+    read = method.read_images
+    monkeypatch.setattr(method, "read_images", lambda *args: (seen.append(gc.isenabled()), read(*args))[1])
+    atsg.build(catalog(), manual("side side top shelf shelf door screw screw screw screw"))
+    method.build(catalog(), manual("side side top shelf shelf door screw screw screw screw"))
+    assert seen == [False, True] and gc.isenabled()

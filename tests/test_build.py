@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 
 from atsg import build
@@ -171,10 +173,15 @@ def test_the_collector_is_paused_by_the_entry_point_not_by_the_method(monkeypatc
 
     import atsg
     from atsg import method
+    from atsg.method.pass1 import read_images
 
     seen: list[bool] = []
-    read = method.read_images
-    monkeypatch.setattr(method, "read_images", lambda *args: (seen.append(gc.isenabled()), read(*args))[1])
+
+    def reading(*args: Any) -> Any:
+        seen.append(gc.isenabled())
+        return read_images(*args)
+
+    monkeypatch.setattr(method, "read_images", reading)
     atsg.build(catalog(), manual("side side top shelf shelf door screw screw screw screw"))
     method.build(catalog(), manual("side side top shelf shelf door screw screw screw screw"))
     assert seen == [False, True] and gc.isenabled()

@@ -31,6 +31,9 @@ from atsg.synth.writer import bundled_products, manual_files, read_product
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "examples" / "office-chair-manual"
 PRODUCTS = ("office-chair", "stool", "bookshelf")
+# The chair is drawn at 150 dpi, as it is bundled (seconds, once per session): its tests are slow.
+SLOW = pytest.mark.slow
+DRAWN = [pytest.param(name, marks=SLOW) if name == "office-chair" else name for name in PRODUCTS]
 
 
 @cache
@@ -120,14 +123,15 @@ def test_a_bad_product_file_is_named_and_the_cli_writes_nothing(tmp_path: Path) 
         read_product(bad)
     out = tmp_path / "out"
     result = CliRunner().invoke(app, ["synth", str(bad), "--out", str(out)])
-    assert result.exit_code == 2
-    assert "bad.yaml: parts.ring.shape.0.radius: missing" in result.output
+    assert (result.exit_code, result.stdout, result.stderr) == (
+        2, "", f"atsg: error: {bad}: parts.ring.shape.0.radius: missing\n")
     assert not out.exists()
 
 
 # --- the drawn manual and its truth -------------------------------------------------------------
 
 
+@SLOW  # three manuals drawn
 def test_the_same_seed_draws_the_same_manual_and_another_seed_does_not() -> None:
     a, b = manual("stool", 3, 80), synthesize(read_product("stool"), seed=3, dpi=80)
     assert all(np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a.pages, b.pages, strict=True))
@@ -137,7 +141,7 @@ def test_the_same_seed_draws_the_same_manual_and_another_seed_does_not() -> None
     assert any(not np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a.pages, c.pages, strict=True))
 
 
-@pytest.mark.parametrize("name", PRODUCTS)
+@pytest.mark.parametrize("name", DRAWN)
 def test_truth_boxes_lie_inside_their_images_and_regions_on_their_pages(name: str) -> None:
     m = manual(name, 0, 100 if name != "office-chair" else 150)
     truth = truth_json(m)
@@ -153,7 +157,7 @@ def test_truth_boxes_lie_inside_their_images_and_regions_on_their_pages(name: st
             assert any(o["visible"] for o in im["objects"])
 
 
-@pytest.mark.parametrize("name", PRODUCTS)
+@pytest.mark.parametrize("name", DRAWN)
 def test_truth_detections_build_the_true_units(name: str) -> None:
     m = manual(name, 0, 100 if name != "office-chair" else 150)
     assert units_built(m) == m.units
@@ -161,6 +165,7 @@ def test_truth_detections_build_the_true_units(name: str) -> None:
     assert again == truth_manual(m)
 
 
+@SLOW
 def test_the_office_chair_is_the_papers_manual() -> None:
     m = manual("office-chair")
     kinds = [im.kind for im in m.images]
@@ -201,8 +206,10 @@ def test_the_pdf_has_one_page_per_image() -> None:
 def test_the_cli_writes_a_manual_that_atsg_build_reads(tmp_path: Path) -> None:
     out = tmp_path / "stool"
     result = CliRunner().invoke(app, ["synth", "stool", "--out", str(out), "--dpi", "80", "--seed", "1"])
-    assert result.exit_code == 0, result.output
+    assert (result.exit_code, result.stderr) == (0, ""), result.output
+    assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 12 files to {out}\n"
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+    assert len(names) == 12
     assert {"manual.pdf", "catalog.yaml", "truth.json", "truth-detections.json", "pages/page-001.png",
             "pages/page-003.png", "templates/leg.png", "templates/screw.png"} <= names
     catalog = atsg.load_catalog(out / "catalog.yaml")
@@ -224,6 +231,7 @@ def _strip_boxes(truth: dict[str, Any]) -> tuple[Any, list[list[float]]]:
     return truth, boxes + regions
 
 
+@SLOW
 def test_the_bundled_office_chair_manual_is_what_the_generator_draws() -> None:
     m = manual("office-chair")
     # Boxes may move by a pixel where another machine rounds a float differently; the rest is exact.

@@ -9,6 +9,7 @@ from typing import ParamSpec, TypeVar
 import typer
 
 from ..errors import AtsgError
+from ..gcpause import collector_paused
 
 P = ParamSpec("P")
 R = TypeVar("R")
@@ -17,8 +18,8 @@ EXIT_INCONSISTENT = 1
 EXIT_BAD_INPUT = 2
 
 # Set by the console script (atsg.cli.main), which ends the process without tearing down its heap:
-# what a command leaves here is then never freed value by value (at 100,000 parts, freeing the graph
-# took ~0.15 s after everything was written). Left None under a test runner, where nothing is kept.
+# what a command leaves here is then never freed value by value (benchmarks/exit_cost.py measures what
+# that saves). Left None under a test runner, where nothing is kept.
 kept: list[object] | None = None
 
 
@@ -35,12 +36,17 @@ def fail(message: str, code: int = EXIT_BAD_INPUT) -> typer.Exit:
 
 
 def handled(fn: Callable[P, R]) -> Callable[P, R]:
-    """Wrap a command so that an :class:`AtsgError` becomes one line on stderr and exit code 2."""
+    """Wrap a command so that an :class:`AtsgError` becomes one line on stderr and exit code 2.
+
+    The command runs with the cyclic garbage collector paused (:mod:`atsg.gcpause`): a command is a public
+    entry point, and the values it reads, builds and writes hold no reference cycle.
+    """
 
     @functools.wraps(fn)
     def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         try:
-            return fn(*args, **kwargs)
+            with collector_paused():
+                return fn(*args, **kwargs)
         except AtsgError as exc:
             raise fail(str(exc).replace("\n", " ")) from None
 

@@ -79,12 +79,23 @@ def tolerance_for(shape: tuple[int, int], share: float) -> float:
     return max([TOLERANCES[0], *(v for v in TOLERANCES if v <= want)])
 
 
+def distance(ink: Mask) -> Floats | None:
+    """Return every pixel's distance to the nearest drawn pixel of ``ink``; None when nothing is drawn."""
+    if not ink.any():
+        return None
+    return np.asarray(cv2.distanceTransform((~ink).astype(np.uint8), cv2.DIST_L2, 3), dtype=np.float32)
+
+
+def closeness_of(d: Floats | None, shape: tuple[int, ...], tolerance: float) -> Floats:
+    """Return ``g(d)`` from a distance map made by :func:`distance` (None: nothing drawn, all zero)."""
+    if d is None:
+        return np.zeros(shape, np.float32)
+    return np.asarray(np.clip(1.0 - d / tolerance, 0.0, 1.0), dtype=np.float32)
+
+
 def closeness(ink: Mask, tolerance: float) -> Floats:
     """Return ``g(d)`` for every pixel: 1 on a drawn pixel, falling linearly to 0 at ``tolerance``."""
-    if not ink.any():
-        return np.zeros(ink.shape, np.float32)
-    d = cv2.distanceTransform((~ink).astype(np.uint8), cv2.DIST_L2, 3)
-    return np.asarray(np.clip(1.0 - d / tolerance, 0.0, 1.0), dtype=np.float32)
+    return closeness_of(distance(ink), ink.shape, tolerance)
 
 
 def pool(ink: Mask, f: int) -> Mask:
@@ -236,6 +247,7 @@ def level_for(t: Template, scale: float) -> int:
 
 
 BINS = 4
+_NOISE = 3e-7
 
 
 def direction_bins(ink: Mask) -> tuple[tuple[Mask, ...], tuple[Mask, ...]]:
@@ -251,17 +263,25 @@ def direction_bins(ink: Mask) -> tuple[tuple[Mask, ...], tuple[Mask, ...]]:
     jxx = cv2.boxFilter(gx * gx, -1, (5, 5))
     jyy = cv2.boxFilter(gy * gy, -1, (5, 5))
     jxy = cv2.boxFilter(gx * gy, -1, (5, 5))
-    # The dominant gradient direction is normal to the line; the line runs 90 degrees from it.
-    angle = (np.degrees(0.5 * np.arctan2(2 * jxy, jxx - jyy)) + 90.0) % 180.0
-    width = 180.0 / BINS
-    nearest = np.round(angle / width).astype(np.int64) % BINS
-    loose: list[Mask] = []
-    strict: list[Mask] = []
-    for k in range(BINS):
-        diff = np.abs((angle - k * width + 90.0) % 180.0 - 90.0)
-        loose.append(np.asarray(ink & (diff < 45.0), dtype=np.bool_))
-        strict.append(np.asarray(ink & (nearest == k), dtype=np.bool_))
-    return tuple(loose), tuple(strict)
+    # The dominant gradient direction is normal to the line. In double-angle form (modulo 180 degrees
+    # becomes modulo 360) the line's direction is the vector (u, v) below, and bin k's centre lies at
+    # 90 * k degrees: a pixel is within 45 degrees of bin k when (u, v) points within 90 degrees of that
+    # centre (a sign test), and nearest to it when that axis dominates. No angle is computed.
+    u = jyy - jxx
+    v = -2.0 * jxy
+    # Rounding noise on an upright or diagonal line is no direction: below about a millionth of a
+    # degree the two components count as zero (as single-precision angles would round them).
+    u = np.where(np.abs(u) < _NOISE * np.abs(v), 0.0, u)
+    v = np.where(np.abs(v) < _NOISE * np.abs(u), 0.0, v)
+    flat = (u == 0) & (v == 0)  # no direction at all: taken as running at 90 degrees (bin 2)
+    across = np.abs(u) >= np.abs(v)
+    loose = (np.asarray(ink & (u > 0), dtype=np.bool_), np.asarray(ink & (v > 0), dtype=np.bool_),
+             np.asarray(ink & ((u < 0) | flat), dtype=np.bool_), np.asarray(ink & (v < 0), dtype=np.bool_))
+    strict = (np.asarray(ink & across & (u >= 0) & ~flat, dtype=np.bool_),
+              np.asarray(ink & ~across & (v > 0), dtype=np.bool_),
+              np.asarray(ink & ((across & (u < 0)) | flat), dtype=np.bool_),
+              np.asarray(ink & ~across & (v < 0), dtype=np.bool_))
+    return loose, strict
 
 
 @dataclass(frozen=True, slots=True, eq=False)

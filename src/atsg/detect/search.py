@@ -24,8 +24,9 @@ from .chamfer import (
     Pose,
     PoseCache,
     Template,
-    closeness,
+    closeness_of,
     direction_bins,
+    distance,
     ink_of,
     level_for,
     make_pose,
@@ -60,6 +61,8 @@ class Scene:
         self.inkf = self.ink.astype(np.float32)
         self.options = options
         self.levels: dict[tuple[int, float], Floats] = {}
+        self._distance: dict[int, Floats | None] = {}  # per pooling factor: tolerances share one transform
+        self._bin_distance: tuple[Floats | None, ...] | None = None
         self._oriented: dict[float, tuple[tuple[Floats, ...], tuple[Floats, ...]]] = {}
         self._bins: tuple[tuple[Mask, ...], tuple[Mask, ...]] | None = None
 
@@ -67,7 +70,10 @@ class Scene:
         """Return the closeness map pooled by ``f`` for a ``tolerance`` in full-resolution pixels."""
         key = (f, tolerance)
         if key not in self.levels:
-            self.levels[key] = closeness(pool(self.ink, f), max(1.0, tolerance / f))
+            pooled = pool(self.ink, f)
+            if f not in self._distance:
+                self._distance[f] = distance(pooled)
+            self.levels[key] = closeness_of(self._distance[f], pooled.shape, max(1.0, tolerance / f))
         return self.levels[key]
 
     def oriented(self, tolerance: float) -> tuple[tuple[Floats, ...], tuple[Floats, ...]]:
@@ -77,7 +83,9 @@ class Scene:
             if self._bins is None:
                 self._bins = direction_bins(self.ink)
             loose, strict = self._bins
-            self._oriented[tolerance] = (tuple(closeness(m, tolerance) for m in loose),
+            if self._bin_distance is None:
+                self._bin_distance = tuple(distance(m) for m in loose)
+            self._oriented[tolerance] = (tuple(closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance),
                                          tuple(m.astype(np.float32) for m in strict))
         return self._oriented[tolerance]
 

@@ -23,16 +23,17 @@ def iou(a: Box, b: Box) -> float:
     return inter / union if union > 0 else 0.0
 
 
-def nms(boxes: Floats, scores: Floats, threshold: float) -> list[int]:
+def nms(boxes: Floats, scores: Floats, threshold: float, limit: int | None = None) -> list[int]:
     """Return the indices kept by greedy NMS, best score first: a box is dropped when it overlaps a kept
-    one by more than ``threshold`` IoU. ``boxes`` is ``(n, 4)`` as ``x1, y1, x2, y2``."""
+    one by more than ``threshold`` IoU. ``boxes`` is ``(n, 4)`` as ``x1, y1, x2, y2``. With ``limit``,
+    only the first ``limit`` kept (the same as the first ``limit`` of all kept: greedy goes best first)."""
     if len(boxes) == 0:
         return []
     x1, y1, x2, y2 = (boxes[:, i].astype(np.float64) for i in range(4))
     area = np.maximum(x2 - x1, 0) * np.maximum(y2 - y1, 0)
     order = np.argsort(-scores, kind="stable")
     keep: list[int] = []
-    while order.size:
+    while order.size and (limit is None or len(keep) < limit):
         i = int(order[0])
         keep.append(i)
         rest = order[1:]

@@ -94,9 +94,15 @@ def _peaks(score: Floats, floor: float, limit: int) -> list[tuple[int, int, floa
     """Return up to ``limit`` local maxima of ``score`` at or above ``floor`` as (x, y, value)."""
     if score.size == 0 or float(score.max()) < floor:
         return []
-    local = score >= cv2.dilate(score, np.ones((5, 5), np.uint8))
-    ys, xs = np.nonzero(local & (score >= floor))
+    # Few points reach the floor: the local-maximum test runs on their bounding box only (a neighbour
+    # outside it is below the floor, so it cannot beat them).
+    found = cv2.findNonZero((score >= floor).view(np.uint8))
+    xs, ys = found.reshape(-1, 2)[:, 0], found.reshape(-1, 2)[:, 1]
+    x0, y0 = max(0, int(xs.min()) - 2), max(0, int(ys.min()) - 2)
+    box = score[y0:int(ys.max()) + 3, x0:int(xs.max()) + 3]
     vals = score[ys, xs]
+    local = vals >= cv2.dilate(box, np.ones((5, 5), np.uint8))[ys - y0, xs - x0]
+    xs, ys, vals = xs[local], ys[local], vals[local]
     top = np.argsort(-vals, kind="stable")[:limit]
     return [(int(xs[i]), int(ys[i]), float(vals[i])) for i in top]
 
@@ -131,7 +137,7 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
     if not hits:
         return []
     boxes = np.array([hit.box for hit in hits], np.float32)
-    keep = nms(boxes, np.array([hit.score for hit in hits], np.float32), 0.5)[: opts.candidates]
+    keep = nms(boxes, np.array([hit.score for hit in hits], np.float32), 0.5, opts.candidates)
     return [hits[i] for i in keep]
 
 

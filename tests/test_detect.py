@@ -21,7 +21,8 @@ from onnx import TensorProto, helper, numpy_helper
 
 from atsg.catalog import Catalog, parse_catalog
 from atsg.detect import DETECTORS, DetectorInput, detect_all
-from atsg.detect.chamfer import MatchOptions, Template, scale_ladder
+from atsg.detect.chamfer import Template
+from atsg.detect.config import ChamferConfig, DetectorConfig, scale_ladder
 from atsg.detect.labelfmt import (
     Labels,
     dump_coco,
@@ -188,12 +189,12 @@ def catalog() -> Catalog:
     return parse_catalog(yaml.safe_load(CATALOG_YAML))
 
 
-FAST = MatchOptions(scales=scale_ladder(0.6, 1.6))
+FAST = DetectorConfig(chamfer=ChamferConfig(scales=scale_ladder(0.6, 1.6)))
 
 
 @cache
 def detector() -> TemplateDetector:
-    templates = tuple(Template.prepare(k, draw(k), FAST.ink) for k in KINDS)
+    templates = tuple(Template.prepare(k, draw(k), FAST.chamfer) for k in KINDS)
     return TemplateDetector(templates, dict.fromkeys(KINDS, 0.7), FAST)
 
 
@@ -238,7 +239,8 @@ def test_template_detector_finds_parts_at_other_scales_rotated_and_mirrored() ->
 
 def test_the_score_tells_a_broken_detector_from_a_working_one() -> None:
     # The same machinery with each template under another part's name must fail the thresholds above.
-    templates = tuple(Template.prepare(k, draw(j), FAST.ink) for k, j in zip(KINDS, KINDS[1:] + KINDS[:1], strict=True))
+    swapped = zip(KINDS, KINDS[1:] + KINDS[:1], strict=True)
+    templates = tuple(Template.prepare(k, draw(j), FAST.chamfer) for k, j in swapped)
     broken = TemplateDetector(templates, dict.fromkeys(KINDS, 0.7), FAST)
     found = [broken(image_of(g)) for g, _ in scenes()[:1]]
     precision, recall = score(found, [scenes()[0][1]])

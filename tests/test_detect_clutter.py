@@ -12,11 +12,14 @@ import numpy as np
 
 from atsg.detect.callouts import callouts, inside
 from atsg.detect.chamfer import Template
+from atsg.detect.config import DetectorConfig
 from atsg.detect.explain import explain_away
 from atsg.detect.marks import line_art, marks
 from atsg.detect.search import Scene, oriented_at
 from atsg.detect.template import TemplateDetector
 from tests.test_detect import FAST, detector, draw, image_of, paste
+
+CFG = DetectorConfig()
 
 # --- marks ---------------------------------------------------------------------------------------------
 
@@ -35,13 +38,13 @@ def _page() -> tuple[np.ndarray, dict[str, tuple[int, int, int, int]]]:
 def test_marks_are_the_step_number_in_the_corner_and_the_dashes_not_the_outlines() -> None:
     grey, where = _page()
     ink = grey < 170
-    m = marks(ink)
+    m = marks(ink, CFG.marks, 150)
     x0, y0, x1, y1 = where["digit"]
     assert m[y0:y1, x0:x1].sum() == ink[y0:y1, x0:x1].sum()  # the whole digit
     assert m[20:58, 200].any() and m[205:230, 200].any()  # dashes above and below the part
     assert not m[60:200, 119:122].any() and not m[199:202, 130:280].any()  # the outline's edges
     assert not m[80, 140] and not m[150:186, 60:72].any()  # solid, but not a step number
-    assert not (line_art(ink) & m).any() and (line_art(ink) | m).sum() == ink.sum()
+    assert not (line_art(ink, CFG.marks, 150) & m).any() and (line_art(ink, CFG.marks, 150) | m).sum() == ink.sum()
 
 
 def test_a_lone_short_stroke_and_a_part_drawn_with_thick_lines_are_kept() -> None:
@@ -49,7 +52,7 @@ def test_a_lone_short_stroke_and_a_part_drawn_with_thick_lines_are_kept() -> Non
     cv2.line(c, (20, 20), (20, 30), 0, 1)  # one short stroke, nothing like it close by
     cv2.circle(c, (60, 60), 45, 0, 6)  # an enlarged drawing in the corner: bold lines, but many strokes wide
     ink = c < 170
-    assert not marks(ink).any()
+    assert not marks(ink, CFG.marks, 150).any()
 
 
 # --- explaining away -----------------------------------------------------------------------------------
@@ -65,10 +68,11 @@ def test_screws_drawn_over_a_plate_no_longer_count_against_it() -> None:
     thresholds = det.thresholds
     candidates = det.hits(scene, floor=0.6)
     plate = max((h for h in candidates if det.templates[h.template].label == "plate"), key=lambda h: h.score)
-    pose = det.pose_of(plate)
+    pose = det.pose_of(plate, 150)
     assert pose is not None
     alone = oriented_at(scene, pose, round(plate.box[0]) - pose.pad, round(plate.box[1]) - pose.pad)
-    kept = explain_away(scene, candidates, lambda h: det.templates[h.template].label, thresholds, det.pose_of, 0.5)
+    kept = explain_away(scene, candidates, lambda h: det.templates[h.template].label, thresholds,
+                        lambda h: det.pose_of(h, 150), 0.5, CFG.explain)
     labels = sorted(det.templates[h.template].label for h in kept)
     assert labels.count("screw") == 2 and "plate" in labels
     final = next(h for h in kept if det.templates[h.template].label == "plate")
@@ -95,8 +99,8 @@ def test_a_match_reading_lines_another_part_explains_is_not_kept() -> None:
     # every line it explains is the plate's: once the plate is kept, it is no new part.
     plate = draw("plate")
     bracket = plate[:, : plate.shape[1] // 3 + 4]
-    det = TemplateDetector((Template.prepare("plate", plate, FAST.ink), Template.prepare("bracket", bracket, FAST.ink)),
-                           {"plate": 0.7, "bracket": 0.7}, FAST)
+    det = TemplateDetector((Template.prepare("plate", plate, FAST.chamfer),
+                            Template.prepare("bracket", bracket, FAST.chamfer)), {"plate": 0.7, "bracket": 0.7}, FAST)
     canvas = np.full((260, 320), 255, np.uint8)
     paste(canvas, plate, 80, 80)
     scene = Scene(np.pad(canvas, 8, constant_values=255), FAST)
@@ -128,7 +132,7 @@ def _callout_page() -> np.ndarray:
 
 def test_a_callout_is_found_and_what_it_repeats_is_not_reported() -> None:
     page = _callout_page()
-    (box,) = callouts(page < 170)
+    (box,) = callouts(page < 170, CFG.callouts, 150)
     assert abs(box[0] - 380) <= 3 and abs(box[1] - 40) <= 3 and abs(box[2] - 600) <= 3 and abs(box[3] - 330) <= 3
     found = detector()(image_of(page))
     assert [d.label for d in found] == ["wheel"] and found[0].box is not None and found[0].box[0] < 200
@@ -142,9 +146,10 @@ def test_an_upright_rectangle_in_a_part_s_drawing_is_no_callout() -> None:
     cv2.line(c, (340, 30), (340, 190), 0, 2)
     cv2.line(c, (60, 60), (100, 30), 0, 2)
     cv2.line(c, (100, 30), (340, 30), 0, 2)
-    assert callouts(c < 170) == ()
+    assert callouts(c < 170, CFG.callouts, 150) == ()
     lone = np.full((300, 400), 255, np.uint8)
     cv2.rectangle(lone, (60, 60), (300, 220), 0, 2)
     cv2.line(lone, (60, 140), (110, 140), 0, 2)  # a plate's own line meets its border from inside
-    assert callouts(lone < 170) == ()
-    assert not inside((60, 60, 300, 220), (60, 60, 300, 220))  # a match as large as the frame is no repeat
+    assert callouts(lone < 170, CFG.callouts, 150) == ()
+    # A match as large as the frame is no repeat.
+    assert not inside((60, 60, 300, 220), (60, 60, 300, 220), CFG.callouts)

@@ -12,7 +12,7 @@ A callout is told by two things together, both as manuals draw them:
   line. A callout holds its content (the part, the "4x") off its border and covers what lies behind
   it; an upright rectangle in a part's own drawing has the part's other faces and edges meeting it.
 
-Sizes are in pixels of a manual rendered at the default 150 dpi.
+Sizes are millimetres on the page (:class:`~atsg.detect.config.CalloutConfig`), in pixels at the image's dpi.
 """
 
 from __future__ import annotations
@@ -20,17 +20,10 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from .config import CalloutConfig, ipx
 from .marks import Mask
 
 Box = tuple[int, int, int, int]
-
-SIDE = 0.08  # a frame's side is a straight line at least this share of the image's width (or height) long
-MIN_SIDE = 40  # ... and at least this many pixels
-CORNER = 25  # px: how far a side may stop short of the corner (a rounded corner's radius, jitter)
-MAX_AREA = 0.4  # a callout covers at most this share of the image (a page's own border is no callout)
-BAND = (4, 9)  # px from the frame's line: the bands inside and outside it that must stay (nearly) blank
-INNER_INK = 0.002  # share of the inner band drawn, at most: a callout holds its content off its border
-OUTER_INK = 0.02  # ... of the outer band: nothing but a leader line meets the frame from outside
 _Segment = tuple[int, int, int]  # (start, end, position across)
 
 
@@ -48,40 +41,52 @@ def _segments(ink: Mask, length: int, horizontal: bool) -> list[_Segment]:
     return out
 
 
-def _side(cols: list[_Segment], near: int, top: int, bottom: int) -> int | None:
+class _Sizes:
+    """The config's lengths in pixels at one dpi."""
+
+    def __init__(self, config: CalloutConfig, dpi: float) -> None:
+        self.config = config
+        self.min_side = ipx(config.min_side_mm, dpi)
+        self.corner = ipx(config.corner_mm, dpi)
+        self.band = (ipx(config.band_mm[0], dpi), ipx(config.band_mm[1], dpi))
+
+
+def _side(cols: list[_Segment], near: int, top: int, bottom: int, sizes: _Sizes) -> int | None:
     """Return where an upright line close to ``near`` (a rounded corner away at most) runs along most of
     ``top``..``bottom``, or None."""
-    slack = CORNER + (bottom - top) // 4
-    xs = [c[2] for c in cols if abs(c[2] - near) <= CORNER and c[0] <= top + slack and c[1] >= bottom - slack]
+    corner = sizes.corner
+    slack = corner + int((bottom - top) * sizes.config.corner_slack)
+    xs = [c[2] for c in cols if abs(c[2] - near) <= corner and c[0] <= top + slack and c[1] >= bottom - slack]
     return min(xs, key=lambda x: abs(x - near)) if xs else None
 
 
-def _frames(ink: Mask) -> list[Box]:
+def _frames(ink: Mask, sizes: _Sizes) -> list[Box]:
     """Return the boxes of the upright rectangles whose four sides are drawn (see the module)."""
     height, width = ink.shape
-    rows = _segments(ink, max(MIN_SIDE, round(SIDE * width)), horizontal=True)
-    cols = _segments(ink, max(MIN_SIDE, round(SIDE * height)), horizontal=False)
+    cfg, min_side, corner = sizes.config, sizes.min_side, sizes.corner
+    rows = _segments(ink, max(min_side, round(cfg.side * width)), horizontal=True)
+    cols = _segments(ink, max(min_side, round(cfg.side * height)), horizontal=False)
     frames: list[Box] = []
     for a in rows:
         for b in rows:
             top, bottom = a[2], b[2]
-            if bottom - top < MIN_SIDE or abs(a[0] - b[0]) > CORNER or abs(a[1] - b[1]) > CORNER:
+            if bottom - top < min_side or abs(a[0] - b[0]) > corner or abs(a[1] - b[1]) > corner:
                 continue
-            left = _side(cols, min(a[0], b[0]), top, bottom)
-            right = _side(cols, max(a[1], b[1]), top, bottom)
-            if left is not None and right is not None and right - left >= MIN_SIDE \
-                    and (right - left) * (bottom - top) <= MAX_AREA * width * height:
+            left = _side(cols, min(a[0], b[0]), top, bottom, sizes)
+            right = _side(cols, max(a[1], b[1]), top, bottom, sizes)
+            if left is not None and right is not None and right - left >= min_side \
+                    and (right - left) * (bottom - top) <= cfg.max_area * width * height:
                 frames.append((left, top, right, bottom))
     return frames
 
 
-def _band_ink(ink: Mask, box: Box, near: int, far: int) -> tuple[float, float]:
+def _band_ink(ink: Mask, box: Box, near: int, far: int, corner: int) -> tuple[float, float]:
     """Return the share of drawn pixels in the strips ``near``..``far`` pixels inside the frame ``box``'s
     four straight sides, and in the same strips outside them (the corners, which may be rounded, left
     out; clipped to the image)."""
     x1, y1, x2, y2 = box
-    a, b = x1 + CORNER, x2 - CORNER  # the straight part of the top and bottom sides
-    c, d = y1 + CORNER, y2 - CORNER  # ... of the left and right sides
+    a, b = x1 + corner, x2 - corner  # the straight part of the top and bottom sides
+    c, d = y1 + corner, y2 - corner  # ... of the left and right sides
     inner = ((y1 + near, y1 + far, a, b), (y2 - far, y2 - near, a, b),
              (c, d, x1 + near, x1 + far), (c, d, x2 - far, x2 - near))
     outer = ((y1 - far, y1 - near, a, b), (y2 + near, y2 + far, a, b),
@@ -99,19 +104,21 @@ def _band_ink(ink: Mask, box: Box, near: int, far: int) -> tuple[float, float]:
     return share(inner), share(outer)
 
 
-def callouts(ink: Mask) -> tuple[Box, ...]:
-    """Return the boxes ``(x1, y1, x2, y2)`` of the callouts drawn in ``ink`` (see the module)."""
+def callouts(ink: Mask, config: CalloutConfig, dpi: float) -> tuple[Box, ...]:
+    """Return the boxes ``(x1, y1, x2, y2)`` of the callouts drawn in ``ink`` at ``dpi`` (see the module)."""
+    sizes = _Sizes(config, dpi)
+    near, far = sizes.band
     found = []
-    for box in _frames(ink):
-        inner, outer = _band_ink(ink, box, BAND[0], BAND[1])
+    for box in _frames(ink, sizes):
+        inner, outer = _band_ink(ink, box, near, far, sizes.corner)
         x1, y1, x2, y2 = box
-        holds = ink[y1 + BAND[1]:y2 - BAND[1], x1 + BAND[1]:x2 - BAND[1]].any()
-        if inner <= INNER_INK and outer <= OUTER_INK and holds:
+        holds = ink[y1 + far:y2 - far, x1 + far:x2 - far].any()
+        if inner <= config.inner_ink and outer <= config.outer_ink and holds:
             found.append(box)
     return tuple(sorted(set(found)))
 
 
-def inside(box: tuple[float, float, float, float], callout: Box) -> bool:
+def inside(box: tuple[float, float, float, float], callout: Box, config: CalloutConfig) -> bool:
     """Return whether a detection's ``box`` is a repeat in ``callout``: most of it lies inside, and it
     fills at most half of the callout (a match as large as the frame is a part drawn as an upright
     rectangle, not a callout's content, which is drawn with margins beside its count)."""
@@ -119,4 +126,4 @@ def inside(box: tuple[float, float, float, float], callout: Box) -> bool:
     iy = max(0.0, min(box[3], callout[3]) - max(box[1], callout[1]))
     area = max(1e-9, (box[2] - box[0]) * (box[3] - box[1]))
     frame = (callout[2] - callout[0]) * (callout[3] - callout[1])
-    return ix * iy >= 0.8 * area and area <= 0.5 * frame
+    return ix * iy >= config.content * area and area <= config.content_fill * frame

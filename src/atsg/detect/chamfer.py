@@ -19,7 +19,6 @@ about 5% steps) makes.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import cv2
@@ -27,41 +26,13 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import DetectorError
+from .config import REFERENCE_DPI, ChamferConfig, ipx, px
 
 Floats = npt.NDArray[np.float32]
 Mask = npt.NDArray[np.bool_]
 
-PoseCache = dict[tuple[int, int, tuple[int, bool]], "Pose | None"]
-POSES = tuple((a, m) for m in (False, True) for a in (0, 90, 180, 270))  # (degrees, mirrored)
-_MIN_COARSE = 10  # smallest side (pixels) of a template at its coarse level
-_LEVELS = (4, 2, 1)
-
-
-@dataclass(frozen=True, slots=True)
-class MatchOptions:
-    """``scales``: the ladder of template scales tried; ``tolerance``: the distance at which a line no
-    longer counts as matched, as a share of the template's size (a view that differs a little moves
-    the lines of a big part further; see :func:`tolerance_for`); ``ink``: grey level below which a
-    pixel is drawn; ``poses``: the (degrees counter-clockwise, mirrored) poses tried; ``candidates``: how many
-    coarse candidates per part type are rescored; ``coarse``: the share of the threshold a coarse
-    candidate must reach."""
-
-    scales: tuple[float, ...] = field(default_factory=lambda: scale_ladder(0.5, 2.0))
-    tolerance: float = 0.03
-    ink: int = 170
-    poses: tuple[tuple[int, bool], ...] = POSES
-    candidates: int = 40
-    coarse: float = 0.75
-    ring: float = 0.12
-
-
-def scale_ladder(lo: float, hi: float, step: float = 1.05) -> tuple[float, ...]:
-    """Return scales from ``lo`` to ``hi`` in geometric steps of ``step``, always including 1.0."""
-    if not 0 < lo <= 1.0 <= hi:
-        raise ValueError("the scale range must hold 1.0")
-    down = math.floor(math.log(1.0 / lo) / math.log(step) + 1e-9)
-    up = math.floor(math.log(hi) / math.log(step) + 1e-9)
-    return tuple(round(step**k, 6) for k in range(-down, up + 1))
+_TEMPLATE_PAD = 2  # white pixels around a template's crop, so that its outline's blur stays on it
+PoseCache = dict[tuple[int, int, tuple[int, bool], float], "Pose | None"]  # (scale index, pooling, pose, dpi)
 
 
 def ink_of(grey: npt.NDArray[np.uint8], level: int) -> Mask:
@@ -69,14 +40,12 @@ def ink_of(grey: npt.NDArray[np.uint8], level: int) -> Mask:
     return np.asarray(grey < level, dtype=np.bool_)
 
 
-TOLERANCES = (1.5, 3.0, 6.0, 12.0)  # pixels; a few levels, so that image maps can be shared
-
-
-def tolerance_for(shape: tuple[int, int], share: float) -> float:
-    """Return the tolerance (full-resolution pixels) for a template of ``shape``: ``share`` of its
-    size, rounded down to one of ``TOLERANCES``."""
-    want = share * float(np.sqrt(shape[0] * shape[1]))
-    return max([TOLERANCES[0], *(v for v in TOLERANCES if v <= want)])
+def tolerance_for(shape: tuple[int, int], config: ChamferConfig, dpi: float) -> float:
+    """Return the tolerance (full-resolution pixels at ``dpi``) for a pose of ``shape``: the config's share
+    of its size, rounded down to one of its tolerance levels."""
+    levels = [px(mm, dpi) for mm in config.tolerances_mm]
+    want = config.tolerance * float(np.sqrt(shape[0] * shape[1]))
+    return max([levels[0], *(v for v in levels if v <= want)])
 
 
 def distance(ink: Mask) -> Floats | None:
@@ -118,10 +87,10 @@ def silhouette(ink: Mask) -> Mask:
     return np.asarray(~outside, dtype=np.bool_)
 
 
-def main_drawing(ink: Mask) -> Mask:
+def main_drawing(ink: Mask, gap: int) -> Mask:
     """Return ``ink`` without the separate marks beside the part (a count such as "8x", a caption):
-    the largest blob and whatever touches its bounding box are kept."""
-    blobs = cv2.dilate(ink.astype(np.uint8), np.ones((5, 5), np.uint8))
+    the largest blob (its pieces joined across ``gap`` pixels) and whatever touches its bounding box are kept."""
+    blobs = cv2.dilate(ink.astype(np.uint8), np.ones((2 * gap + 1, 2 * gap + 1), np.uint8))
     n, labels, stats, _ = cv2.connectedComponentsWithStats(blobs, connectivity=8)
     if n <= 2:
         return ink
@@ -136,21 +105,24 @@ def main_drawing(ink: Mask) -> Mask:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Template:
-    """One prepared template: the grey crop tight around the part's drawing (white-padded)."""
+    """One prepared template: the grey crop tight around the part's drawing (white-padded), drawn at ``dpi``."""
 
     label: str
     grey: npt.NDArray[np.uint8]
+    dpi: float = REFERENCE_DPI
 
     @staticmethod
-    def prepare(label: str, grey: npt.NDArray[np.uint8], ink: int) -> Template:
-        """Return the template of ``grey``; raise :class:`DetectorError` when nothing is drawn on it."""
-        drawn = ink_of(grey, ink)
+    def prepare(label: str, grey: npt.NDArray[np.uint8], config: ChamferConfig,
+                dpi: float = REFERENCE_DPI) -> Template:
+        """Return the template of ``grey`` (drawn at ``dpi``); raise :class:`DetectorError` when nothing
+        is drawn on it."""
+        drawn = ink_of(grey, config.ink)
         if not drawn.any():
             raise DetectorError("the template is empty: nothing is drawn on it")
-        drawn = main_drawing(drawn)
+        drawn = main_drawing(drawn, ipx(config.caption_gap_mm, dpi))
         rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
         crop = np.where(drawn, grey, 255).astype(np.uint8)[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
-        return Template(label, np.pad(crop, 2, constant_values=255))
+        return Template(label, np.pad(crop, _TEMPLATE_PAD, constant_values=255), dpi)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -199,40 +171,44 @@ def _tight(lines: Mask) -> Mask:
     return np.ascontiguousarray(lines[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1])
 
 
-def make_pose(t: Template, scale: float, angle: int, mirrored: bool, f: int, options: MatchOptions) -> Pose | None:
-    """Return the template at ``scale``, turned and mirrored, pooled by ``f``; None if it is too small."""
+def make_pose(t: Template, scale: float, angle: int, mirrored: bool, f: int, config: ChamferConfig,
+              dpi: float) -> Pose | None:
+    """Return the template at ``scale`` (of its own size, drawn at ``dpi``), turned and mirrored, pooled
+    by ``f``; None if it is too small."""
     h, w = t.grey.shape
-    size = (max(1, round(w * scale)), max(1, round(h * scale)))
-    if min(size) < 4:
+    k = scale * dpi / t.dpi
+    size = (max(1, round(w * k)), max(1, round(h * k)))
+    if min(size) < config.min_pose_px:
         return None
-    interp = cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR
+    interp = cv2.INTER_AREA if k < 1 else cv2.INTER_LINEAR
     g = np.asarray(cv2.resize(t.grey, size, interpolation=interp), dtype=np.uint8)
     # Shrunk lines turn grey: a lenient level keeps them drawn, as they are in a smaller drawing.
-    lines = _tight(ink_of(posed(g, angle, mirrored), max(options.ink, 220) if scale < 1 else options.ink))
-    tolerance = tolerance_for((lines.shape[0], lines.shape[1]), options.tolerance)
+    lines = _tight(ink_of(posed(g, angle, mirrored), max(config.ink, config.shrunk_ink) if k < 1 else config.ink))
+    tolerance = tolerance_for((lines.shape[0], lines.shape[1]), config, dpi)
     if f > 1:
         lines = pool(lines, f)
     n = float(lines.sum())
     if n == 0:
         return None
     # Precision looks at the silhouette and a thin ring around it (see orient): room for the ring.
-    ring = int(np.clip(round(options.ring * min(lines.shape)), 1, 6))
+    ring = int(np.clip(round(config.ring * min(lines.shape)), 1, ipx(config.ring_max_mm, dpi)))
     points = np.pad(lines, ring).astype(np.float32) / np.float32(n)
     return Pose(points, n, tolerance, ring)
 
 
-def distinct_poses(t: Template, options: MatchOptions) -> tuple[tuple[int, bool], ...]:
-    """Return the poses of ``options`` that draw the template differently (a circle needs one, a
+def distinct_poses(t: Template, config: ChamferConfig) -> tuple[tuple[int, bool], ...]:
+    """Return the poses of ``config`` that draw the template differently (a circle needs one, a
     rectangle two or four), so that symmetric parts are not searched eight times over."""
     kept: list[tuple[tuple[int, bool], Mask]] = []
-    for angle, mirrored in options.poses:
-        lines = _tight(ink_of(posed(t.grey, angle, mirrored), options.ink))
-        thick = cv2.dilate(lines.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    thicken = np.ones((config.same_pose_px, config.same_pose_px), np.uint8)
+    for angle, mirrored in config.poses:
+        lines = _tight(ink_of(posed(t.grey, angle, mirrored), config.ink))
+        thick = cv2.dilate(lines.astype(np.uint8), thicken) > 0
         same = False
         for _, other in kept:
             if other.shape == thick.shape:
                 inter = float((other & thick).sum())
-                if inter / max(1.0, float((other | thick).sum())) > 0.9:
+                if inter / max(1.0, float((other | thick).sum())) > config.same_pose:
                     same = True
                     break
         if not same:
@@ -240,29 +216,30 @@ def distinct_poses(t: Template, options: MatchOptions) -> tuple[tuple[int, bool]
     return tuple(p for p, _ in kept)
 
 
-def level_for(t: Template, scale: float) -> int:
-    """Return the pooling factor for the coarse search of ``t`` at ``scale``."""
-    side = min(t.grey.shape) * scale
-    return next((f for f in _LEVELS if side / f >= _MIN_COARSE), 1)
+def level_for(t: Template, scale: float, config: ChamferConfig, dpi: float) -> int:
+    """Return the pooling factor for the coarse search of ``t`` at ``scale`` in an image at ``dpi``."""
+    side = min(t.grey.shape) * scale * dpi / t.dpi
+    return next((f for f in config.levels if side / f >= config.min_coarse_px), 1)
 
 
 BINS = 4
 _NOISE = 3e-7
 
 
-def direction_bins(ink: Mask) -> tuple[tuple[Mask, ...], tuple[Mask, ...]]:
+def direction_bins(ink: Mask, config: ChamferConfig) -> tuple[tuple[Mask, ...], tuple[Mask, ...]]:
     """Split drawn pixels by the direction of their line (modulo 180 degrees), from the structure
     tensor of the blurred drawing, which is stable at a line's centre where the gradient vanishes.
 
     Returns, per bin of ``180 / BINS`` degrees, the pixels within 45 degrees of the bin's centre
     (each pixel lands in its two nearest bins) and the pixels whose nearest bin it is.
     """
-    f = cv2.GaussianBlur(ink.astype(np.float32), (0, 0), 1.0)
+    f = cv2.GaussianBlur(ink.astype(np.float32), (0, 0), config.blur_px)
     gx = cv2.Sobel(f, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(f, cv2.CV_32F, 0, 1, ksize=3)
-    jxx = cv2.boxFilter(gx * gx, -1, (5, 5))
-    jyy = cv2.boxFilter(gy * gy, -1, (5, 5))
-    jxy = cv2.boxFilter(gx * gy, -1, (5, 5))
+    box = (config.tensor_px, config.tensor_px)
+    jxx = cv2.boxFilter(gx * gx, -1, box)
+    jyy = cv2.boxFilter(gy * gy, -1, box)
+    jxy = cv2.boxFilter(gx * gy, -1, box)
     # The dominant gradient direction is normal to the line. In double-angle form (modulo 180 degrees
     # becomes modulo 360) the line's direction is the vector (u, v) below, and bin k's centre lies at
     # 90 * k degrees: a pixel is within 45 degrees of bin k when (u, v) points within 90 degrees of that
@@ -295,7 +272,7 @@ class OrientedPose:
     tolerance: float
 
 
-def orient(p: Pose, tolerance: float) -> OrientedPose:
+def orient(p: Pose, tolerance: float, config: ChamferConfig) -> OrientedPose:
     """Return ``p`` split by line direction: its line pixels per nearest bin, and per bin the
     closeness to its lines within 45 degrees of that bin, inside the silhouette and a ring around it
     (precision looks there: a part drawn loose has white space around it, a look-alike shape inside
@@ -303,6 +280,6 @@ def orient(p: Pose, tolerance: float) -> OrientedPose:
     lines = p.points > 0
     kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * p.pad + 1, 2 * p.pad + 1))
     mask = np.asarray(cv2.dilate(silhouette(lines).astype(np.uint8), kernel), dtype=np.float32)
-    loose, strict = direction_bins(lines)
+    loose, strict = direction_bins(lines, config)
     return OrientedPose(tuple(m.astype(np.float32) / p.n for m in strict),
                         tuple(closeness(m, tolerance) * mask for m in loose), mask, p.n, tolerance)

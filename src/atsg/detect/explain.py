@@ -7,12 +7,12 @@ are accepted greedily, best first, and each accepted one *claims* the drawn pixe
 matches it overlaps are rescored without holding those pixels against them. A score only rises by this,
 so candidates are gathered a little below their threshold and must reach it to be kept.
 
-A match is not kept when more than 30% of the lines it explains are explained already by the matches
+A match is not kept when more than ``redundant`` (30%) of the lines it explains are explained already by the matches
 kept before it: it reads lines that belong to other parts (a star fitted across a seat and the plate on
 it), and a real part, even half hidden, shows lines of its own. Two rules suppress what an accepted match
 makes redundant besides: another match overlapping it by more than
 ``overlap`` IoU (whatever its type), and a match of the *same* type nested in it (or it in that
-match) at a clearly different scale, which is the template fitting the outline of a bigger drawing
+match) at a clearly different scale (``scale_gap``), which is the template fitting the outline of a bigger drawing
 (a plate's rectangle fitting the seat it lies on): one camera draws one type at one size in an image.
 """
 
@@ -23,15 +23,12 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from .chamfer import Pose
+from .config import ExplainConfig
 from .nms import iou
 from .search import Hit, Scene, claim, claimed_share, oriented_at
 
-NESTED = 0.8  # share of the smaller box inside the bigger one
-SCALE_GAP = 1.3  # scale ratio from which two same-type matches are drawn by different cameras
-REDUNDANT = 0.3  # a match whose lines are more than this share explained already is no new part
 
-
-def _nested(a: Hit, b: Hit) -> bool:
+def _nested(a: Hit, b: Hit, config: ExplainConfig) -> bool:
     """Return whether same-type ``a`` and ``b`` are one drawing fitted twice at different scales."""
     w = min(a.box[2], b.box[2]) - max(a.box[0], b.box[0])
     h = min(a.box[3], b.box[3]) - max(a.box[1], b.box[1])
@@ -39,7 +36,7 @@ def _nested(a: Hit, b: Hit) -> bool:
         return False
     smaller = min((a.box[2] - a.box[0]) * (a.box[3] - a.box[1]), (b.box[2] - b.box[0]) * (b.box[3] - b.box[1]))
     ratio = max(a.scale, b.scale) / min(a.scale, b.scale)
-    return smaller > 0 and w * h / smaller > NESTED and ratio >= SCALE_GAP
+    return smaller > 0 and w * h / smaller > config.nested and ratio >= config.scale_gap
 
 
 def _overlaps(a: Hit, b: Hit) -> bool:
@@ -48,7 +45,7 @@ def _overlaps(a: Hit, b: Hit) -> bool:
 
 def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
                  thresholds: Mapping[str, float], pose_of: Callable[[Hit], Pose | None],
-                 overlap: float) -> list[Hit]:
+                 overlap: float, config: ExplainConfig) -> list[Hit]:
     """Return the matches kept (best first, with their final scores) from candidate ``hits`` of one
     image; ``label`` names a hit's type, ``pose_of`` gives the full-resolution pose it was scored with
     (None: it is kept with its score as it is)."""
@@ -62,16 +59,16 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
         best = max(ready, key=lambda h: h.score)
         pose = pose_of(best)
         x, y = (0, 0) if pose is None else (round(best.box[0]) - pose.pad, round(best.box[1]) - pose.pad)
-        if pose is not None and kept and claimed_share(scene, pose, x, y, claimed) > REDUNDANT:
+        if pose is not None and kept and claimed_share(scene, pose, x, y, claimed) > config.redundant:
             remaining.remove(best)
             continue
         kept.append(best)
         name = label(best)
         remaining = [h for h in remaining if h is not best and iou(h.box, best.box) <= overlap
-                     and not (label(h) == name and _nested(h, best))]
+                     and not (label(h) == name and _nested(h, best, config))]
         if pose is None:
             continue
-        claim(scene, pose, x, y, claimed)
+        claim(scene, pose, x, y, claimed, config.claim)
         for i, h in enumerate(remaining):
             # A look-alike that the claims would forgive its other lines (a leg of the base taken for a
             # cylinder) explains lines already claimed, and the redundancy test above drops it.

@@ -7,14 +7,14 @@ template; a "4" fits a caster's).
 
 - **The step number**: a manual prints it bold in the top left corner of the step. Line art draws parts
   with thin lines; the number is a compact connected blob (a few of its own strokes across) most of
-  whose pixels lie in strokes wider than 5 pixels (a morphological opening keeps exactly those), lying
-  in the corner. Elsewhere such a blob is kept: small hardware (a screw 12 pixels wide) is drawn just
+  whose pixels lie in strokes wider than 0.7 mm, 5 pixels at 150 dpi (a morphological opening keeps
+  exactly those), lying in the corner. Elsewhere such a blob is kept: small hardware (a screw 2 mm wide) is drawn just
   as bold, and cannot be told from a digit by its shape.
 - **Dashes**: a fastener's dashed insertion path is a row of short thin strokes. A short, thin,
   elongated blob with another one close by is a dash; a lone short stroke is kept (it may be the end of
   a part's line cut by an occluder).
 
-The sizes are in pixels of a manual rendered at the default 150 dpi.
+Sizes are millimetres on the page (:class:`~atsg.detect.config.MarksConfig`), in pixels at the image's dpi.
 """
 
 from __future__ import annotations
@@ -23,44 +23,39 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from .config import MarksConfig, ipx
+
 Mask = npt.NDArray[np.bool_]
 
-SOLID_RADIUS = 2  # strokes wider than 2 * 2 + 1 = 5 px are bold (line art's lines are 1-3 px wide)
-SOLID_SHARE = 0.6  # a blob is a solid mark when this share of its pixels lies in bold strokes
-SOLID_EXTENT = 6  # ... and it spans at most this many times its thickest stroke
-DASH_LENGTH = 14  # longest side (px) of a dash's bounding box
-DASH_ASPECT = 2.0  # a dash is at least this many times longer than wide
 
-
-CORNER = 0.2  # the step number lies within this share of the image's width and height from its top left
-
-
-def marks(ink: Mask) -> Mask:
-    """Return the drawn pixels of ``ink`` that belong to the step number or to dashes (see the module)."""
+def marks(ink: Mask, config: MarksConfig, dpi: float) -> Mask:
+    """Return the drawn pixels of ``ink`` (at ``dpi``) that belong to the step number or to dashes (see the module)."""
     u = ink.astype(np.uint8)
     n, labels, stats, centres = cv2.connectedComponentsWithStats(u, connectivity=8)
     if n <= 1:
         return np.zeros(ink.shape, np.bool_)
-    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * SOLID_RADIUS + 1, 2 * SOLID_RADIUS + 1))
+    radius = ipx(config.solid_radius_mm, dpi)
+    dash = ipx(config.dash_mm, dpi)
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
     bold = cv2.morphologyEx(u, cv2.MORPH_OPEN, kernel) > 0
     area = np.maximum(stats[:, cv2.CC_STAT_AREA], 1)
     share = np.bincount(labels[bold], minlength=n) / area
     # Bold *and* compact: a digit or a dot is a few strokes across, while a part drawn with lines
     # made thick by enlarging (a template pasted bigger) spans many times its stroke.
     height, width = ink.shape
-    in_corner = ((stats[:, cv2.CC_STAT_LEFT] + stats[:, cv2.CC_STAT_WIDTH] <= CORNER * width)
-                 & (stats[:, cv2.CC_STAT_TOP] + stats[:, cv2.CC_STAT_HEIGHT] <= CORNER * height))
-    drop = (share >= SOLID_SHARE) & in_corner
+    in_corner = ((stats[:, cv2.CC_STAT_LEFT] + stats[:, cv2.CC_STAT_WIDTH] <= config.step_corner * width)
+                 & (stats[:, cv2.CC_STAT_TOP] + stats[:, cv2.CC_STAT_HEIGHT] <= config.step_corner * height))
+    drop = (share >= config.solid_share) & in_corner
     drop[0] = False
     if drop.any():
         dist = cv2.distanceTransform(u, cv2.DIST_L2, 3)
         for i in np.flatnonzero(drop):
             x, y, bw, bh = (int(v) for v in stats[i, :4])
             depth = float(dist[y:y + bh, x:x + bw][labels[y:y + bh, x:x + bw] == i].max())
-            drop[i] = max(bw, bh) <= SOLID_EXTENT * 2 * depth
+            drop[i] = max(bw, bh) <= config.solid_extent * 2 * depth
     widths, heights = stats[:, cv2.CC_STAT_WIDTH], stats[:, cv2.CC_STAT_HEIGHT]
     long_side, short_side = np.maximum(widths, heights), np.minimum(widths, heights)
-    stroke = (long_side <= DASH_LENGTH) & (long_side >= DASH_ASPECT * short_side) & (share == 0)
+    stroke = (long_side <= dash) & (long_side >= config.dash_aspect * short_side) & (share == 0)
     stroke[0] = False
     idx = np.flatnonzero(stroke)
     if idx.size > 1:
@@ -68,11 +63,11 @@ def marks(ink: Mask) -> Mask:
         # Pairwise distances between the short strokes only: a few hundred at most per image.
         d = np.hypot(c[:, None, 0] - c[None, :, 0], c[:, None, 1] - c[None, :, 1])
         np.fill_diagonal(d, np.inf)
-        drop[idx[(d < 2 * DASH_LENGTH).any(axis=1)]] = True
+        drop[idx[(d < config.dash_gap * dash).any(axis=1)]] = True
     drop[0] = False
     return np.asarray(drop[labels], dtype=np.bool_)
 
 
-def line_art(ink: Mask) -> Mask:
+def line_art(ink: Mask, config: MarksConfig, dpi: float) -> Mask:
     """Return ``ink`` without its marks: the parts' outlines that templates are matched against."""
-    return np.asarray(ink & ~marks(ink), dtype=np.bool_)
+    return np.asarray(ink & ~marks(ink, config, dpi), dtype=np.bool_)

@@ -19,7 +19,6 @@ from .chamfer import (
     BINS,
     Floats,
     Mask,
-    MatchOptions,
     OrientedPose,
     Pose,
     PoseCache,
@@ -33,6 +32,7 @@ from .chamfer import (
     orient,
     pool,
 )
+from .config import REFERENCE_DPI, DetectorConfig
 from .marks import line_art
 from .nms import nms
 
@@ -52,14 +52,15 @@ class Hit:
 
 
 class Scene:
-    """An instruction image prepared for matching: drawn pixels (without marks: step numbers, dashes;
-    see :mod:`atsg.detect.marks`), closeness maps per pooling level, and
+    """An instruction image at ``dpi`` prepared for matching: drawn pixels (without marks: step numbers,
+    dashes; see :mod:`atsg.detect.marks`), closeness maps per pooling level, and
     the drawn pixels split by line direction for the oriented rescoring."""
 
-    def __init__(self, grey: npt.NDArray[np.uint8], options: MatchOptions) -> None:
-        self.ink = line_art(ink_of(grey, options.ink))
+    def __init__(self, grey: npt.NDArray[np.uint8], config: DetectorConfig, dpi: float = REFERENCE_DPI) -> None:
+        self.ink = line_art(ink_of(grey, config.chamfer.ink), config.marks, dpi)
         self.inkf = self.ink.astype(np.float32)
-        self.options = options
+        self.config = config
+        self.dpi = dpi
         self.levels: dict[tuple[int, float], Floats] = {}
         self._distance: dict[int, Floats | None] = {}  # per pooling factor: tolerances share one transform
         self._bin_distance: tuple[Floats | None, ...] | None = None
@@ -81,7 +82,7 @@ class Scene:
         degrees) and the drawn pixels whose direction is nearest to that bin."""
         if tolerance not in self._oriented:
             if self._bins is None:
-                self._bins = direction_bins(self.ink)
+                self._bins = direction_bins(self.ink, self.config.chamfer)
             loose, strict = self._bins
             if self._bin_distance is None:
                 self._bin_distance = tuple(distance(m) for m in loose)
@@ -90,18 +91,20 @@ class Scene:
         return self._oriented[tolerance]
 
 
-def _peaks(score: Floats, floor: float, limit: int) -> list[tuple[int, int, float]]:
-    """Return up to ``limit`` local maxima of ``score`` at or above ``floor`` as (x, y, value)."""
+def _peaks(score: Floats, floor: float, limit: int, side: int) -> list[tuple[int, int, float]]:
+    """Return up to ``limit`` local maxima (in squares of ``side``) of ``score`` at or above ``floor``,
+    as (x, y, value)."""
     if score.size == 0 or float(score.max()) < floor:
         return []
     # Few points reach the floor: the local-maximum test runs on their bounding box only (a neighbour
     # outside it is below the floor, so it cannot beat them).
     found = cv2.findNonZero((score >= floor).view(np.uint8))
     xs, ys = found.reshape(-1, 2)[:, 0], found.reshape(-1, 2)[:, 1]
-    x0, y0 = max(0, int(xs.min()) - 2), max(0, int(ys.min()) - 2)
-    box = score[y0:int(ys.max()) + 3, x0:int(xs.max()) + 3]
+    r = side // 2
+    x0, y0 = max(0, int(xs.min()) - r), max(0, int(ys.min()) - r)
+    box = score[y0:int(ys.max()) + r + 1, x0:int(xs.max()) + r + 1]
     vals = score[ys, xs]
-    local = vals >= cv2.dilate(box, np.ones((5, 5), np.uint8))[ys - y0, xs - x0]
+    local = vals >= cv2.dilate(box, np.ones((side, side), np.uint8))[ys - y0, xs - x0]
     xs, ys, vals = xs[local], ys[local], vals[local]
     top = np.argsort(-vals, kind="stable")[:limit]
     return [(int(xs[i]), int(ys[i]), float(vals[i])) for i in top]
@@ -112,16 +115,16 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
     """Return coverage peaks of ``t`` over every other scale (those ``within`` the range given) and
     every pose, as coarse hits in image pixels (their score is the coarse coverage, not yet the final
     score)."""
-    opts = scene.options
+    chamfer, search = scene.config.chamfer, scene.config.search
     h, w = scene.ink.shape
     hits: list[Hit] = []
-    for si in range(0, len(opts.scales), 2):
-        scale = opts.scales[si]
+    for si in range(0, len(chamfer.scales), 2):
+        scale = chamfer.scales[si]
         if not within[0] <= scale <= within[1]:
             continue
-        f = level_for(t, scale)
+        f = level_for(t, scale, chamfer, scene.dpi)
         for pose in poses:
-            p = cached_pose(cache, t, si, pose, f, opts)
+            p = cached_pose(cache, t, si, pose, f, scene)
             if p is None:
                 continue
             near = scene.near(f, p.tolerance)
@@ -130,14 +133,14 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
             cover = np.asarray(cv2.matchTemplate(near, p.points, cv2.TM_CCORR), dtype=np.float32)
             ph, pw = p.shape
             d = p.pad
-            for x, y, v in _peaks(cover, threshold * opts.coarse, opts.candidates):
+            for x, y, v in _peaks(cover, threshold * search.coarse, search.candidates, search.peak_px):
                 box = (float((x + d) * f), float((y + d) * f), float(min(w, (x + pw - d) * f)),
                        float(min(h, (y + ph - d) * f)))
                 hits.append(Hit(box, v, index, scale, pose))
     if not hits:
         return []
     boxes = np.array([hit.box for hit in hits], np.float32)
-    keep = nms(boxes, np.array([hit.score for hit in hits], np.float32), 0.5, opts.candidates)
+    keep = nms(boxes, np.array([hit.score for hit in hits], np.float32), search.coarse_overlap, search.candidates)
     return [hits[i] for i in keep]
 
 
@@ -156,7 +159,7 @@ def _placed(scene: Scene, p: Pose, x: int, y: int) -> tuple[OrientedPose, tuple[
                                                             tuple[slice, slice]]:
     """Return ``p``'s oriented split, the scene's oriented maps at its tolerance, and its window at (x, y)."""
     if p.tolerance not in p.oriented:
-        p.oriented[p.tolerance] = orient(p, p.tolerance)
+        p.oriented[p.tolerance] = orient(p, p.tolerance, scene.config.chamfer)
     near, strict = scene.oriented(p.tolerance)
     ph, pw = p.shape
     return p.oriented[p.tolerance], near, strict, (slice(y, y + ph), slice(x, x + pw))
@@ -183,7 +186,7 @@ def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = 
     explained = float(explains.sum())
     inside = float(np.vdot(scene.inkf[win], o.mask))
     # Too little drawn inside the silhouette to judge precision: the part is not there.
-    if inside < 0.25 * p.n:
+    if inside < scene.config.search.inside * p.n:
         return 0.0
     if claimed is not None:
         inside -= float(np.vdot(claimed[win], scene.inkf[win] * o.mask - explains))
@@ -199,18 +202,19 @@ def claimed_share(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> flo
     return float(np.vdot(explains, claimed[win])) / total if total > 0 else 0.0
 
 
-def claim(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> None:
-    """Mark in ``claimed`` the drawn pixels that ``p`` placed at ``(x, y)`` explains (at least half)."""
+def claim(scene: Scene, p: Pose, x: int, y: int, claimed: Floats, share: float) -> None:
+    """Mark in ``claimed`` the drawn pixels that ``p`` placed at ``(x, y)`` explains (at least ``share``)."""
     o, _, strict, win = _placed(scene, p, x, y)
-    np.maximum(claimed[win], (_explains(strict, o, win) >= 0.5).astype(np.float32), out=claimed[win])
+    np.maximum(claimed[win], (_explains(strict, o, win) >= share).astype(np.float32), out=claimed[win])
 
 
-def cached_pose(cache: PoseCache, t: Template, si: int, pose: tuple[int, bool], f: int,
-                options: MatchOptions) -> Pose | None:
-    """Return the pose of ``t`` at scale index ``si``, pooled by ``f``, from ``cache`` or made anew."""
-    key = (si, f, pose)
+def cached_pose(cache: PoseCache, t: Template, si: int, pose: tuple[int, bool], f: int, scene: Scene) -> Pose | None:
+    """Return the pose of ``t`` at scale index ``si``, pooled by ``f``, at the scene's dpi, from ``cache``
+    or made anew."""
+    key = (si, f, pose, scene.dpi)
     if key not in cache:
-        cache[key] = make_pose(t, options.scales[si], pose[0], pose[1], f, options)
+        cache[key] = make_pose(t, scene.config.chamfer.scales[si], pose[0], pose[1], f, scene.config.chamfer,
+                               scene.dpi)
     return cache[key]
 
 
@@ -219,25 +223,25 @@ def refine(scene: Scene, t: Template, hit: Hit, threshold: float, cache: PoseCac
     around its coarse position, at its scale and (when that comes close to ``threshold``) the two
     neighbouring ones, scored by :func:`oriented_at`. A hit whose plain coverage is already far below
     ``threshold`` is not rescored: its score is that coverage."""
-    opts = scene.options
-    si = opts.scales.index(hit.scale)
-    slack = 2 * level_for(t, hit.scale) + 2
+    chamfer, search = scene.config.chamfer, scene.config.search
+    si = chamfer.scales.index(hit.scale)
+    slack = 2 * level_for(t, hit.scale, chamfer, scene.dpi) + search.slack_px
     best = Hit(hit.box, 0.0, hit.template, hit.scale, hit.pose)
     for sj in (si, si - 1, si + 1):
-        if not 0 <= sj < len(opts.scales) or (sj != si and best.score < 0.85 * threshold):
+        if not 0 <= sj < len(chamfer.scales) or (sj != si and best.score < search.neighbours * threshold):
             continue
-        q = cached_pose(cache, t, sj, hit.pose, 1, opts)
+        q = cached_pose(cache, t, sj, hit.pose, 1, scene)
         win = None if q is None else _window(scene, hit, q.shape, slack)
         if q is None or win is None:
             continue
         x0, y0, x1, y1 = win
         plain = cv2.matchTemplate(scene.near(1, q.tolerance)[y0:y1, x0:x1], q.points, cv2.TM_CCORR)
         y, x = np.unravel_index(int(np.argmax(plain)), plain.shape)
-        if sj == si and float(plain[y, x]) < 0.8 * threshold:
+        if sj == si and float(plain[y, x]) < search.plain * threshold:
             return Hit(hit.box, float(plain[y, x]), hit.template, hit.scale, hit.pose)
         s = oriented_at(scene, q, x0 + int(x), y0 + int(y))
         if s > best.score:
             bx, by = float(x0 + x + q.pad), float(y0 + y + q.pad)
             best = Hit((bx, by, bx + q.shape[1] - 2 * q.pad, by + q.shape[0] - 2 * q.pad), min(1.0, s), hit.template,
-                       opts.scales[sj], hit.pose)
+                       chamfer.scales[sj], hit.pose)
     return best

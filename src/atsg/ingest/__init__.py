@@ -50,24 +50,26 @@ class Pages(Sized, Protocol):
 
 
 class _OneImage:
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, dpi: float) -> None:
         self.path = path
+        self.dpi = dpi
         read_image(path)  # fail now, not half-way through a run
 
     def __len__(self) -> int:
         return 1
 
     def __iter__(self) -> Iterator[Page]:
-        yield Page(1, self.path.stem, read_image(self.path), str(self.path))
+        yield Page(1, self.path.stem, read_image(self.path), str(self.path), dpi=self.dpi)
 
 
 def open_manual(path: str | Path, dpi: float = 150.0) -> Pages:
     """Return the pages of the manual at ``path``: a PDF, a folder of images, a manifest (.yaml/.yml),
-    or a single page image. Opening checks what can be checked cheaply (the PDF opens, the folder has
+    or a single page image; ``dpi`` is the resolution PDF pages are rendered at, and that of page images
+    whose file does not state its own. Opening checks what can be checked cheaply (the PDF opens, the folder has
     images); a page that fails later fails when it is read."""
     p = Path(path)
     if p.is_dir():
-        return FolderPages(p)
+        return FolderPages(p, dpi)
     if not p.exists():
         raise ManualError("no such file or folder", p)
     suffix = p.suffix.lower()
@@ -76,7 +78,7 @@ def open_manual(path: str | Path, dpi: float = 150.0) -> Pages:
     if suffix in (".yaml", ".yml"):
         return ManifestPages(p, dpi)
     if suffix in SUFFIXES:
-        return _OneImage(p)
+        return _OneImage(p, dpi)
     raise ManualError("not a manual: give a PDF, a folder of PNG/JPEG pages, a page image or a YAML manifest", p)
 
 
@@ -92,7 +94,7 @@ def unique_names(images: list[InstructionImage]) -> list[InstructionImage]:
             out.append(im)
         else:
             out.append(InstructionImage(f"{im.name}~{n}", im.page, im.region, im.pixels, im.kind, im.page_name,
-                                        im.page_size))
+                                        im.page_size, im.dpi))
     return out
 
 

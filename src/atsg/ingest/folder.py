@@ -37,11 +37,26 @@ def read_image(path: Path) -> Pixels:
         raise ManualError(reason, path) from None
 
 
-class FolderPages:
-    """The image files of one folder, read lazily, in natural order of their names."""
+def image_dpi(path: Path) -> float | None:
+    """Return the resolution an image file states (a PNG's pHYs, a JPEG's JFIF density), to the nearest
+    whole dpi; None when it states none."""
+    try:
+        with Image.open(path) as opened:
+            dpi = opened.info.get("dpi")
+    except (UnidentifiedImageError, OSError, ValueError):
+        return None
+    if not isinstance(dpi, tuple) or not dpi or not float(dpi[0]) > 1.0:
+        return None
+    return float(round(float(dpi[0])))
 
-    def __init__(self, path: str | Path) -> None:
+
+class FolderPages:
+    """The image files of one folder, read lazily, in natural order of their names; a page is at the dpi
+    its file states, else at ``dpi``."""
+
+    def __init__(self, path: str | Path, dpi: float = 150.0) -> None:
         self.path = Path(path)
+        self.dpi = dpi
         if not self.path.is_dir():
             raise ManualError("no such folder", self.path)
         files = [p for p in self.path.iterdir() if p.is_file() and p.suffix.lower() in SUFFIXES]
@@ -54,4 +69,4 @@ class FolderPages:
 
     def __iter__(self) -> Iterator[Page]:
         for i, f in enumerate(self.files):
-            yield Page(i + 1, f.stem, read_image(f), str(f))
+            yield Page(i + 1, f.stem, read_image(f), str(f), dpi=image_dpi(f) or self.dpi)

@@ -127,4 +127,4 @@ class ManifestPages:
                 if spec.box[2] > w or spec.box[3] > h:
                     raise ManualError(f"pages.{i}.regions.{k}: {list(spec.box)} lies outside the page "
                                       f"({w} x {h} pixels)", self.path)
-            yield Page(p.page or i + 1, name, pixels, source, regions, p.kind, p.split)
+            yield Page(p.page or i + 1, name, pixels, source, regions, p.kind, p.split, self.dpi)

@@ -30,7 +30,8 @@ class RegionSpec:
 @dataclass(frozen=True, slots=True, eq=False)
 class Page:
     """One page of the manual. ``regions`` is None unless a manifest says where its steps are; ``split``
-    False takes the page whole; ``kind`` is None when nobody said whether it is a parts list."""
+    False takes the page whole; ``kind`` is None when nobody said whether it is a parts list; ``dpi``: the
+    resolution it was rendered (or scanned) at."""
 
     number: int
     name: str
@@ -39,12 +40,14 @@ class Page:
     regions: tuple[RegionSpec, ...] | None = None
     kind: str | None = None
     split: bool = True
+    dpi: float = 150.0
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class InstructionImage:
     """One instruction image: ``region`` of page ``page`` (1-based, named ``page_name``, ``page_size``
-    pixels wide and high), its pixels, and its kind if known."""
+    pixels wide and high), its pixels, its kind if known, and the page's ``dpi`` (detectors size what they
+    look for on the page by it)."""
 
     name: str
     page: int
@@ -53,6 +56,7 @@ class InstructionImage:
     kind: str | None = None
     page_name: str = ""
     page_size: tuple[int, int] = (0, 0)
+    dpi: float = 150.0
 
     @property
     def size(self) -> tuple[int, int]:

@@ -46,7 +46,7 @@ def join_images(images: Sequence[InstructionImage], found: Sequence[Found]) -> t
     first = images[0]
     if len(images) == 1:
         return InstructionImage(first.name, first.page, first.region, first.pixels, PARTS, first.page_name,
-                                first.page_size), found[0]
+                                first.page_size, first.dpi), found[0]
     x1 = min(im.region[0] for im in images)
     y1 = min(im.region[1] for im in images)
     x2 = max(im.region[2] for im in images)
@@ -60,7 +60,7 @@ def join_images(images: Sequence[InstructionImage], found: Sequence[Found]) -> t
         dets.extend(_shift(d, ox, oy) for d in f)
     name = first.page_name or first.name
     return InstructionImage(name, first.page, (x1, y1, x2, y2), canvas, PARTS, first.page_name,
-                            first.page_size), tuple(dets)
+                            first.page_size, first.dpi), tuple(dets)
 
 
 def classify(images: Sequence[InstructionImage], found: Sequence[Found], catalog: Catalog, *, auto: bool = True,

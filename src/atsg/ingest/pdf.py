@@ -37,14 +37,14 @@ class PdfPages:
     def __iter__(self) -> Iterator[Page]:
         with _open(self.path) as doc:
             for i in range(self.count):
-                yield Page(i + 1, f"page-{i + 1:03d}", self.render(doc, i), str(self.path))
+                yield Page(i + 1, f"page-{i + 1:03d}", self.render(doc, i), str(self.path), dpi=self.dpi)
 
     def page(self, number: int) -> Page:
         """Return page ``number`` (1-based) alone."""
         if not 1 <= number <= self.count:
             raise ManualError(f"page {number} is not in the PDF (it has {self.count})", self.path)
         with _open(self.path) as doc:
-            return Page(number, f"page-{number:03d}", self.render(doc, number - 1), str(self.path))
+            return Page(number, f"page-{number:03d}", self.render(doc, number - 1), str(self.path), dpi=self.dpi)
 
     def render(self, doc: pdfium.PdfDocument, index: int) -> Pixels:
         try:

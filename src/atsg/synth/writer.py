@@ -51,9 +51,9 @@ def read_product(path: str | Path) -> Product:
     return product
 
 
-def _png(img: Image.Image) -> bytes:
+def _png(img: Image.Image, dpi: int) -> bytes:
     buf = io.BytesIO()
-    img.save(buf, format="PNG", optimize=True)
+    img.save(buf, format="PNG", optimize=True, dpi=(dpi, dpi))  # the detector sizes templates by it
     return buf.getvalue()
 
 
@@ -61,11 +61,11 @@ def manual_files(m: SynthManual) -> dict[str, bytes]:
     """Return every file of the manual's folder, by relative path."""
     files: dict[str, bytes] = {"manual.pdf": pdf_bytes(m.pages, m.dpi)}
     for i, page in enumerate(m.pages, start=1):
-        files[f"pages/page-{i:03d}.png"] = _png(page)
+        files[f"pages/page-{i:03d}.png"] = _png(page, m.dpi)
     names: dict[str, str] = {}
     for kind, img in template_images(m).items():
         names[kind] = f"templates/{kind}.png"
-        files[names[kind]] = _png(img)
+        files[names[kind]] = _png(img, m.dpi)
     files["catalog.yaml"] = yaml.safe_dump(catalog_data(m, names), sort_keys=False).encode()
     files["truth.json"] = (json.dumps(truth_json(m), indent=1) + "\n").encode()
     files["truth-detections.json"] = (json.dumps(truth_detections(m), indent=1) + "\n").encode()

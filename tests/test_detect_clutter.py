@@ -7,16 +7,23 @@ Each on a tiny drawing or detection list made here; the whole chain is checked o
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import cv2
 import numpy as np
+import pytest
 
+from atsg.detect import DetectorInput
 from atsg.detect.callouts import callouts, inside
 from atsg.detect.chamfer import Template
 from atsg.detect.config import DetectorConfig
 from atsg.detect.explain import explain_away
 from atsg.detect.marks import line_art, marks
 from atsg.detect.search import Scene, oriented_at
-from atsg.detect.template import TemplateDetector
+from atsg.detect.template import TemplateDetector, create
+from atsg.ingest import instruction_images
+from atsg.io.catalog import read_catalog
+from atsg.model import Detection
 from tests.test_detect import FAST, detector, draw, image_of, paste
 
 CFG = DetectorConfig()
@@ -153,3 +160,54 @@ def test_an_upright_rectangle_in_a_part_s_drawing_is_no_callout() -> None:
     assert callouts(lone < 170, CFG.callouts, 150) == ()
     # A match as large as the frame is no repeat.
     assert not inside((60, 60, 300, 220), (60, 60, 300, 220), CFG.callouts)
+
+
+# --- sizes on the page, whatever the dpi ---------------------------------------------------------------
+
+
+def test_marks_and_callouts_are_judged_in_millimetres_whatever_the_dpi() -> None:
+    # The same pages drawn three times finer (450 dpi): the dashes are now 21 pixels long, longer than
+    # the 14 pixels a dash had at 150 dpi; in millimetres they are the same dashes.
+    grey, _ = _page()
+    fine = np.kron(grey, np.ones((3, 3), np.uint8))
+    expected = np.kron((marks(grey < 170, CFG.marks, 150)).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    assert expected.any()
+    assert np.array_equal(marks(fine < 170, CFG.marks, 450), expected)
+    page = _callout_page()
+    (box,) = callouts(page < 170, CFG.callouts, 150)
+    (big,) = callouts(np.kron(page, np.ones((3, 3), np.uint8)) < 170, CFG.callouts, 450)
+    assert all(abs(b - 3 * a) <= 4 for a, b in zip(box, big, strict=True))
+
+
+@pytest.mark.slow
+def test_the_bundled_manual_read_at_150_and_300_dpi_gives_the_same_clear_detections() -> None:
+    # Matching runs at 150 dpi for finer images, and every size is on the page: the parts found clearly
+    # (0.1 above their threshold) are the same parts at the same places (boxes scaled) at both dpis.
+    # Matches right at a threshold may tip either way (the PDF's pixels are resampled twice).
+    root = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
+    catalog = read_catalog(root / "catalog.yaml")
+    det = create(DetectorInput(catalog, root / "catalog.yaml"))
+    found = {}
+    for dpi in (150, 300):
+        images = [im for im in instruction_images(root / "manual.pdf", dpi) if im.name != "page-001"]
+        assert all(im.dpi == dpi for im in images)
+        found[dpi] = {im.name: det(im) for im in images}
+    assert found[150].keys() == found[300].keys() and len(found[150]) == 6
+
+    def clear(dets: tuple[Detection, ...]) -> list[Detection]:
+        return [d for d in dets if d.score >= det.threshold(d.label) + 0.1]
+
+    def near(d: Detection, others: tuple[Detection, ...], k: float) -> bool:
+        # Boxes compared at 150 dpi, within 5 pixels (0.85 mm).
+        assert d.box is not None
+        return any(o.label == d.label and o.box is not None
+                   and max(abs(a * k - b) * min(1.0, 1 / k) for a, b in zip(d.box, o.box, strict=True)) <= 5
+                   for o in others)
+
+    total = 0
+    for name, low in found[150].items():
+        high = found[300][name]
+        assert all(near(d, high, 2.0) for d in clear(low)), name
+        assert all(near(d, low, 0.5) for d in clear(high)), name
+        total += len(clear(low))
+    assert total >= 10  # 12 today: the test compares something

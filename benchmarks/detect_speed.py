@@ -12,13 +12,22 @@ it calibrates the per-type thresholds once per manual), then every instruction i
 scored against the truth. Speed is then measured on a larger batch, so that starting the worker
 processes weighs less: the instruction images of ``--speed-seeds`` manuals of the first product, all
 read by the first manual's detector, with each number of ``--jobs``. The machine is shared and noisy:
-the figures are wall-clock, of one run.
+those figures are wall-clock, of one run.
+
+``--baseline SRC`` (the ``src`` folder of another checkout, e.g. ``git worktree add /tmp/base main``)
+also measures the detector's process CPU time per instruction image (one job, one thread) on the same
+speed batch, for this checkout and for the one at SRC (run in a subprocess with ``PYTHONPATH=SRC``),
+alternately, and prints the ratio: CPU time is what a shared machine does not distort, and the ratio
+is what the change did.
+
+    .venv/bin/python benchmarks/detect_speed.py --products office-chair --baseline /tmp/base/src
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -119,14 +128,65 @@ def measure_speed(product: str, seeds: list[int], folder: Path, jobs: list[int])
     return len(images), seconds
 
 
+def cpu_per_image(product: str, seeds: list[int], folder: Path) -> float:
+    """Return the process CPU seconds the first manual's template detector takes per instruction image
+    of the ``seeds`` manuals of ``product`` (one job, one thread; making the detector not counted)."""
+    manuals = [synth(product, s, folder) for s in seeds]
+    images = [im for m in manuals for im in instruction_images(m / "manual.pdf", 150)]
+    cat = read_catalog(manuals[0] / "catalog.yaml")
+    cv2.setNumThreads(1)
+    detector = create(DetectorInput(cat, manuals[0] / "catalog.yaml"))
+    t0 = time.process_time()
+    for im in images:
+        detector(im)
+    return (time.process_time() - t0) / len(images)
+
+
+def baseline_cpu(src: Path, product: str, seeds: list[int], folder: Path) -> float:
+    """Return :func:`cpu_per_image` of the atsg at ``src``, measured in a subprocess."""
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    out = subprocess.run([sys.executable, __file__, "--cpu-only", product, "--speed-seeds", *map(str, seeds),
+                          "--folder", str(folder)], check=True, capture_output=True, text=True, env=env)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def compare(src: Path, product: str, seeds: list[int], folder: Path, rounds: int) -> None:
+    """Print this checkout's and the baseline's CPU seconds per image, ``rounds`` times alternately."""
+    ours, theirs = [], []
+    for _ in range(rounds):
+        theirs.append(baseline_cpu(src, product, seeds, folder))
+        ours.append(baseline_cpu(ROOT / "src", product, seeds, folder))
+    a, b = min(ours), min(theirs)
+    print(f"\nCPU per instruction image ({product}, seeds {seeds}, best of {rounds}): this checkout {a:.3f} s, "
+          f"baseline {b:.3f} s: {b / a:.2f}x; on 2 cores with 2 jobs that is at most {2 / a:.2f} images/s "
+          f"(baseline {2 / b:.2f})")
+
+
 def main() -> None:
+    if "--cpu-only" in sys.argv:  # the subprocess of baseline_cpu
+        ap = argparse.ArgumentParser()
+        ap.add_argument("--cpu-only")
+        ap.add_argument("--speed-seeds", nargs="+", type=int)
+        ap.add_argument("--folder", type=Path)
+        a = ap.parse_args()
+        print(cpu_per_image(a.cpu_only, a.speed_seeds, a.folder))
+        return
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--products", nargs="+", default=["office-chair", "stool", "bookshelf"])
     ap.add_argument("--seeds", nargs="+", type=int, default=[0])
     ap.add_argument("--jobs", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--speed-seeds", nargs="+", type=int, default=[0, 1, 2])
     ap.add_argument("--json", type=Path, help="also write the figures here")
+    ap.add_argument("--baseline", type=Path, help="the src folder of another checkout to compare CPU time with")
+    ap.add_argument("--rounds", type=int, default=2, help="alternate rounds of the CPU comparison")
+    ap.add_argument("--speed-only", action="store_true", help="only the CPU comparison (needs --baseline)")
     args = ap.parse_args()
+    if args.speed_only:
+        if args.baseline is None:
+            ap.error("--speed-only needs --baseline")
+        with tempfile.TemporaryDirectory() as tmp:
+            compare(args.baseline, args.products[0], args.speed_seeds, Path(tmp), args.rounds)
+        return
     results: list[Result] = []
     with tempfile.TemporaryDirectory() as tmp:
         for product in args.products:
@@ -139,6 +199,8 @@ def main() -> None:
                 print(f"{product} seed {seed}: {r.images} images, setup {r.setup:.1f} s; "
                       f"P {total.precision:.2f} R {total.recall:.2f}; ATSG {verdict}", flush=True)
         n_images, seconds = measure_speed(args.products[0], args.speed_seeds, Path(tmp), args.jobs)
+        if args.baseline is not None:
+            compare(args.baseline, args.products[0], args.speed_seeds, Path(tmp), args.rounds)
 
     per: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
     for r in results:

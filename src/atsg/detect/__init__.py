@@ -8,6 +8,7 @@
 ``DETECTORS`` maps each name to its factory, which checks its inputs at once (a missing template,
 an ONNX that is not a detector, a label no catalog type answers to: a one-line error) and returns
 a picklable detector. :func:`.pool.detect_all` runs one over many images, in parallel if asked.
+The template detector's settings, per stage and in millimetres on the page, are :class:`.config.DetectorConfig`.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Callable
 
 from . import labels, onnx, template
 from .base import Detector, DetectorInput
+from .config import DetectorConfig
 from .pool import detect_all
 
 DETECTORS: dict[str, Callable[[DetectorInput], Detector]] = {
@@ -24,4 +26,4 @@ DETECTORS: dict[str, Callable[[DetectorInput], Detector]] = {
     "labels": labels.create,
 }
 
-__all__ = ["DETECTORS", "Detector", "DetectorInput", "detect_all"]
+__all__ = ["DETECTORS", "Detector", "DetectorConfig", "DetectorInput", "detect_all"]

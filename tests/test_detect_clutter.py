@@ -7,16 +7,26 @@ Each on a tiny drawing or detection list made here; the whole chain is checked o
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import cv2
 import numpy as np
+import pytest
 
+from atsg.detect import DetectorInput
 from atsg.detect.callouts import callouts, inside
 from atsg.detect.chamfer import Template
+from atsg.detect.config import DetectorConfig
 from atsg.detect.explain import explain_away
 from atsg.detect.marks import line_art, marks
 from atsg.detect.search import Scene, oriented_at
-from atsg.detect.template import TemplateDetector
+from atsg.detect.template import TemplateDetector, create
+from atsg.ingest import instruction_images
+from atsg.io.catalog import read_catalog
+from atsg.model import Detection
 from tests.test_detect import FAST, detector, draw, image_of, paste
+
+CFG = DetectorConfig()
 
 # --- marks ---------------------------------------------------------------------------------------------
 
@@ -35,13 +45,13 @@ def _page() -> tuple[np.ndarray, dict[str, tuple[int, int, int, int]]]:
 def test_marks_are_the_step_number_in_the_corner_and_the_dashes_not_the_outlines() -> None:
     grey, where = _page()
     ink = grey < 170
-    m = marks(ink)
+    m = marks(ink, CFG.marks, 150)
     x0, y0, x1, y1 = where["digit"]
     assert m[y0:y1, x0:x1].sum() == ink[y0:y1, x0:x1].sum()  # the whole digit
     assert m[20:58, 200].any() and m[205:230, 200].any()  # dashes above and below the part
     assert not m[60:200, 119:122].any() and not m[199:202, 130:280].any()  # the outline's edges
     assert not m[80, 140] and not m[150:186, 60:72].any()  # solid, but not a step number
-    assert not (line_art(ink) & m).any() and (line_art(ink) | m).sum() == ink.sum()
+    assert not (line_art(ink, CFG.marks, 150) & m).any() and (line_art(ink, CFG.marks, 150) | m).sum() == ink.sum()
 
 
 def test_a_lone_short_stroke_and_a_part_drawn_with_thick_lines_are_kept() -> None:
@@ -49,7 +59,7 @@ def test_a_lone_short_stroke_and_a_part_drawn_with_thick_lines_are_kept() -> Non
     cv2.line(c, (20, 20), (20, 30), 0, 1)  # one short stroke, nothing like it close by
     cv2.circle(c, (60, 60), 45, 0, 6)  # an enlarged drawing in the corner: bold lines, but many strokes wide
     ink = c < 170
-    assert not marks(ink).any()
+    assert not marks(ink, CFG.marks, 150).any()
 
 
 # --- explaining away -----------------------------------------------------------------------------------
@@ -65,10 +75,11 @@ def test_screws_drawn_over_a_plate_no_longer_count_against_it() -> None:
     thresholds = det.thresholds
     candidates = det.hits(scene, floor=0.6)
     plate = max((h for h in candidates if det.templates[h.template].label == "plate"), key=lambda h: h.score)
-    pose = det.pose_of(plate)
+    pose = det.pose_of(plate, 150)
     assert pose is not None
     alone = oriented_at(scene, pose, round(plate.box[0]) - pose.pad, round(plate.box[1]) - pose.pad)
-    kept = explain_away(scene, candidates, lambda h: det.templates[h.template].label, thresholds, det.pose_of, 0.5)
+    kept = explain_away(scene, candidates, lambda h: det.templates[h.template].label, thresholds,
+                        lambda h: det.pose_of(h, 150), 0.5, CFG.explain)
     labels = sorted(det.templates[h.template].label for h in kept)
     assert labels.count("screw") == 2 and "plate" in labels
     final = next(h for h in kept if det.templates[h.template].label == "plate")
@@ -95,8 +106,8 @@ def test_a_match_reading_lines_another_part_explains_is_not_kept() -> None:
     # every line it explains is the plate's: once the plate is kept, it is no new part.
     plate = draw("plate")
     bracket = plate[:, : plate.shape[1] // 3 + 4]
-    det = TemplateDetector((Template.prepare("plate", plate, FAST.ink), Template.prepare("bracket", bracket, FAST.ink)),
-                           {"plate": 0.7, "bracket": 0.7}, FAST)
+    det = TemplateDetector((Template.prepare("plate", plate, FAST.chamfer),
+                            Template.prepare("bracket", bracket, FAST.chamfer)), {"plate": 0.7, "bracket": 0.7}, FAST)
     canvas = np.full((260, 320), 255, np.uint8)
     paste(canvas, plate, 80, 80)
     scene = Scene(np.pad(canvas, 8, constant_values=255), FAST)
@@ -128,7 +139,7 @@ def _callout_page() -> np.ndarray:
 
 def test_a_callout_is_found_and_what_it_repeats_is_not_reported() -> None:
     page = _callout_page()
-    (box,) = callouts(page < 170)
+    (box,) = callouts(page < 170, CFG.callouts, 150)
     assert abs(box[0] - 380) <= 3 and abs(box[1] - 40) <= 3 and abs(box[2] - 600) <= 3 and abs(box[3] - 330) <= 3
     found = detector()(image_of(page))
     assert [d.label for d in found] == ["wheel"] and found[0].box is not None and found[0].box[0] < 200
@@ -142,9 +153,61 @@ def test_an_upright_rectangle_in_a_part_s_drawing_is_no_callout() -> None:
     cv2.line(c, (340, 30), (340, 190), 0, 2)
     cv2.line(c, (60, 60), (100, 30), 0, 2)
     cv2.line(c, (100, 30), (340, 30), 0, 2)
-    assert callouts(c < 170) == ()
+    assert callouts(c < 170, CFG.callouts, 150) == ()
     lone = np.full((300, 400), 255, np.uint8)
     cv2.rectangle(lone, (60, 60), (300, 220), 0, 2)
     cv2.line(lone, (60, 140), (110, 140), 0, 2)  # a plate's own line meets its border from inside
-    assert callouts(lone < 170) == ()
-    assert not inside((60, 60, 300, 220), (60, 60, 300, 220))  # a match as large as the frame is no repeat
+    assert callouts(lone < 170, CFG.callouts, 150) == ()
+    # A match as large as the frame is no repeat.
+    assert not inside((60, 60, 300, 220), (60, 60, 300, 220), CFG.callouts)
+
+
+# --- sizes on the page, whatever the dpi ---------------------------------------------------------------
+
+
+def test_marks_and_callouts_are_judged_in_millimetres_whatever_the_dpi() -> None:
+    # The same pages drawn three times finer (450 dpi): the dashes are now 21 pixels long, longer than
+    # the 14 pixels a dash had at 150 dpi; in millimetres they are the same dashes.
+    grey, _ = _page()
+    fine = np.kron(grey, np.ones((3, 3), np.uint8))
+    expected = np.kron((marks(grey < 170, CFG.marks, 150)).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    assert expected.any()
+    assert np.array_equal(marks(fine < 170, CFG.marks, 450), expected)
+    page = _callout_page()
+    (box,) = callouts(page < 170, CFG.callouts, 150)
+    (big,) = callouts(np.kron(page, np.ones((3, 3), np.uint8)) < 170, CFG.callouts, 450)
+    assert all(abs(b - 3 * a) <= 4 for a, b in zip(box, big, strict=True))
+
+
+@pytest.mark.slow
+def test_the_bundled_manual_read_at_150_and_300_dpi_gives_the_same_clear_detections() -> None:
+    # Matching runs at 150 dpi for finer images, and every size is on the page: the parts found clearly
+    # (0.1 above their threshold) are the same parts at the same places (boxes scaled) at both dpis.
+    # Matches right at a threshold may tip either way (the PDF's pixels are resampled twice).
+    root = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
+    catalog = read_catalog(root / "catalog.yaml")
+    det = create(DetectorInput(catalog, root / "catalog.yaml"))
+    found = {}
+    for dpi in (150, 300):
+        images = [im for im in instruction_images(root / "manual.pdf", dpi) if im.name != "page-001"]
+        assert all(im.dpi == dpi for im in images)
+        found[dpi] = {im.name: det(im) for im in images}
+    assert found[150].keys() == found[300].keys() and len(found[150]) == 6
+
+    def clear(dets: tuple[Detection, ...]) -> list[Detection]:
+        return [d for d in dets if d.score >= det.threshold(d.label) + 0.1]
+
+    def near(d: Detection, others: tuple[Detection, ...], k: float) -> bool:
+        # Boxes compared at 150 dpi, within 5 pixels (0.85 mm).
+        assert d.box is not None
+        return any(o.label == d.label and o.box is not None
+                   and max(abs(a * k - b) * min(1.0, 1 / k) for a, b in zip(d.box, o.box, strict=True)) <= 5
+                   for o in others)
+
+    total = 0
+    for name, low in found[150].items():
+        high = found[300][name]
+        assert all(near(d, high, 2.0) for d in clear(low)), name
+        assert all(near(d, low, 0.5) for d in clear(high)), name
+        total += len(clear(low))
+    assert total >= 10  # 12 today: the test compares something

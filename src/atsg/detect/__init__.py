@@ -9,6 +9,7 @@
 checks its inputs at once (a missing template, an ONNX that is not a detector, a label no catalog type
 answers to: a one-line error) and returns a picklable detector. :func:`.pool.detect_all` runs one over
 many images, in parallel if asked.
+The template detector's settings, per stage and in millimetres on the page, are :class:`.config.DetectorConfig`.
 """
 
 from __future__ import annotations
@@ -19,10 +20,12 @@ from .registry import DETECTOR_NAMES, DETECTORS, Capabilities, DetectorSpec
 
 if TYPE_CHECKING:
     from .base import Detector, DetectorBase, DetectorInput
+    from .config import DetectorConfig
     from .pool import detect_all
 
 # The registry is light (the CLI builds its help from it); the rest loads numpy and OpenCV when first used.
-_LAZY = {"Detector": "base", "DetectorBase": "base", "DetectorInput": "base", "detect_all": "pool"}
+_LAZY = {"Detector": "base", "DetectorBase": "base", "DetectorInput": "base", "detect_all": "pool",
+         "DetectorConfig": "config"}
 
 
 def __getattr__(name: str) -> Any:
@@ -32,5 +35,5 @@ def __getattr__(name: str) -> Any:
         return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
-__all__ = ["DETECTORS", "DETECTOR_NAMES", "Capabilities", "Detector", "DetectorBase", "DetectorInput",
-           "DetectorSpec", "detect_all"]
+__all__ = ["DETECTORS", "DETECTOR_NAMES", "Capabilities", "Detector", "DetectorBase", "DetectorConfig",
+           "DetectorInput", "DetectorSpec", "detect_all"]

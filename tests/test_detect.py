@@ -278,7 +278,7 @@ def test_calibration_raises_the_threshold_of_a_type_that_fits_inside_another(tmp
     plate = draw("plate")
     bracket = plate[:, : plate.shape[1] // 3 + 4]
     labels = ("plate", "bracket", "star")
-    templates = tuple(Template.prepare(k, g, FAST.ink) for k, g in zip(labels, (plate, bracket, draw("star")),
+    templates = tuple(Template.prepare(k, g, FAST.chamfer) for k, g in zip(labels, (plate, bracket, draw("star")),
                                                                        strict=True))
     det = TemplateDetector(templates, dict.fromkeys(labels, 0.5), FAST)
     assert calibrate(det, 0.5) == {"plate": 0.5, "bracket": 0.75, "star": 0.5}

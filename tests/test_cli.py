@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 
 from atsg.cli import app
 from atsg.io import atsg_json
+from atsg.io.guard import MARKER
 from tests.corpus import CORPUS, EXAMPLES
 
 runner = CliRunner()
@@ -34,7 +35,7 @@ def test_build_writes_every_output_and_exits_0(tmp_path: Path) -> None:
     code, out, err = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o"))
     assert code == 0, err
     written = sorted(p.name for p in (tmp_path / "o").iterdir())
-    assert written == ["atsg.json", "atsg.png", "atsg.svg", "report.html", "report.md"]
+    assert written == [MARKER, "atsg.json", "atsg.png", "atsg.svg", "report.html", "report.md"]
     graph = atsg_json.read(tmp_path / "o/atsg.json")
     assert graph.consistent and len(graph.units) == 17
     assert "17 units" in out and "consistent" in out
@@ -43,7 +44,7 @@ def test_build_writes_every_output_and_exits_0(tmp_path: Path) -> None:
 def test_no_render_skips_the_drawings_and_the_html_report(tmp_path: Path) -> None:
     code, _, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o", "--no-render"))
     assert code == 0
-    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["atsg.json", "report.md"]
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [MARKER, "atsg.json", "report.md"]
 
 
 def test_over_the_render_limit_renderings_are_skipped_unless_forced(tmp_path: Path,
@@ -53,12 +54,12 @@ def test_over_the_render_limit_renderings_are_skipped_unless_forced(tmp_path: Pa
     monkeypatch.setattr(outputs, "RENDER_LIMIT", 10)
     code, out, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "o"))
     assert code == 0
-    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["atsg.json", "report.md"]
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [MARKER, "atsg.json", "report.md"]
     assert "71 nodes: over 10, not writing atsg.svg/png and report.html (--render forces them" in out
     code, out, _ = run(*build_args(CHAIR.catalog, CHAIR.detections, tmp_path / "f", "--render"))
     assert code == 0 and "not writing" not in out
     assert sorted(p.name for p in (tmp_path / "f").iterdir()) == [
-        "atsg.json", "atsg.png", "atsg.svg", "report.html", "report.md"]
+        MARKER, "atsg.json", "atsg.png", "atsg.svg", "report.html", "report.md"]
 
 
 def test_tables_prints_both_tables(tmp_path: Path) -> None:

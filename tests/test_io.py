@@ -14,6 +14,7 @@ from atsg.errors import FileFormatError
 from atsg.io import atsg_json
 from atsg.io.detections import dump_detections, parse_detections, read_detections
 from atsg.io.files import AtomicDir, read_json, write_as_made
+from atsg.io.guard import MARKER
 from tests.corpus import CORPUS, built, load
 
 
@@ -69,7 +70,7 @@ def test_atomic_dir_writes_all_or_nothing(tmp_path: Path) -> None:
         (stage / "b.txt").write_text("2")
         raise RuntimeError("half-way")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
-    assert sorted(p.name for p in out.iterdir()) == ["a.txt"] and (out / "a.txt").read_text() == "1"
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "a.txt"] and (out / "a.txt").read_text() == "1"
 
 
 def test_write_as_made_writes_every_batch_or_nothing(tmp_path: Path) -> None:
@@ -92,10 +93,15 @@ def test_write_as_made_writes_every_batch_or_nothing(tmp_path: Path) -> None:
 
 
 def test_read_json_takes_what_the_json_module_takes(tmp_path: Path) -> None:
-    # orjson refuses these; the json module's reading of them is kept.
-    (tmp_path / "x.json").write_text('{"n": NaN, "big": 123456789012345678901234567890, "s": "\\ud800"}')
-    data = read_json(tmp_path / "x.json")
-    assert data["n"] != data["n"] and data["big"] == 123456789012345678901234567890 and data["s"] == "\ud800"
+    # orjson refuses these; the json module reads them, held to the same rules (atsg.io.strict).
+    (tmp_path / "x.json").write_text('{"a": 1.5, "s": "caf\\u00e9", "t": [true, null]}')
+    assert read_json(tmp_path / "x.json") == {"a": 1.5, "s": "caf\u00e9", "t": [True, None]}
+    for text, fault in (('{"n": NaN}', "NaN is not a number"), ('[Infinity]', "Infinity is not a number"),
+                        ('[1e400]', "inf is not a finite number"), ('[1' + '0' * 399 + ']', "400 digits"),
+                        ('["\\ud800"]', "lone surrogate"), ('[' * 1100 + ']' * 1100, "nested more than 1024")):
+        (tmp_path / "x.json").write_text(text)
+        with pytest.raises(FileFormatError, match=fault):
+            read_json(tmp_path / "x.json")
     (tmp_path / "bad.json").write_text('{"a": 1,}')
     with pytest.raises(FileFormatError, match=r"not valid JSON: .* at line 1, column 9"):
         read_json(tmp_path / "bad.json")

@@ -10,7 +10,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from atsg.errors import FileFormatError
+from atsg.io import strict
 from atsg.io.files import read_yaml
+from atsg.limits import YAML_NESTING
 from atsg.io.yaml_events import UNHANDLED, load_plain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,6 +33,21 @@ def same(a: Any, b: Any) -> bool:
     return repr(a) == repr(b)
 
 
+def plain_or_refused(text: str) -> Any:
+    """Return ``load_plain(text)``; when it refuses the document (atsg.io.strict: a number that is not
+    finite or too large, a lone surrogate, a key given twice), check that the slow path refuses it too
+    and return ``REFUSED``."""
+    try:
+        return load_plain(text)
+    except FileFormatError:
+        with pytest.raises((FileFormatError, yaml.YAMLError)):  # refused too, or not YAML at all
+            strict.check_value(yaml.load(text, Loader=strict.STRICT_PURE), YAML_NESTING)
+        return REFUSED
+
+
+REFUSED = object()
+
+
 scalars = st.one_of(st.none(), st.booleans(), st.integers(), st.floats(allow_nan=True),
                     st.sampled_from(TRICKY), st.text(st.characters(codec="utf-8"), max_size=8))
 values = st.recursive(scalars, lambda inner: st.one_of(
@@ -41,9 +59,9 @@ values = st.recursive(scalars, lambda inner: st.one_of(
 @given(values, st.sampled_from((None, True, False)))
 def test_what_safe_dump_writes_reads_back_as_safe_load_reads_it(value: Any, flow: bool | None) -> None:
     text = yaml.safe_dump(value, default_flow_style=flow, allow_unicode=True)
-    got = load_plain(text)
+    got = plain_or_refused(text)
     assert got is not UNHANDLED
-    assert same(got, yaml.safe_load(text))
+    assert got is REFUSED or same(got, yaml.safe_load(text))
 
 
 @st.composite
@@ -70,13 +88,13 @@ def raw_documents(draw: st.DrawFn) -> str:
 @SETTINGS
 @given(raw_documents())
 def test_hand_written_documents_read_as_safe_load_reads_them_or_step_aside(text: str) -> None:
-    got = load_plain(text)
+    got = plain_or_refused(text)
     try:
         want = yaml.safe_load(text)
     except yaml.YAMLError:
         assert got is UNHANDLED  # the fault is worded by yaml.load, as before
         return
-    assert got is UNHANDLED or same(got, want)
+    assert got is UNHANDLED or got is REFUSED or same(got, want)
 
 
 @pytest.mark.parametrize("text", [

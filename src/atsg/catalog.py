@@ -23,6 +23,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from . import limits
 from .errors import CatalogError, LabelError, MissingActionError
 from .model import Role
 from .validation import describe
@@ -160,10 +161,16 @@ def parse_catalog(data: object) -> Catalog:
 
     Raises :class:`CatalogError` naming the key and the fault (the caller adds the file name).
     """
+    parts_given = data.get("parts") if isinstance(data, dict) else None
+    if isinstance(parts_given, dict):  # counted before a model is made of each
+        limits.check(len(parts_given), limits.CATALOG_TYPES, "part types in the catalog")
     try:
         raw = _Catalog.model_validate(data)
     except ValidationError as exc:
         raise CatalogError(describe(exc)) from None
+    for name, p in raw.parts.items():
+        limits.check(p.count, limits.CATALOG_PARTS, f"parts.{name}.count")
+    limits.check(sum(p.count for p in raw.parts.values()), limits.CATALOG_PARTS, "parts in the product (all counts)")
 
     labels: dict[str, str] = {name: name for name in raw.parts}
     parts: list[PartType] = []

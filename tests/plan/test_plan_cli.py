@@ -12,12 +12,13 @@ from typer.testing import CliRunner
 
 from atsg.cli import app
 from atsg.io import atsg_json
+from atsg.io.guard import MARKER
 from atsg.plan import plan_json
 from tests.corpus import built
 from tests.plan.helpers import CELLS, cell_dict
 
 runner = CliRunner()
-OUTPUTS = ["domain.pddl", "gantt.png", "plan.bt.xml", "plan.csv", "plan.json", "plan.pddl", "problem.pddl"]
+OUTPUTS = [MARKER, "domain.pddl", "gantt.png", "plan.bt.xml", "plan.csv", "plan.json", "plan.pddl", "problem.pddl"]
 
 
 def run(*args: str | Path) -> tuple[int, str, str]:

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import os
 import sys
+import traceback
 from collections.abc import Callable
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 
@@ -39,6 +40,13 @@ for _name, _fn in COMMANDS.items():
     app.command(_name)(_fn)
 
 
+@app.callback()
+def _options(debug: Annotated[bool, typer.Option(
+        "--debug", help="On an internal error, print its traceback too.")] = False) -> None:
+    """Assembly Task Sequence Graphs from graphical assembly instruction manuals."""
+    common.debug = debug
+
+
 def main() -> None:
     """Console-script entry point: run the command, then end the process at once.
 
@@ -52,6 +60,11 @@ def main() -> None:
         app()
     except SystemExit as exc:
         code = exc.code
+    except Exception as exc:  # past every command's own handling (common.handled): still one line
+        if common.debug:
+            traceback.print_exc()
+        print(f"atsg: error: internal error ({type(exc).__name__}: {common.one_line(str(exc))})", file=sys.stderr)
+        code = common.EXIT_BAD_INPUT
     if isinstance(code, str):  # sys.exit("message"): the interpreter would print it and exit 1
         print(code, file=sys.stderr)
         code = 1

@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from ..io.files import AtomicDir
+from ..errors import AtsgError
+from ..io.guard import write_file
 from .common import EXIT_INCONSISTENT, handled
 
 if TYPE_CHECKING:  # the evaluation loads the detectors (numpy, OpenCV): only `atsg eval` imports it
@@ -79,10 +80,12 @@ def eval_run(
     from ..eval import evaluate, read_truth
 
     gt = read_truth(truth)
-    ev = evaluate(run_dir, gt)
+    try:
+        ev = evaluate(run_dir, gt)
+    except AtsgError as exc:
+        raise exc.with_path(truth) from None  # a fault without a file of its own: the truth does not fit
     print_evaluation(ev, Console())
     if json_out is not None:
-        with AtomicDir(json_out.parent) as stage:
-            (stage / json_out.name).write_text(json.dumps(as_json(ev), indent=1) + "\n", encoding="utf-8")
+        write_file(json_out, json.dumps(as_json(ev), indent=1) + "\n")
     if not ev.units.exact:
         raise typer.Exit(EXIT_INCONSISTENT)

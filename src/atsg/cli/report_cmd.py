@@ -13,7 +13,10 @@ from typing import Annotated, Any
 
 import typer
 
-from ..errors import FileFormatError
+from ..errors import FileFormatError, InputError
+from ..io.guard import file_name
+from ..io.inputs import read_bytes
+from ..limits import IMAGE_BYTES
 from ..io import atsg_json
 from ..io.files import AtomicDir, read_json
 from ..model import Atsg
@@ -42,11 +45,20 @@ def find_images(folder: Path, names: list[str]) -> dict[str, bytes]:
     for p in files:
         by_key.setdefault(p.name, p)
         by_key.setdefault(p.stem, p)
-    found = {n: by_key.get(n) or by_key.get(Path(n).stem) for n in names}
+    found = {n: by_key.get(n) or by_key.get(Path(n).stem) or by_key.get(_file_stem(n)) for n in names}
     pairs = {n: p for n, p in found.items() if p is not None}
     if not pairs and len(files) == len(names):
         pairs = dict(zip(names, files, strict=True))
-    return {n: p.read_bytes() for n, p in pairs.items()}
+    # The report is meant to be shared: a picture that links out of the run folder is not embedded.
+    return {n: read_bytes(p, IMAGE_BYTES, folder.parent, "run folder's image") for n, p in pairs.items()}
+
+
+def _file_stem(name: str) -> str | None:
+    """Return the stem of the file ``atsg run`` writes image ``name`` to (see atsg.io.guard)."""
+    try:
+        return file_name(name)
+    except InputError:
+        return None
 
 
 def read_run(folder: Path) -> tuple[Atsg, dict[str, Any] | None, dict[str, bytes], str]:

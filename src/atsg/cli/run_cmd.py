@@ -19,6 +19,8 @@ from ..errors import EmptyManualError, InputError, MissingActionError
 from ..io.catalog import read_catalog
 from ..io.detections import dump_detections
 from ..io.files import AtomicDir, write_files
+from ..io.guard import file_name
+from ..io.inputs import allow_outside as allow_outside_inputs
 from ..method import build as build_atsg
 from ..model import Atsg, Image, Manual
 from ..outputs import RENDER_LIMIT, RENDERED, not_rendered, should_render
@@ -70,7 +72,7 @@ def images_json(images: list[InstructionImage], kinds: list[str], source: Path, 
     rows = []
     for im, kind in zip(images, kinds, strict=True):
         steps += kind != PARTS
-        rows.append({"image": im.name, "file": f"images/{im.name}.png", "page": im.page, "page_name": im.page_name,
+        rows.append({"image": im.name, "file": f"images/{file_name(im.name, '.png')}", "page": im.page, "page_name": im.page_name,
                      "region": list(im.region), "kind": kind, "step": steps if kind != PARTS else None})
     return json.dumps({"schema": IMAGES_SCHEMA, "source": str(source), "dpi": dpi, "images": rows}, indent=1) + "\n"
 
@@ -87,13 +89,14 @@ def run_files(graph: Atsg, manual: Manual, images: list[InstructionImage], sourc
     }
     step = 0
     for im, page in zip(manual.images, images, strict=True):
-        files[f"images/{im.name}.png"] = png(page.pixels)
+        name = file_name(im.name, ".png")  # an image's name comes from a file or a manifest: see guard
+        files[f"images/{name}"] = png(page.pixels)
         if im.kind == PARTS:
-            files[f"overlays/{im.name}.png"] = overlay(page.pixels, im.detections)
+            files[f"overlays/{name}"] = overlay(page.pixels, im.detections)
         else:
             step += 1
             marks, lines = marks_for(graph, step, im.detections)
-            files[f"overlays/{im.name}.png"] = overlay(page.pixels, im.detections, marks, lines)
+            files[f"overlays/{name}"] = overlay(page.pixels, im.detections, marks, lines)
     return files
 
 
@@ -126,9 +129,13 @@ def run(
         "--render/--no-render", help=f"Write {RENDERED} (default: only up to {RENDER_LIMIT} nodes).")] = None,
     cell: Annotated[str, typer.Option(
         "--cell", help="Plan the built ATSG for this robot cell (as 'atsg plan --cell'), or 'none'.")] = "dual-arm",
+    allow_outside: Annotated[bool, typer.Option(
+        help="Read templates and manifest pages outside the catalog's and manifest's folders.")] = False,
 ) -> None:
     """Read a manual's pages, detect the parts in each instruction image, build the ATSG and plan it."""
     from rich.console import Console
+
+    allow_outside_inputs(allow_outside)
 
     from .plan_cmd import read_cell
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import AtsgError, DetectorError
 from ..ingest.folder import read_image
+from ..io.inputs import confined
 from ..ingest.model import InstructionImage, grey
 from ..model import Detection
 from .base import DetectorInput
@@ -129,14 +130,17 @@ class TemplateDetector:
         return self.templates[hit.template].label
 
 
-def load_template(label: str, path: Path, ink: int) -> Template:
-    """Read one template image; raise :class:`DetectorError` naming it if missing, unreadable or empty."""
+def load_template(label: str, path: Path, ink: int, root: Path | None = None) -> Template:
+    """Read one template image (inside ``root``, the catalog's folder, if given); raise
+    :class:`DetectorError` naming it if missing, unreadable, empty or outside ``root``."""
+    if root is not None:
+        confined(path, root, "template")  # before its existence is told
     if not path.exists():
         raise DetectorError(f"template of {label!r}: no such file", path)
     if path.is_file() and path.stat().st_size == 0:
         raise DetectorError(f"template of {label!r}: the file is empty", path)
     try:
-        pixels = read_image(path)
+        pixels = read_image(path, root)
     except AtsgError as exc:
         raise DetectorError(f"template of {label!r}: {exc.message}", path) from None
     try:
@@ -185,7 +189,7 @@ def create(config: DetectorInput, options: MatchOptions | None = None,
     templates: list[Template] = []
     for part in config.catalog.parts:
         for rel in part.templates:
-            templates.append(load_template(part.name, config.catalog_dir / rel, opts.ink))
+            templates.append(load_template(part.name, config.catalog_dir / rel, opts.ink, config.catalog_dir))
     if not templates:
         where = config.catalog_path or "the catalog"
         raise DetectorError("the template detector needs template images: give parts 'templates:' "

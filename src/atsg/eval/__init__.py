@@ -65,6 +65,9 @@ def evaluate(folder: Path, truth: Truth) -> Evaluation:
     """Return the detection and ATSG scores of the run in ``folder`` against ``truth``."""
     run = read_run(folder)
     graph = atsg_json.read(folder / "atsg.json")
+    if truth.product and truth.product != graph.product:
+        raise FileFormatError(f"this is the truth of {truth.product!r}, but the run built {graph.product!r}: "
+                              "give the truth.json of the manual that was run")
     detection = score_detections(truth, run)
     truth_steps = {id(im): k for k, im in enumerate(truth.steps, start=1)}
     step_map: dict[int, int] = {}

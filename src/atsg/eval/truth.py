@@ -46,6 +46,7 @@ class Truth:
     dpi: float
     images: tuple[TruthImage, ...]
     units: tuple[tuple[int, str, str, str], ...]
+    product: str = ""  # the product it is the truth of ("" in a file that does not say)
 
     @property
     def steps(self) -> tuple[TruthImage, ...]:
@@ -72,6 +73,7 @@ class _Image(BaseModel):
 class _Truth(BaseModel):
     model_config = ConfigDict(extra="ignore", strict=True)
     schema_: Literal["atsg-truth/1"] = Field(alias="schema")
+    product: str = ""
     dpi: float = 150.0
     images: list[_Image]
     units: list[tuple[int, str, str, str]] = []
@@ -86,7 +88,7 @@ def parse_truth(data: object) -> Truth:
     images = tuple(TruthImage(im.image or f"image-{i + 1}", im.page, im.region, im.kind,
                               tuple(TruthObject(o.label, o.box, o.visible, o.inset) for o in im.objects))
                    for i, im in enumerate(raw.images))
-    return Truth(raw.dpi, images, tuple(raw.units))
+    return Truth(raw.dpi, images, tuple(raw.units), raw.product)
 
 
 def read_truth(path: str | Path) -> Truth:

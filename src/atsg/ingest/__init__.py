@@ -86,14 +86,23 @@ def unique_names(images: list[InstructionImage]) -> list[InstructionImage]:
     seen: dict[str, int] = {}
     out: list[InstructionImage] = []
     for im in images:
-        n = seen.get(im.name, 0) + 1
-        seen[im.name] = n
-        if n == 1:
+        name = as_text(im.name)
+        n = seen.get(name, 0) + 1
+        seen[name] = n
+        if n == 1 and name == im.name:
             out.append(im)
         else:
-            out.append(InstructionImage(f"{im.name}~{n}", im.page, im.region, im.pixels, im.kind, im.page_name,
-                                        im.page_size))
+            out.append(InstructionImage(name if n == 1 else f"{name}~{n}", im.page, im.region, im.pixels, im.kind,
+                                        im.page_name, im.page_size))
     return out
+
+
+def as_text(name: str) -> str:
+    """Return ``name`` as text that every writer can encode: a file name that is not UTF-8 comes from the
+    file system with lone surrogates in it (Python's surrogateescape); each becomes U+FFFD."""
+    if name.isascii():
+        return name
+    return "".join("\ufffd" if "\ud800" <= ch <= "\udfff" else ch for ch in name)
 
 
 def instruction_images(path: str | Path, dpi: float = 150.0, gutter: float = 0.3,

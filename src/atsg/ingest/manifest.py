@@ -23,6 +23,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from ..errors import AtsgError, ManualError
 from ..io.files import read_yaml
+from ..io.inputs import confined
+from ..limits import MAX_DPI
 from ..validation import describe
 from .folder import read_image
 from .model import Page, Region, RegionSpec
@@ -56,7 +58,7 @@ class _Page(BaseModel):
 class _Manifest(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
     source: str | None = None
-    dpi: float | None = Field(default=None, gt=0, le=1200)
+    dpi: float | None = Field(default=None, gt=0, le=MAX_DPI)
     pages: list[_Page] = Field(min_length=1)
 
 
@@ -82,7 +84,7 @@ class ManifestPages:
         self.dpi = raw.dpi or dpi
         self.pdf: PdfPages | None = None
         if raw.source is not None:
-            self.pdf = PdfPages(self.path.parent / raw.source, self.dpi)
+            self.pdf = PdfPages(self.path.parent / raw.source, self.dpi, root=self.path.parent)
         for i, p in enumerate(raw.pages):
             if p.page is not None:
                 if self.pdf is None:
@@ -91,6 +93,12 @@ class ManifestPages:
                 if p.page > len(self.pdf):
                     raise ManualError(f"pages.{i}: page {p.page} is not in {raw.source} "
                                       f"(it has {len(self.pdf)})", self.path)
+        for p in raw.pages:  # a page file outside the manifest's folder is refused now, not half-way
+            if p.file is not None:
+                try:
+                    confined(self.path.parent / p.file, self.path.parent, "page image")
+                except AtsgError as exc:
+                    raise ManualError(exc.message, exc.path) from None
         self.specs = tuple(self._regions(i, p) for i, p in enumerate(raw.pages))
 
     def _regions(self, i: int, p: _Page) -> tuple[RegionSpec, ...] | None:
@@ -121,7 +129,7 @@ class ManifestPages:
             else:
                 assert p.file is not None
                 f = self.path.parent / p.file
-                pixels, name, source = read_image(f), Path(p.file).stem, str(f)
+                pixels, name, source = read_image(f, self.path.parent), Path(p.file).stem, str(f)
             h, w = pixels.shape[:2]
             for k, spec in enumerate(regions or ()):
                 if spec.box[2] > w or spec.box[3] > h:

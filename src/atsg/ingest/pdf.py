@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pypdfium2 as pdfium
 
-from ..errors import ManualError
+from .. import limits
+from ..errors import AtsgError, ManualError
+from ..io import inputs
 from .model import Page, Pixels, as_rgb
 
 _PASSWORD = 4  # PDFium's FPDF_ERR_PASSWORD
@@ -21,15 +23,23 @@ class PdfPages:
     Opening checks the file at once, so an unreadable or encrypted PDF fails before any work is done.
     """
 
-    def __init__(self, path: str | Path, dpi: float = 150.0) -> None:
+    def __init__(self, path: str | Path, dpi: float = 150.0, root: Path | None = None) -> None:
         self.path = Path(path)
         self.dpi = float(dpi)
-        if not self.path.is_file():
-            raise ManualError("no such file" if not self.path.exists() else "is not a file", self.path)
+        try:
+            inputs.checked(self.path, limits.PDF_BYTES, root, "PDF")  # a regular file, inside root
+            limits.check(self.dpi, limits.MAX_DPI, "dpi")
+        except limits.LimitError:
+            raise
+        except AtsgError as exc:
+            raise ManualError(exc.message, exc.path) from None
         with _open(self.path) as doc:
             self.count = len(doc)
         if self.count == 0:
             raise ManualError("the PDF has no pages", self.path)
+        if self.count > limits.PDF_PAGES:
+            raise limits.LimitError(f"{self.count:,} pages is over atsg's limit of {limits.PDF_PAGES:,} "
+                                    "pages for a PDF", self.path)
 
     def __len__(self) -> int:
         return self.count
@@ -49,9 +59,16 @@ class PdfPages:
     def render(self, doc: pdfium.PdfDocument, index: int) -> Pixels:
         try:
             page = doc[index]
+            w, h = page.get_size()
+            scale = self.dpi / _POINTS_PER_INCH
+            # Refused before PDFium allocates it: a 553-byte PDF may ask for a 20,000-point page.
+            limits.check(w * scale * (h * scale), limits.PAGE_PIXELS,
+                         f"page {index + 1} of {w / 72:.1f} x {h / 72:.1f} inches at {self.dpi:g} dpi: its pixels")
             bitmap = page.render(scale=self.dpi / _POINTS_PER_INCH, fill_color=(255, 255, 255, 255),
                                  rev_byteorder=True)
             pixels = as_rgb(np.array(bitmap.to_numpy(), dtype=np.uint8, copy=True))
+        except AtsgError as exc:
+            raise exc.with_path(self.path) from None
         except pdfium.PdfiumError as exc:
             raise ManualError(f"page {index + 1} cannot be rendered: {exc}", self.path) from None
         return pixels

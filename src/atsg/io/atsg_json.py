@@ -235,10 +235,33 @@ def load(data: Any) -> Atsg:
         raise FileFormatError(f"not an atsg.json: {exc}") from None
 
 
+def check_references(graph: Atsg) -> Atsg:
+    """Return ``graph`` when what its units name is there: each unit's main and part are the types of
+    its root instances, and its node ids are nodes; every edge joins two nodes. Raise
+    :class:`FileFormatError` for the first that is not (an atsg.json edited by hand), which later
+    commands would otherwise trip over far from the cause."""
+    types = {s.id: s.type for s in graph.instances}
+    nodes = {n.id for n in graph.nodes}
+    for i, u in enumerate(graph.units):
+        for key, root, kind in (("main", u.main_root, u.main), ("part", u.part_root, u.part)):
+            if types.get(root) != kind:
+                raise FileFormatError(f"not a consistent atsg.json: units.{i} ({u.id}) names {key} type {kind!r}, "
+                                      f"but its {key}_root {root} is " + (
+                                          f"a {types[root]!r}" if root in types else "no instance of the graph"))
+        for key in ("main_input", "part_input", "output", "motion_node", "hand_node", "holding_node"):
+            ref = getattr(u, key)
+            if ref and ref not in nodes:
+                raise FileFormatError(f"not a consistent atsg.json: units.{i}.{key} {ref!r} is no node of the graph")
+    for i, (a, b) in enumerate(graph.edges):
+        if a not in nodes or b not in nodes:
+            raise FileFormatError(f"not a consistent atsg.json: edges.{i} joins {a!r} and {b!r}, not both nodes")
+    return graph
+
+
 def read(path: str | Path) -> Atsg:
     """Read ``atsg.json`` at ``path``; every fault is raised naming ``path``."""
     try:
         with collector_paused():  # a value per unit, node, detection and instance: see there
-            return load(read_json(path))
+            return check_references(load(read_json(path)))
     except (FileFormatError, SchemaVersionError) as exc:
         raise exc.with_path(path) from None

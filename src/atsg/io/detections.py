@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from .. import limits
 from ..catalog import Catalog
 from ..errors import AtsgError, FileFormatError
 from ..gcpause import collector_paused
@@ -24,11 +25,14 @@ from ..validation import describe
 from .files import read_json
 
 
+_Coordinate = Annotated[float, Field(ge=-limits.COORDINATE, le=limits.COORDINATE, allow_inf_nan=False)]
+
+
 class _Det(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
     label: str = Field(min_length=1)
-    score: Annotated[float, Field(ge=0.0, le=1.0)] = 1.0
-    box: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
+    score: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)] = 1.0
+    box: Annotated[list[_Coordinate], Field(min_length=4, max_length=4)] | None = None
 
     @model_validator(mode="after")
     def _box_order(self) -> _Det:
@@ -88,6 +92,7 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
         return None
     labels = catalog.label_types
     images: list[Image] = []
+    c = limits.COORDINATE
     for i, im in enumerate(raw_images):
         if type(im) is not dict or not im.keys() <= _IMAGE_KEYS:
             return None
@@ -108,7 +113,7 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
                 if b is None:
                     box = None
                 elif (type(b) is list and len(b) == 4 and _number(b[0]) and _number(b[1]) and _number(b[2])
-                      and _number(b[3]) and b[0] <= b[2] and b[1] <= b[3]):
+                      and _number(b[3]) and -c <= b[0] <= b[2] <= c and -c <= b[1] <= b[3] <= c):
                     box = (float(b[0]), float(b[1]), float(b[2]), float(b[3]))
                 else:
                     return None
@@ -122,8 +127,25 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
     return Manual(tuple(images), source)
 
 
+def check_sizes(data: object) -> None:
+    """Raise :class:`~atsg.limits.LimitError` when a detections document holds more images or
+    detections than :mod:`atsg.limits` allows: counted before any value is made of them."""
+    images = data.get("images") if isinstance(data, dict) else None
+    if not isinstance(images, list):
+        return  # the models word what is wrong
+    limits.check(len(images), limits.IMAGES_PER_FILE, "images in the file")
+    total = 0
+    for i, im in enumerate(images):
+        dets = im.get("detections") if isinstance(im, dict) else None
+        if isinstance(dets, list):
+            limits.check(len(dets), limits.DETECTIONS_PER_IMAGE, f"images.{i}: detections in one image")
+            total += len(dets)
+    limits.check(total, limits.DETECTIONS_PER_FILE, "detections in the file")
+
+
 def parse_detections(data: object, catalog: Catalog) -> Manual:
     """Validate loaded JSON against the format and the catalog's labels; return the :class:`Manual`."""
+    check_sizes(data)
     manual = _well_formed(data, catalog)
     return manual if manual is not None else _by_models(data, catalog)
 

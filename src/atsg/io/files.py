@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -19,9 +18,11 @@ from typing import Any, TypeVar
 import orjson
 import yaml
 
-from ..errors import FileFormatError, SchemaVersionError
+from .. import limits
+from ..errors import AtsgError, FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
-from .yaml_events import FAST_LOADER, UNHANDLED, load_plain
+from . import guard, inputs, strict
+from .yaml_events import UNHANDLED, load_plain
 
 _T = TypeVar("_T")
 
@@ -45,15 +46,17 @@ def _text(data: bytes) -> str:
     return data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")
 
 
-def read_text(path: str | Path) -> str:
-    """Return the text of ``path``; raise :class:`FileFormatError` if it is missing or unreadable."""
-    return _read(Path(path), lambda p: _text(p.read_bytes()))
+def read_text(path: str | Path, root: Path | None = None, cap: int = limits.TEXT_BYTES) -> str:
+    """Return the text of ``path`` (inside ``root`` if given, see :mod:`atsg.io.inputs`); raise
+    :class:`FileFormatError` if it is missing, unreadable, not a regular file or too large."""
+    return _read(Path(path), lambda p: _text(inputs.read_bytes(p, cap, root, "text file")))
 
 
-def read_json(path: str | Path) -> Any:
-    """Return the parsed JSON of ``path``, with the line and column of a syntax error."""
+def read_json(path: str | Path, root: Path | None = None) -> Any:
+    """Return the parsed JSON of ``path`` (inside ``root`` if given), with the line and column of a
+    syntax error; numbers, text and nesting are held to :mod:`atsg.io.strict`'s rules."""
     p = Path(path)
-    data = _read(p, Path.read_bytes)
+    data = _read(p, lambda q: inputs.read_bytes(q, limits.JSON_BYTES, root, "JSON file"))
     with collector_paused():
         # orjson parses a large file two to three times as fast as the json module, from the bytes as
         # read (no text made first: 7% of reading a large atsg.json). It is stricter (no NaN, no integer
@@ -61,15 +64,22 @@ def read_json(path: str | Path) -> Any:
         # json module, which decides what is an error and words it as we always did.
         try:
             return orjson.loads(data)
-        except orjson.JSONDecodeError:
-            pass
+        except orjson.JSONDecodeError as exc:
+            if "depth limit" in str(exc):
+                raise limits.LimitError(f"nested more than {limits.JSON_NESTING} levels deep", path) from None
     text = _read(p, lambda _: _text(data))  # the bytes already read, as read_text would give them
     try:
         with collector_paused():
-            return json.loads(text)
+            value = json.loads(text, **strict.JSON_HOOKS)
+            strict.check_value(value, limits.JSON_NESTING)
+            return value
     except json.JSONDecodeError as exc:
         raise FileFormatError(f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
                               path) from None
+    except RecursionError:
+        raise limits.LimitError(f"nested more than {limits.JSON_NESTING} levels deep", path) from None
+    except AtsgError as exc:
+        raise exc.with_path(path) from None
 
 
 def check_schema(data: Any, expected: str, what: str) -> dict[str, Any]:
@@ -83,19 +93,30 @@ def check_schema(data: Any, expected: str, what: str) -> dict[str, Any]:
     return data
 
 
-def read_yaml(path: str | Path) -> Any:
-    """Return the parsed YAML of ``path``, with the line and column of a syntax error."""
-    text = read_text(path)
+def read_yaml(path: str | Path, root: Path | None = None) -> Any:
+    """Return the parsed YAML of ``path`` (inside ``root`` if given), with the line and column of a
+    syntax error; numbers, text, keys and nesting are held to :mod:`atsg.io.strict`'s rules."""
+    text = read_text(path, root)
     try:
-        with collector_paused():
-            value = load_plain(text)  # the same value, from libyaml's events: see yaml_events
-            return value if value is not UNHANDLED else yaml.load(text, Loader=FAST_LOADER)
-    except yaml.YAMLError:
-        pass
-    # libyaml words its faults differently and marks some elsewhere: parse again with PyYAML's own
-    # parser, which gives the message and position we always gave (and decides what is an error).
-    try:
-        return yaml.safe_load(text)
+        try:
+            with collector_paused():
+                value = load_plain(text)  # the same value, from libyaml's events: see yaml_events
+                if value is not UNHANDLED:
+                    return value
+                value = yaml.load(text, Loader=strict.STRICT_FAST)
+                strict.check_value(value, limits.YAML_NESTING)
+                return value
+        except yaml.YAMLError:
+            pass
+        # libyaml words its faults differently and marks some elsewhere: parse again with PyYAML's own
+        # parser, which gives the message and position we always gave (and decides what is an error).
+        value = yaml.load(text, Loader=strict.STRICT_PURE)
+        strict.check_value(value, limits.YAML_NESTING)
+        return value
+    except RecursionError:
+        raise limits.LimitError(f"nested more than {limits.YAML_NESTING} levels deep", path) from None
+    except AtsgError as exc:
+        raise exc.with_path(path) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -112,7 +133,7 @@ def write_files(folder: Path, contents: Mapping[str, Content]) -> list[str]:
     Meant for the staging folder of an :class:`AtomicDir`, so that the files appear all at once or not at all.
     """
     for name, data in contents.items():
-        target = folder / name
+        target = guard.inside(folder, name)
         target.parent.mkdir(parents=True, exist_ok=True)
         if isinstance(data, str):
             target.write_text(data, encoding="utf-8")
@@ -157,9 +178,7 @@ class AtomicDir:
         self.stage: Path | None = None
 
     def __enter__(self) -> Path:
-        parent = self.target.parent
-        parent.mkdir(parents=True, exist_ok=True)
-        self.stage = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.", dir=parent))
+        self.stage = guard.open_stage(self.target)  # refuses a --out that is not ours to write
         return self.stage
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
@@ -167,6 +186,7 @@ class AtomicDir:
         assert self.stage is not None
         try:
             if kind is None:
+                guard.commit_folder(self.target, self.stage)  # refuses to replace an input
                 self.target.mkdir(parents=True, exist_ok=True)
                 for item in sorted(self.stage.iterdir()):
                     dest = self.target / item.name

@@ -28,6 +28,10 @@ from yaml.events import (
 )
 from yaml.nodes import ScalarNode
 
+from ..errors import FileFormatError
+from ..limits import YAML_NESTING, LimitError
+from . import strict
+
 UNHANDLED: Final = object()  # what load_plain returns for a document it leaves to yaml.load
 
 # The tags an implicit plain scalar may resolve to whose SafeConstructor reads the scalar alone; merge
@@ -71,6 +75,10 @@ def _document(loader: Any) -> Any:
         if tag not in _PLAIN_TAGS:
             raise _Unhandled
         value = scalars[key] = tags[tag](loader, ScalarNode(tag, event.value))
+        why = strict.bad_text(value) if type(value) is str else (
+            strict.bad_number(value) if type(value) is int or type(value) is float else None)
+        if why:
+            raise FileFormatError(f"{why} (line {event.start_mark.line + 1})")
         return value
 
     open_: list[tuple[list[Any], bool]] = []  # the collections being read: their items, and whether a mapping
@@ -87,6 +95,8 @@ def _document(loader: Any) -> Any:
             if event.anchor is not None or event.tag is not None:
                 raise _Unhandled
             open_.append(([], kind is MappingStartEvent))
+            if len(open_) > YAML_NESTING:
+                raise LimitError(f"nested more than {YAML_NESTING} levels deep (line {event.start_mark.line + 1})")
             continue
         elif kind in _CLOSE:
             items, mapping = open_.pop()
@@ -110,4 +120,11 @@ def _mapping(items: list[Any]) -> dict[Any, Any]:
     keys = items[0::2]
     if any(type(k) is list or type(k) is dict for k in keys):  # unhashable: yaml.load words the error
         raise _Unhandled
-    return dict(zip(keys, items[1::2], strict=True))
+    mapping = dict(zip(keys, items[1::2], strict=True))
+    if len(mapping) != len(keys):  # a key given twice: yaml.load would keep the last one silently
+        seen: set[Any] = set()
+        for k in keys:
+            if k in seen:
+                raise strict.duplicate_key(k)
+            seen.add(k)
+    return mapping

@@ -26,6 +26,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from ..errors import CellError
+from ..limits import DURATION_S
 
 TICKS = 1000  # ticks per second
 
@@ -103,7 +104,7 @@ class Cell:
 
 # --- schema ---------------------------------------------------------------------------------------
 
-Seconds = Annotated[float, Field(ge=0)]
+Seconds = Annotated[float, Field(ge=0, le=DURATION_S, allow_inf_nan=False)]
 
 
 class _Arm(BaseModel):

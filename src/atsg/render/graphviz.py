@@ -38,9 +38,16 @@ FONT = "sans-serif"
 _PARTS_PER_LINE = 3  # keeps a finished product's label from becoming one very wide line
 
 
+# What Graphviz cannot take in a string: control characters (NUL ends its input: "DotError: Invalid
+# Input") and lone surrogates (not encodable to UTF-8); each is drawn as U+FFFD.
+_UNDRAWABLE = {i: "\ufffd" for i in (*range(0x20), 0x7F, *range(0xD800, 0xE000))} | {ord("\n"): " "}
+
+
 def _q(text: str) -> str:
     """Return ``text`` as a quoted DOT string whose backslashes and quotes stand for themselves."""
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", " ") + '"'
+    if not text.isprintable():
+        text = text.translate(_UNDRAWABLE)
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
 def _label(lines: Iterable[str]) -> str:

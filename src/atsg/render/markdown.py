@@ -6,6 +6,7 @@ once, so that a manual of 10,000 images and 100,000 units reports in linear time
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 
 from ..catalog import Catalog
@@ -18,12 +19,19 @@ _TABLE3 = (("Part information: Add", "part_info_added"), ("Part information: Rem
            ("Total number of each part: Remove", "count_removed"))
 
 
+# What a Markdown viewer would take as HTML: a tag, a comment or a declaration, and a character reference.
+_HTML = re.compile(r"<(?=[A-Za-z/!?])|&(?=[#A-Za-z])")
+_ENTITY = {"<": "&lt;", "&": "&amp;"}
+
+
 def _cell(value: object) -> str:
-    """Return ``value`` as the text of one Markdown table cell (pipes escaped, one line)."""
+    """Return ``value`` as the text of one Markdown table cell (pipes escaped, one line), with what would
+    be HTML escaped: a part named ``<script>`` or ``<!--`` shows as its name, it does not become markup."""
     text = str(value)
-    if "|" not in text and "\\" not in text and "\n" not in text:  # most cells: three scans, no copies
-        return text
-    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+    if "|" not in text and "\\" not in text and "\n" not in text and "<" not in text and "&" not in text:
+        return text  # most cells: a few scans, no copies
+    text = text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+    return _HTML.sub(lambda m: _ENTITY[m.group()], text)
 
 
 class _Cells(dict[str, str]):
@@ -168,7 +176,7 @@ def report(graph: Atsg, *, catalog: Catalog | None = None, picture: str | None =
     _details(lines, graph.stats.images)
     lines.extend(["", "## Warnings", ""])
     if graph.warnings:
-        lines.extend(f"- {w}" for w in graph.warnings)
+        lines.extend(f"- {_cell(w)}" for w in graph.warnings)
     else:
         lines.append("None.")
     lines.append("")

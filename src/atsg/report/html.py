@@ -43,9 +43,12 @@ def _asset(name: str) -> str:
 
 
 def _script_json(value: Any) -> str:
-    """Return ``value`` as JSON that is safe inside a ``<script>`` element."""
+    """Return ``value`` as JSON that is safe inside a ``<script>`` element: no ``<`` at all (JSON can
+    hold one only in a string, where ``\\u003c`` means the same), so no name can end the element
+    (``</script>``) or put the HTML parser into a comment (``<!--``) or a script's escaped states
+    (``<script``), which swallow the page's own scripts."""
     text = json.dumps(value, separators=(",", ":"), ensure_ascii=False)
-    return text.replace("</", "<\\/").replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
+    return text.replace("<", "\\u003c").replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
 
 
 def _data(graph: Atsg, lay: Layout | None, plan: PlanView | None, pictures: dict[int, Picture]) -> dict[str, Any]:

@@ -39,6 +39,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator
 
+from .. import limits
 from ..errors import ProductError
 from ..validation import describe
 from .shapes import BUILDERS
@@ -248,6 +249,14 @@ def parse_product(data: object) -> Product:
         raw = _Product.model_validate(data)
     except ValidationError as exc:
         raise _fail(exc) from None
+    # Counted before a part is placed or drawn: a ring of two million screws is refused, not drawn.
+    instances = 0
+    for i, s in enumerate(raw.steps):
+        for k, it in enumerate(s.add):
+            if it.ring is not None:
+                limits.check(it.ring.n, limits.SYNTH_PARTS, f"steps.{i}.add.{k}.ring.n: parts in a ring")
+            instances += it.ring.n if it.ring is not None else (len(it.at) if isinstance(it.at, list) else 1)
+    limits.check(instances, limits.SYNTH_PARTS, "part instances in the product")
     parts: dict[str, PartSpec] = {}
     for name, p in raw.parts.items():
         if name == "*":

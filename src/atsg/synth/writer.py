@@ -21,7 +21,8 @@ import yaml
 from PIL import Image
 
 from ..errors import AtsgError
-from ..io.files import AtomicDir, read_yaml
+from ..io.files import AtomicDir, read_yaml, write_files
+from ..io.guard import file_name
 from .manual import SynthManual
 from .pdf import pdf_bytes
 from .product import Product, parse_product
@@ -64,7 +65,7 @@ def manual_files(m: SynthManual) -> dict[str, bytes]:
         files[f"pages/page-{i:03d}.png"] = _png(page)
     names: dict[str, str] = {}
     for kind, img in template_images(m).items():
-        names[kind] = f"templates/{kind}.png"
+        names[kind] = f"templates/{file_name(kind, '.png')}"  # a part type named "../x" stays inside
         files[names[kind]] = _png(img)
     files["catalog.yaml"] = yaml.safe_dump(catalog_data(m, names), sort_keys=False).encode()
     files["truth.json"] = (json.dumps(truth_json(m), indent=1) + "\n").encode()
@@ -76,8 +77,5 @@ def write_manual(m: SynthManual, out: str | Path) -> list[str]:
     """Write the manual's folder ``out`` atomically; return the relative paths written."""
     files = manual_files(m)
     with AtomicDir(out) as stage:
-        for name, data in files.items():
-            dest = stage / name
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            dest.write_bytes(data)
+        write_files(stage, files)
     return list(files)

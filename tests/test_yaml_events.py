@@ -92,7 +92,7 @@ def test_hand_written_documents_read_as_safe_load_reads_them_or_step_aside(text:
     try:
         want = yaml.safe_load(text)
     except yaml.YAMLError:
-        assert got is UNHANDLED  # the fault is worded by yaml.load, as before
+        assert got is UNHANDLED or got is REFUSED  # worded by yaml.load, or a refused value found first
         return
     assert got is UNHANDLED or got is REFUSED or same(got, want)
 

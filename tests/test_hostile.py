@@ -100,8 +100,8 @@ def detections_past_the_limit(w: Path) -> tuple[list[Any], tuple[str, ...]]:
 def huge_pdf_page(w: Path) -> tuple[list[Any], tuple[str, ...]]:
     (w / "manual.pdf").write_bytes(tiny_pdf(14400, 14400))  # 200 x 200 inches: 553 bytes of PDF
     p = mini_run(w / "m")
-    return ["run", w / "manual.pdf", "--catalog", p["catalog"], "--cell", "none", "--out", w / "out"], \
-        ("manual.pdf", "limit")
+    p["manifest"] = w / "manual.pdf"
+    return run_args(p, w / "out"), ("manual.pdf", "limit")
 
 
 @case
@@ -164,7 +164,7 @@ def duplicate_yaml_key(w: Path) -> tuple[list[Any], tuple[str, ...]]:
 @case
 def box_of_400_digits(w: Path) -> tuple[list[Any], tuple[str, ...]]:
     (w / "d.json").write_text('{"images": [{"detections": [{"label": "seat", "box": [0, 0, 1%s, 5]}]}]}' % ("0" * 400))
-    return _build(CHAIR.catalog, w / "d.json", w / "out"), ("d.json", "400 digits")
+    return _build(CHAIR.catalog, w / "d.json", w / "out"), ("d.json", "digits", "limit")
 
 
 @case
@@ -385,9 +385,9 @@ def eval_json_is_the_truth(w: Path) -> tuple[list[Any], tuple[str, ...]]:
     return ["eval", w / "run", "--truth", w / "truth.json", "--json", w / "truth.json"], ("truth.json", "input")
 
 
-def _no_big_files() -> None:  # in the child: a file may not grow past 64 kB, as on a full disk
+def _no_big_files() -> None:  # in the child: a file may not grow past 4 kB, as on a full disk
     resource.setrlimit(resource.RLIMIT_AS, (1536 * 2**20, 1536 * 2**20))
-    resource.setrlimit(resource.RLIMIT_FSIZE, (65536, 65536))
+    resource.setrlimit(resource.RLIMIT_FSIZE, (4096, 4096))
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # the write fails (EFBIG) instead of killing the process
 
 

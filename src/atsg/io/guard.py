@@ -99,10 +99,10 @@ def claim_folder(target: Path) -> None:
     if "\0" in str(target):
         raise InputError("a folder name cannot hold a NUL character")
     mode = _kind(target)
-    if mode is not None and stat.S_ISLNK(mode) and not target.exists():
-        raise InputError("the output folder is a symbolic link to nothing", target)
     if mode == -1:
         raise InputError("cannot be a folder: a part of the path is a file", target)
+    if mode is not None and stat.S_ISLNK(mode) and not target.exists():
+        raise InputError("the output folder is a symbolic link to nothing", target)
     if mode is None:
         _check_ancestors(target)
         return

@@ -443,8 +443,9 @@ def test_part_names_stay_inside_out(name: str, tmp_path: Path) -> None:
     text = yaml.safe_dump(prod, sort_keys=False).replace("leg", "LEG")
     prod = yaml.safe_load(text)
     renamed = json.loads(json.dumps(prod).replace('"LEG"', json.dumps(name)))
+    product = write_yaml(w / "p.yaml", renamed)
     before = snapshot(w)
-    r = atsg("synth", write_yaml(w / "p.yaml", renamed), "--out", w / "out", "--dpi", "50")
+    r = atsg("synth", product, "--out", w / "out", "--dpi", "50")
     _check(w, ("out",), r, None, before)
     assert len([f for f in snapshot(w / "out") if f.startswith("templates" + os.sep)]) == len(prod["parts"])
 

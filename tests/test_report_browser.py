@@ -311,3 +311,41 @@ def test_screenshots_are_saved(shots: Path) -> None:
     # runs last in this module: say where the pictures are
     print(f"\nscreenshots: {shots}")
     assert shots.is_dir()
+
+
+def _renamed(value: Any, old: str, new: str) -> Any:
+    """Return a loaded YAML/JSON value with every string ``old`` (key or value) replaced by ``new``."""
+    if isinstance(value, dict):
+        return {_renamed(k, old, new): _renamed(v, old, new) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_renamed(v, old, new) for v in value]
+    return new if value == old else value
+
+
+@pytest.mark.parametrize("name", ["<!--<script>", "</script><script>document.title='pwned'</script>",
+                                  "<img src=x onerror=alert(1)>"])
+def test_a_part_named_like_markup_leaves_the_report_alive(browser: Any, tmp_path: Path, name: str) -> None:
+    import yaml
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    ex = CORPUS["office-chair"]
+    cat = _renamed(yaml.safe_load(ex.catalog.read_text()), "seat", name)
+    det = _renamed(json.loads(ex.detections.read_text()), "seat", name)
+    (tmp_path / "catalog.yaml").write_text(yaml.safe_dump(cat, allow_unicode=True))
+    (tmp_path / "detections.json").write_text(json.dumps(det))
+    res = CliRunner().invoke(app, ["build", "--catalog", str(tmp_path / "catalog.yaml"), "--detections",
+                                   str(tmp_path / "detections.json"), "--out", str(tmp_path / "run"), "--no-render"])
+    assert res.exit_code == 0, res.output
+    assert CliRunner().invoke(app, ["report", str(tmp_path / "run")]).exit_code == 0
+    html = (tmp_path / "run" / "report.html").read_text()
+    page = Page(browser, tmp_path / "run" / "report.html")  # waits until the page's own scripts ran
+    assert page.js("document.title") != "pwned" and page.count("img[src='x']") == 0
+    scripts = page.js("document.scripts.length")
+    assert scripts == html.count("<script")  # no element came out of a name
+    assert name in page.js("JSON.parse(document.getElementById('atsg-data').textContent).nodes ? "
+                           "JSON.stringify(JSON.parse(document.getElementById('atsg-data').textContent)) : ''")
+    page.close()
+    md = (tmp_path / "run" / "report.md").read_text()
+    assert name not in md and "&lt;" in md  # report.md shows the name, as text

@@ -405,7 +405,7 @@ def _check(w: Path, out_names: tuple[str, ...], r: Result, words: tuple[str, ...
     else:
         assert refused(r, *words), (r.code, r.lines)
     assert "Traceback" not in r.err
-    new = {p for p in snapshot(w) - before if not p.split(os.sep)[0] in out_names}
+    new = {p for p in snapshot(w) - before if p.split(os.sep)[0] not in out_names}
     assert not new, f"written outside --out: {sorted(new)[:5]}"
 
 

@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from atsg.errors import FileFormatError
 from atsg.io import strict
 from atsg.io.files import read_yaml
-from atsg.limits import YAML_NESTING
 from atsg.io.yaml_events import UNHANDLED, load_plain
+from atsg.limits import YAML_NESTING
 
 ROOT = Path(__file__).resolve().parents[1]
 SETTINGS = settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -14,11 +14,11 @@ from typing import Annotated, Any
 import typer
 
 from ..errors import FileFormatError, InputError
+from ..io import atsg_json
+from ..io.files import AtomicDir, read_json
 from ..io.guard import file_name
 from ..io.inputs import read_bytes
 from ..limits import IMAGE_BYTES
-from ..io import atsg_json
-from ..io.files import AtomicDir, read_json
 from ..model import Atsg
 from .common import handled
 
@@ -45,7 +45,7 @@ def find_images(folder: Path, names: list[str]) -> dict[str, bytes]:
     for p in files:
         by_key.setdefault(p.name, p)
         by_key.setdefault(p.stem, p)
-    found = {n: by_key.get(n) or by_key.get(Path(n).stem) or by_key.get(_file_stem(n)) for n in names}
+    found = {n: by_key.get(n) or by_key.get(Path(n).stem) or by_key.get(_file_stem(n) or n) for n in names}
     pairs = {n: p for n, p in found.items() if p is not None}
     if not pairs and len(files) == len(names):
         pairs = dict(zip(names, files, strict=True))

@@ -72,8 +72,9 @@ def images_json(images: list[InstructionImage], kinds: list[str], source: Path, 
     rows = []
     for im, kind in zip(images, kinds, strict=True):
         steps += kind != PARTS
-        rows.append({"image": im.name, "file": f"images/{file_name(im.name, '.png')}", "page": im.page, "page_name": im.page_name,
-                     "region": list(im.region), "kind": kind, "step": steps if kind != PARTS else None})
+        rows.append({"image": im.name, "file": f"images/{file_name(im.name, '.png')}", "page": im.page,
+                     "page_name": im.page_name, "region": list(im.region), "kind": kind,
+                     "step": steps if kind != PARTS else None})
     return json.dumps({"schema": IMAGES_SCHEMA, "source": str(source), "dpi": dpi, "images": rows}, indent=1) + "\n"
 
 

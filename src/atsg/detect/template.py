@@ -21,8 +21,8 @@ import numpy as np
 
 from ..errors import AtsgError, DetectorError
 from ..ingest.folder import read_image
-from ..io.inputs import confined
 from ..ingest.model import InstructionImage, grey
+from ..io.inputs import confined
 from ..model import Detection
 from .base import DetectorInput
 from .callouts import callouts, inside

@@ -262,6 +262,10 @@ def read(path: str | Path) -> Atsg:
     """Read ``atsg.json`` at ``path``; every fault is raised naming ``path``."""
     try:
         with collector_paused():  # a value per unit, node, detection and instance: see there
-            return check_references(load(read_json(path)))
+            graph = load(read_json(path))
+        try:
+            return check_references(graph)
+        except TypeError as exc:  # a list or mapping where an id or a name belongs
+            raise FileFormatError(f"not an atsg.json: {exc}") from None
     except (FileFormatError, SchemaVersionError) as exc:
         raise exc.with_path(path) from None

@@ -24,7 +24,6 @@ from ..model import Detection, Image, Manual, new_detection
 from ..validation import describe
 from .files import read_json
 
-
 _Coordinate = Annotated[float, Field(ge=-limits.COORDINATE, le=limits.COORDINATE, allow_inf_nan=False)]
 
 

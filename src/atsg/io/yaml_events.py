@@ -78,7 +78,7 @@ def _document(loader: Any) -> Any:
         why = strict.bad_text(value) if type(value) is str else (
             strict.bad_number(value) if type(value) is int or type(value) is float else None)
         if why:
-            raise FileFormatError(f"{why} (line {event.start_mark.line + 1})")
+            raise FileFormatError(f"{why}{_line(event)}")
         return value
 
     open_: list[tuple[list[Any], bool]] = []  # the collections being read: their items, and whether a mapping
@@ -96,7 +96,7 @@ def _document(loader: Any) -> Any:
                 raise _Unhandled
             open_.append(([], kind is MappingStartEvent))
             if len(open_) > YAML_NESTING:
-                raise LimitError(f"nested more than {YAML_NESTING} levels deep (line {event.start_mark.line + 1})")
+                raise LimitError(f"nested more than {YAML_NESTING} levels deep{_line(event)}")
             continue
         elif kind in _CLOSE:
             items, mapping = open_.pop()
@@ -114,6 +114,11 @@ def _document(loader: Any) -> Any:
             if documents > 1:  # yaml.load refuses it and says so
                 raise _Unhandled
             result = item
+
+
+def _line(event: Any) -> str:
+    mark = event.start_mark
+    return "" if mark is None else f" (line {mark.line + 1})"
 
 
 def _mapping(items: list[Any]) -> dict[Any, Any]:

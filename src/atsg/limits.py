@@ -19,9 +19,13 @@ MB = 2**20
 TEXT_BYTES = 64 * MB
 """A YAML or text input (catalog, manifest, cell, product, class list). The benchmark's 8,465-type
 catalog is 0.5 MB; a real catalog a few kB."""
-JSON_BYTES = 512 * MB
-"""A JSON input (detections, atsg.json, plan.json, truth, labels). The benchmark's atsg.json at 99,962
-parts is 136 MB and is read back by ``atsg plan`` and ``atsg report``: about 4x room."""
+JSON_BYTES = 24 * MB
+"""A JSON input from elsewhere (detections, labels, truth): the benchmark's detections of 10,000 images
+are 8 MB, and DETECTIONS_PER_FILE with boxes is under 20 MB. Parsed JSON can take 30x its bytes
+(``[],`` repeated: 33 MB made 1 GB), so this cap is what keeps a hostile file under 1 GB."""
+GRAPH_BYTES = 512 * MB
+"""atsg's own atsg.json and plan.json, read back by ``atsg plan``, ``tables`` and ``report``: the
+benchmark's atsg.json at 99,962 parts is 136 MB. A file this large takes more than 1 GB to read."""
 IMAGE_BYTES = 256 * MB
 """A page image or template (PNG/JPEG). An A4 page at 600 dpi is at most 104 MB of raw RGB."""
 PDF_BYTES = 1024 * MB

@@ -17,6 +17,7 @@ import typer
 from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
 from ..io.files import read_json, read_yaml, write_atomically
+from ..limits import GRAPH_BYTES
 from .common import EXIT_INCONSISTENT, fail, handled, keep_until_exit
 
 if TYPE_CHECKING:  # atsg.plan is imported by the functions that use it: other commands start faster
@@ -93,6 +94,8 @@ def plan(
     if out is None and check is None:
         raise InputError("--out: the folder to write the plan into is required (unless --validate)")
     graph = atsg_json.read(graph_path)
+    if not graph.units:  # the library plans it (an empty plan); a command asked to plan it was given the wrong file
+        raise FileFormatError("the ATSG has no units: there is nothing to plan", graph_path)
     the_cell, where = read_cell(cell)
     try:
         prob = problem(graph, the_cell)
@@ -102,7 +105,7 @@ def plan(
         raise exc.with_path(where) from None
     if check is not None:
         try:
-            given = plan_json.load(read_json(check))
+            given = plan_json.load(read_json(check, cap=GRAPH_BYTES))
         except AtsgError as exc:
             raise exc.with_path(check) from None
         try:

@@ -18,7 +18,7 @@ from ..io import atsg_json
 from ..io.files import AtomicDir, read_json
 from ..io.guard import file_name
 from ..io.inputs import read_bytes
-from ..limits import IMAGE_BYTES
+from ..limits import GRAPH_BYTES, IMAGE_BYTES
 from ..model import Atsg
 from .common import handled
 
@@ -70,7 +70,7 @@ def read_run(folder: Path) -> tuple[Atsg, dict[str, Any] | None, dict[str, bytes
     plan_path = folder / "plan.json"
     if plan_path.is_file():
         try:
-            data = read_json(plan_path)
+            data = read_json(plan_path, cap=GRAPH_BYTES)
         except FileFormatError as exc:
             problem = str(exc)
         else:

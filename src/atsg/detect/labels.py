@@ -71,11 +71,12 @@ def read_labels(path: Path, catalog: Catalog, classes: Path | None = None) -> La
         jsons = sorted(path.glob("*.json"))
         if txts:
             names = _classes(path, classes)
-            return {p.stem: _named(p, parse_yolo, read_text(p), names, catalog) for p in txts}
+            # each file inside the folder given: a link out of it is refused (see atsg.io.inputs)
+            return {p.stem: _named(p, parse_yolo, read_text(p, path), names, catalog) for p in txts}
         if jsons:
             out: LabelSet = {}
             for p in jsons:
-                image, labels = _named(p, parse_labelme, read_json(p), catalog)
+                image, labels = _named(p, parse_labelme, read_json(p, path), catalog)
                 out[image or p.stem] = labels
             return out
         raise DetectorError("the folder holds no YOLO .txt or labelme .json label files", path)

@@ -18,6 +18,7 @@ import orjson
 
 from ..errors import FileFormatError, SchemaVersionError
 from ..gcpause import collector_paused
+from ..limits import GRAPH_BYTES
 from ..model import (
     SCHEMA,
     Atsg,
@@ -262,7 +263,7 @@ def read(path: str | Path) -> Atsg:
     """Read ``atsg.json`` at ``path``; every fault is raised naming ``path``."""
     try:
         with collector_paused():  # a value per unit, node, detection and instance: see there
-            graph = load(read_json(path))
+            graph = load(read_json(path, cap=GRAPH_BYTES))
         try:
             return check_references(graph)
         except TypeError as exc:  # a list or mapping where an id or a name belongs

@@ -52,11 +52,11 @@ def read_text(path: str | Path, root: Path | None = None, cap: int = limits.TEXT
     return _read(Path(path), lambda p: _text(inputs.read_bytes(p, cap, root, "text file")))
 
 
-def read_json(path: str | Path, root: Path | None = None) -> Any:
-    """Return the parsed JSON of ``path`` (inside ``root`` if given), with the line and column of a
-    syntax error; numbers, text and nesting are held to :mod:`atsg.io.strict`'s rules."""
+def read_json(path: str | Path, root: Path | None = None, cap: int = limits.JSON_BYTES) -> Any:
+    """Return the parsed JSON of ``path`` (inside ``root`` if given, at most ``cap`` bytes), with the
+    line and column of a syntax error; numbers, text and nesting are held to :mod:`atsg.io.strict`'s rules."""
     p = Path(path)
-    data = _read(p, lambda q: inputs.read_bytes(q, limits.JSON_BYTES, root, "JSON file"))
+    data = _read(p, lambda q: inputs.read_bytes(q, cap, root, "JSON file"))
     with collector_paused():
         # orjson parses a large file two to three times as fast as the json module, from the bytes as
         # read (no text made first: 7% of reading a large atsg.json). It is stricter (no NaN, no integer

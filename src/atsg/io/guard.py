@@ -30,6 +30,7 @@ from .inputs import inputs_read
 
 MARKER = ".atsg"
 MARKER_TEXT = "This folder was written by atsg; atsg may write into it again.\n"
+LEGACY = "atsg.json"  # what every build or run folder written before the marker holds: ours too
 
 # Characters kept as they are in a file name: letters and digits of any script, and a few marks that
 # no file system treats specially. Everything else is written %XX (its UTF-8 bytes), so the mapping
@@ -110,7 +111,7 @@ def claim_folder(target: Path) -> None:
         raise InputError("is a file, not a folder; give a folder to write into", target)
     if not os.access(target, os.W_OK | os.X_OK):
         raise InputError("the output folder is not writable", target)
-    if (target / MARKER).is_file():
+    if (target / MARKER).is_file() or (target / LEGACY).is_file():
         return
     if any(True for _ in target.iterdir()):
         raise InputError("the folder exists and was not written by atsg (it has no .atsg file): give an empty "

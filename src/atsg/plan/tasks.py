@@ -108,8 +108,6 @@ def problem(graph: Atsg, cell: Cell) -> Problem:
     ``holding: arm``, also when no two distinct arms carry the part's and the holding tool), and naming
     the unit and the motion when the cell has no duration for a motion.
     """
-    if not graph.units:  # a fault of the graph, not of the cell: the caller names the atsg.json
-        raise FileFormatError("the ATSG has no units: there is nothing to plan")
     names = {n.id: n.name for n in graph.nodes if n.kind is NodeKind.HAND}
     producer = {u.output: i for i, u in enumerate(graph.units)}
     arm_mode = cell.holding is Holding.ARM

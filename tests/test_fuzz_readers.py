@@ -173,3 +173,16 @@ def test_raw_bytes_are_read_or_refused(data: bytes) -> None:
             path = Path(d) / file_name
             path.write_bytes(data)
             _refused_or_read(lambda: read(path))  # noqa: B023 - called at once
+
+
+def test_an_overlay_draws_any_box_and_label() -> None:
+    import numpy as np
+
+    from atsg.model import Detection
+    from atsg.render.overlay import overlay
+
+    pixels = np.full((50, 80, 3), 255, np.uint8)
+    boxes = [(math.nan, -1e300, 1e300, math.inf), (-5.0, -5.0, 1e9, 1e9), (1.0, 1.0, 5.0, 5.0)]
+    labels = ["a\x00b\udcff\u202e", "x" * 3000, "<!--"]
+    png = overlay(pixels, tuple(Detection(t, 0.5, b) for t, b in zip(labels, boxes, strict=True)))
+    assert png.startswith(b"\x89PNG")

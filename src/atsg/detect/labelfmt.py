@@ -20,6 +20,7 @@ from typing import Any
 
 from ..catalog import Catalog
 from ..errors import AtsgError, DetectorError
+from ..limits import COORDINATE
 from ..model import Box, Detection, Manual
 
 
@@ -49,9 +50,13 @@ def _resolve(catalog: Catalog, label: str, what: str) -> str:
 
 
 def _num(value: Any, where: str) -> float:
+    """Return ``value`` as a coordinate or score: a finite number within ``limits.COORDINATE``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise DetectorError(f"{where}: {value!r} is not a number")
-    return float(value)
+    x = float(value)
+    if not -COORDINATE <= x <= COORDINATE:  # NaN fails this too
+        raise DetectorError(f"{where}: {value!r} is not a finite number within atsg's limit of {COORDINATE:g}")
+    return x
 
 
 def _box(values: Any, where: str) -> list[float]:
@@ -132,8 +137,8 @@ def parse_yolo(text: str, classes: Sequence[str], catalog: Catalog) -> Labels:
             raise DetectorError(f"line {n}: expected 'class cx cy w h [score]', got {len(fields)} fields")
         try:
             cls = int(fields[0])
-            cx, cy, w, h = (float(v) for v in fields[1:5])
-            score = float(fields[5]) if len(fields) == 6 else 1.0
+            cx, cy, w, h = (_num(float(v), f"line {n}") for v in fields[1:5])
+            score = _num(float(fields[5]), f"line {n}") if len(fields) == 6 else 1.0
         except ValueError:
             raise DetectorError(f"line {n}: not numbers: {line.strip()!r}") from None
         if not 0 <= cls < len(types):

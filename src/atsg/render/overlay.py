@@ -79,6 +79,14 @@ def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
         return ImageFont.load_default()
 
 
+def _clipped(box: tuple[float, float, float, float], w: int, h: int) -> tuple[float, float, float, float]:
+    """Return ``box`` within a margin of one image size around the ``w`` x ``h`` image (NaN as 0)."""
+    def clip(v: float, size: int) -> float:
+        return min(max(v, -float(size)), 2.0 * size) if v == v else 0.0
+
+    return clip(box[0], w), clip(box[1], h), clip(box[2], w), clip(box[3], h)
+
+
 def overlay(pixels: npt.NDArray[np.uint8], detections: Sequence[Detection], marks: Sequence[Mark] | None = None,
             lines: Sequence[str] = ()) -> bytes:
     """Return the PNG of ``pixels`` (RGB or grey) with ``detections`` boxed, labelled and scored in the
@@ -96,7 +104,9 @@ def overlay(pixels: npt.NDArray[np.uint8], detections: Sequence[Detection], mark
         if d.box is None:
             continue
         mark = marks[i] if marks is not None else Mark(DETECTED)
-        x1, y1, x2, y2 = d.box
+        # Clipped to a margin around the image: a detector's box may be NaN or far outside (an ONNX
+        # model's output), which Pillow cannot draw; NaN becomes the image's corner.
+        x1, y1, x2, y2 = _clipped(d.box, w, h)
         draw.rectangle((x1, y1, x2, y2), outline=mark.colour, width=width)
         text = f"{d.label} {d.score:.2f}" + (f" - {mark.note}" if mark.note else "")
         tx, ty = x1, max(0.0, y1 - size - 4)

@@ -31,6 +31,9 @@ IMAGE_BYTES = 256 * MB
 PDF_BYTES = 1024 * MB
 """A PDF manual. The real IKEA manuals are 0.4-1.1 MB; a scanned 100-page manual some 100 MB."""
 
+MODEL_BYTES = 2048 * MB
+"""An ONNX model (``--detector onnx``): YOLO models are 10-300 MB."""
+
 # --- structure ----------------------------------------------------------------------------------------
 YAML_NESTING = 100
 """Levels of nested mappings and lists in a YAML file; ours have at most 6."""

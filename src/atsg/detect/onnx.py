@@ -17,6 +17,8 @@ import onnxruntime as ort
 from ..catalog import Catalog
 from ..errors import AtsgError, DetectorError
 from ..ingest.model import InstructionImage
+from ..io import inputs
+from ..limits import MODEL_BYTES
 from ..model import Detection
 from .base import DetectorInput
 from .nms import reading_order
@@ -32,6 +34,10 @@ def _session(path: Path, threads: int) -> ort.InferenceSession:
         options.intra_op_num_threads = threads
         options.inter_op_num_threads = 1
     options.log_severity_level = 3
+    try:
+        inputs.checked(path, MODEL_BYTES, what="ONNX model")  # a FIFO or /dev/zero is refused, not read
+    except AtsgError as exc:
+        raise DetectorError(exc.message, path) from None
     try:
         return ort.InferenceSession(str(path), sess_options=options, providers=["CPUExecutionProvider"])
     except Exception as exc:  # onnxruntime raises its own types for every kind of bad file

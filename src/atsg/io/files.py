@@ -106,8 +106,9 @@ def read_yaml(path: str | Path, root: Path | None = None) -> Any:
                 value = yaml.load(text, Loader=strict.STRICT_FAST)
                 strict.check_value(value, limits.YAML_NESTING)
                 return value
-        except yaml.YAMLError:
-            pass
+        except yaml.YAMLError as exc:
+            if "nesting depth" in str(exc):  # libyaml's own limit, met scanning ahead of our count
+                raise limits.LimitError(f"nested more than {limits.YAML_NESTING} levels deep", path) from None
         # libyaml words its faults differently and marks some elsewhere: parse again with PyYAML's own
         # parser, which gives the message and position we always gave (and decides what is an error).
         value = yaml.load(text, Loader=strict.STRICT_PURE)

@@ -236,27 +236,38 @@ def load(data: Any) -> Atsg:
         raise FileFormatError(f"not an atsg.json: {exc}") from None
 
 
+_UNIT_NODES = ("main_input", "part_input", "output", "motion_node", "hand_node", "holding_node")
+
+
 def check_references(graph: Atsg) -> Atsg:
     """Return ``graph`` when what its units name is there: each unit's main and part are the types of
-    its root instances, and its node ids are nodes; every edge joins two nodes. Raise
-    :class:`FileFormatError` for the first that is not (an atsg.json edited by hand), which later
-    commands would otherwise trip over far from the cause."""
-    types = {s.id: s.type for s in graph.instances}
-    nodes = {n.id for n in graph.nodes}
-    for i, u in enumerate(graph.units):
+    its root instances, and its node ids are nodes. Raise :class:`FileFormatError` for the first that
+    is not (an atsg.json edited by hand), which later commands would otherwise trip over far from the
+    cause, or plan silently.
+
+    Checked by set operations (in C: about 5% of reading a 100,000-unit file; the edges too would be
+    another 3%, and a bad edge only misdraws); only a graph that fails is walked, to name the fault."""
+    units = graph.units
+    typed = set(zip(map(attrgetter("id"), graph.instances), map(attrgetter("type"), graph.instances), strict=False))
+    nodes = set(map(attrgetter("id"), graph.nodes))
+    nodes.add("")  # an empty reference (no holding node) names nothing
+    named = set(zip(map(attrgetter("main_root"), units), map(attrgetter("main"), units), strict=False))
+    named.update(zip(map(attrgetter("part_root"), units), map(attrgetter("part"), units), strict=False))
+    refs = set().union(*(map(attrgetter(k), units) for k in _UNIT_NODES))
+    if named <= typed and refs <= nodes:
+        return graph
+    types = dict(typed)
+    for i, u in enumerate(units):
         for key, root, kind in (("main", u.main_root, u.main), ("part", u.part_root, u.part)):
             if types.get(root) != kind:
                 raise FileFormatError(f"not a consistent atsg.json: units.{i} ({u.id}) names {key} type {kind!r}, "
                                       f"but its {key}_root {root} is " + (
                                           f"a {types[root]!r}" if root in types else "no instance of the graph"))
-        for key in ("main_input", "part_input", "output", "motion_node", "hand_node", "holding_node"):
-            ref = getattr(u, key)
-            if ref and ref not in nodes:
-                raise FileFormatError(f"not a consistent atsg.json: units.{i}.{key} {ref!r} is no node of the graph")
-    for i, (a, b) in enumerate(graph.edges):
-        if a not in nodes or b not in nodes:
-            raise FileFormatError(f"not a consistent atsg.json: edges.{i} joins {a!r} and {b!r}, not both nodes")
-    return graph
+        for key in _UNIT_NODES:
+            if getattr(u, key) not in nodes:
+                raise FileFormatError(f"not a consistent atsg.json: units.{i}.{key} {getattr(u, key)!r} is no node "
+                                      "of the graph")
+    raise FileFormatError("not a consistent atsg.json: an instance id is given to two types")
 
 
 def read(path: str | Path) -> Atsg:

@@ -109,10 +109,14 @@ def read_bytes(path: str | Path, cap: int, root: Path | None = None, what: str =
     except OSError as exc:
         raise FileFormatError(f"cannot read: {exc.strerror}", p) from None
     with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
             raise FileFormatError("not a regular file (a device, FIFO or socket): atsg reads only files", p)
         try:
-            data = f.read(cap + 1)
+            # read(n) allocates n bytes first: ask for the size the file has (and a byte to see it grow)
+            data = f.read(min(st.st_size, cap) + 1)
+            if len(data) > st.st_size:  # it grew since: read on, to the cap at most
+                data += f.read(cap + 1 - len(data))
         except OSError as exc:
             raise FileFormatError(f"cannot read: {exc.strerror}", p) from None
     if len(data) > cap:

@@ -9,7 +9,7 @@
   and an existing one must be empty or ours (it holds :data:`MARKER`, which every output folder
   gets, its staging folder too), so that a mistyped ``--out`` never replaces a stranger's files.
 - :func:`commit_folder` is called before the staged files are moved in: none may replace a file
-  read as input (:mod:`atsg.io.inputs` remembers them), nor a folder holding one; it adds the marker.
+  read as input (:mod:`atsg.io.inputs` remembers them), nor a folder holding one.
 - :func:`claim_file` does the same for a single output file (``atsg eval --json FILE``).
 - :func:`inside` is what :func:`~atsg.io.files.write_files` checks every relative name with.
 """
@@ -21,7 +21,6 @@ import os
 import re
 import stat
 import tempfile
-import unicodedata
 from pathlib import Path, PurePosixPath
 
 from .. import limits
@@ -52,9 +51,8 @@ def file_name(name: str, suffix: str = "") -> str:
     """
     if not name:
         raise InputError("an empty name cannot name a file")
-    text = unicodedata.normalize("NFC", name) if name.isascii() is False and _encodes(name) else name
     out = [ch if (_SAFE.fullmatch(ch) and ch.isprintable()) or (ch == "." and i > 0) else _escape(ch)
-           for i, ch in enumerate(text)]
+           for i, ch in enumerate(name)]
     if out[-1] in (" ", "."):  # Windows drops a trailing dot or space
         out[-1] = _escape(out[-1])
     safe = "".join(out)

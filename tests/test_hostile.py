@@ -43,6 +43,14 @@ def _build(cat: Path, det: Path, out: Path) -> list[Any]:
     return ["build", "--catalog", cat, "--detections", det, "--out", out, "--no-render"]
 
 
+def _ran(w: Path) -> dict[str, Path]:
+    """Write the tiny manual into ``w/m`` and run it into ``w/run``; return its paths."""
+    p = mini_run(w / "m")
+    r = atsg(*run_args(p, w / "run"))
+    assert r.code == 0, r.err
+    return p
+
+
 def _chair_run(w: Path) -> Path:
     """Build the chair into ``w/run``, in this process's own CLI child; return the folder."""
     r = atsg(*_build(CHAIR.catalog, CHAIR.detections, w / "run"))
@@ -251,9 +259,7 @@ def unit_naming_a_type_it_has_not(w: Path) -> tuple[list[Any], tuple[str, ...]]:
 
 @case
 def eval_against_another_products_truth(w: Path) -> tuple[list[Any], tuple[str, ...]]:
-    p = mini_run(w / "m")
-    r = atsg(*run_args(p, w / "run"))
-    assert r.code == 0, r.err
+    _ran(w)
     truth = json.loads((CORPUS["office-chair-synth"].catalog.parent / "truth.json").read_text())
     (w / "truth.json").write_text(json.dumps(truth))
     return ["eval", w / "run", "--truth", w / "truth.json"], ("truth.json", "office-chair")
@@ -307,9 +313,7 @@ def manifest_source_absolute(w: Path) -> tuple[list[Any], tuple[str, ...]]:
 
 @case
 def report_image_symlink_out(w: Path) -> tuple[list[Any], tuple[str, ...]]:
-    p = mini_run(w / "m")
-    r = atsg(*run_args(p, w / "run"))
-    assert r.code == 0, r.err
+    _ran(w)
     image = next((w / "run" / "images").iterdir())
     image.unlink()
     image.symlink_to(w / "m" / "page.png")
@@ -356,9 +360,7 @@ def out_is_the_folder_of_the_inputs(w: Path) -> tuple[list[Any], tuple[str, ...]
 
 @case
 def run_images_into_their_own_folder(w: Path) -> tuple[list[Any], tuple[str, ...]]:
-    p = mini_run(w / "m")
-    r = atsg(*run_args(p, w / "run"))
-    assert r.code == 0, r.err
+    p = _ran(w)
     # the run's own images as the manual, written into the same run folder: they would be replaced
     labels = w / "run" / "detections.json"
     return ["run", w / "run" / "images", "--catalog", p["catalog"], "--detector", "labels", "--labels", labels,
@@ -367,8 +369,7 @@ def run_images_into_their_own_folder(w: Path) -> tuple[list[Any], tuple[str, ...
 
 @case
 def eval_json_is_a_folder(w: Path) -> tuple[list[Any], tuple[str, ...]]:
-    p = mini_run(w / "m")
-    assert atsg(*run_args(p, w / "run")).code == 0
+    _ran(w)
     (w / "keep").mkdir()
     (w / "keep" / "data.txt").write_text("mine")
     truth = {"schema": "atsg-truth/1", "images": [], "units": []}
@@ -378,8 +379,7 @@ def eval_json_is_a_folder(w: Path) -> tuple[list[Any], tuple[str, ...]]:
 
 @case
 def eval_json_is_the_truth(w: Path) -> tuple[list[Any], tuple[str, ...]]:
-    p = mini_run(w / "m")
-    assert atsg(*run_args(p, w / "run")).code == 0
+    _ran(w)
     truth = {"schema": "atsg-truth/1", "images": [], "units": []}
     (w / "truth.json").write_text(json.dumps(truth))
     return ["eval", w / "run", "--truth", w / "truth.json", "--json", w / "truth.json"], ("truth.json", "input")

@@ -13,12 +13,13 @@ from typer.testing import CliRunner
 
 from atsg.cli import app
 from atsg.io import atsg_json
+from atsg.io.guard import MARKER
 from atsg.plan import plan_json
 from tests.corpus import built
 from tests.plan.helpers import CELLS, cell_dict
 
 runner = CliRunner()
-OUTPUTS = ["domain.pddl", "gantt.png", "plan.bt.xml", "plan.csv", "plan.json", "plan.pddl", "problem.pddl"]
+OUTPUTS = [MARKER, "domain.pddl", "gantt.png", "plan.bt.xml", "plan.csv", "plan.json", "plan.pddl", "problem.pddl"]
 
 
 LIST_DUAL = ("office-chair on dual-arm (fixture), list: makespan 104 s, lower bound 104 s (ratio 1.000, heuristic); "

@@ -17,6 +17,7 @@ import typer
 from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
 from ..io.files import read_json
+from ..limits import GRAPH_BYTES
 from ..plan.bundled import BUNDLED_CELLS
 from ..plan.schedulers import SCHEDULERS
 from .common import EXIT_INCONSISTENT, fail, handled, keep_until_exit
@@ -31,7 +32,7 @@ def _given_plan(check: Path) -> Plan:
     from ..plan import plan_json
 
     try:
-        return plan_json.load(read_json(check))
+        return plan_json.load(read_json(check, cap=GRAPH_BYTES))
     except AtsgError as exc:
         raise exc.with_path(check) from None
 
@@ -78,6 +79,8 @@ def plan(
             raise InputError("ATSG_JSON: the atsg.json to plan is required (unless --validate)")
         graph_path = check.parent / "atsg.json"
     graph = atsg_json.read(graph_path)
+    if not graph.units:  # the library plans it (an empty plan); a command asked to plan it was given the wrong file
+        raise FileFormatError("the ATSG has no units: there is nothing to plan", graph_path)
     if cell is None:
         cell = DEFAULT_CELL if given is None or check is None else _plan_cell(check, given)
     the_cell, where = read_cell(cell)

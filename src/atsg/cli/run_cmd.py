@@ -58,11 +58,16 @@ def run(
     cell: Annotated[str, typer.Option(
         "--cell", help="Plan the built ATSG for this robot cell (a cell YAML, or a bundled cell: "
                        f"{', '.join(BUNDLED_CELLS)}), or 'none'.")] = "dual-arm",
+    allow_outside: Annotated[bool, typer.Option(
+        help="Read templates and manifest pages outside the catalog's and manifest's folders.")] = False,
 ) -> None:
     """Read a manual's pages, detect the parts in each instruction image, build the ATSG and plan it."""
     from rich.console import Console
 
+    from ..io.inputs import allow_outside as allow_outside_inputs
     from ..pipeline import Hooks, RunOptions, run_manual
+
+    allow_outside_inputs(allow_outside)
     from ..plan.summary import summary
 
     options = RunOptions(detector=detector, model=model, labels=labels, classes=classes, threshold=threshold,

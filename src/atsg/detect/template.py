@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import AtsgError, DetectorError
 from ..ingest.folder import image_dpi, read_image
 from ..ingest.model import InstructionImage, grey
+from ..io.inputs import confined
 from ..model import Detection
 from .base import DetectorBase, DetectorInput
 from .callouts import callouts, inside
@@ -140,15 +141,18 @@ class TemplateDetector(DetectorBase):
         return self.templates[hit.template].label
 
 
-def load_template(label: str, path: Path, config: DetectorConfig) -> Template:
-    """Read one template image (at the dpi its file states, else the config's ``template_dpi``); raise
-    :class:`DetectorError` naming it if missing, unreadable or empty."""
+def load_template(label: str, path: Path, config: DetectorConfig, root: Path | None = None) -> Template:
+    """Read one template image (inside ``root``, the catalog's folder, if given; at the dpi its file
+    states, else the config's ``template_dpi``); raise :class:`DetectorError` naming it if missing,
+    unreadable, empty or outside ``root``."""
+    if root is not None:
+        confined(path, root, "template")  # before its existence is told
     if not path.exists():
         raise DetectorError(f"template of {label!r}: no such file", path)
     if path.is_file() and path.stat().st_size == 0:
         raise DetectorError(f"template of {label!r}: the file is empty", path)
     try:
-        pixels = read_image(path)
+        pixels = read_image(path, root)
         dpi = image_dpi(path) or config.template.template_dpi
     except AtsgError as exc:
         raise DetectorError(f"template of {label!r}: {exc.message}", path) from None
@@ -199,7 +203,7 @@ def create(config: DetectorInput, settings: DetectorConfig | None = None,
     templates: list[Template] = []
     for part in config.catalog.parts:
         for rel in part.templates:
-            templates.append(load_template(part.name, config.catalog_dir / rel, cfg))
+            templates.append(load_template(part.name, config.catalog_dir / rel, cfg, config.catalog_dir))
     if not templates:
         where = config.catalog_path or "the catalog"
         raise DetectorError("the template detector needs template images: give parts 'templates:' "

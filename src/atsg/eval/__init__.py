@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import FileFormatError
 from ..io import atsg_json
 from ..io.run_folder import read_images, read_run_detections
 from .detection import DetectionScore, RunImage, Tally, pair_images, score_detections
@@ -42,6 +43,9 @@ def evaluate(folder: Path, truth: Truth) -> Evaluation:
     """Return the detection and ATSG scores of the run in ``folder`` against ``truth``."""
     run = run_images(folder)
     graph = atsg_json.read(folder / "atsg.json")
+    if truth.product and truth.product != graph.product:
+        raise FileFormatError(f"this is the truth of {truth.product!r}, but the run built {graph.product!r}: "
+                              "give the truth.json of the manual that was run")
     detection = score_detections(truth, run)
     truth_steps = {id(im): k for k, im in enumerate(truth.steps, start=1)}
     step_map: dict[int, int] = {}

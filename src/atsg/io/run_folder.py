@@ -23,10 +23,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from ..catalog import Catalog
-from ..errors import AtsgError, FileFormatError
+from ..errors import AtsgError, FileFormatError, InputError
+from ..limits import GRAPH_BYTES, IMAGE_BYTES
 from ..model import ImageKind, Manual
 from .detections import read_detections
 from .files import check_schema, read_json
+from .guard import file_name
+from .inputs import read_bytes
 
 if TYPE_CHECKING:  # plan.json's reader lives with the planner
     from ..plan.timeline import Plan
@@ -47,13 +50,14 @@ _PICTURES = (".png", ".jpg", ".jpeg")
 
 
 def image_file(name: str) -> str:
-    """Return the path, inside the run folder, of instruction image ``name``'s PNG."""
-    return f"{IMAGES_DIR}/{name}.png"
+    """Return the path, inside the run folder, of instruction image ``name``'s PNG (an image's name comes
+    from a file or a manifest: :func:`atsg.io.guard.file_name` makes it a safe file name)."""
+    return f"{IMAGES_DIR}/{file_name(name, '.png')}"
 
 
 def overlay_file(name: str) -> str:
     """Return the path, inside the run folder, of image ``name``'s overlay PNG."""
-    return f"{OVERLAYS_DIR}/{name}.png"
+    return f"{OVERLAYS_DIR}/{file_name(name, '.png')}"
 
 
 # --- images.json ----------------------------------------------------------------------------------
@@ -117,7 +121,7 @@ def _read(folder: Path, name: str, parse: Callable[[Any], _T]) -> _T:
     """Return ``parse`` of ``folder/name``'s JSON; every fault is raised naming the file."""
     path = folder / name
     try:
-        return parse(read_json(path))
+        return parse(read_json(path, cap=GRAPH_BYTES))
     except AtsgError as exc:
         raise exc.with_path(path) from None
 
@@ -199,11 +203,20 @@ def find_images(folder: Path, names: list[str]) -> dict[str, bytes]:
     for p in files:
         by_key.setdefault(p.name, p)
         by_key.setdefault(p.stem, p)
-    found = {n: by_key.get(n) or by_key.get(Path(n).stem) for n in names}
+    found = {n: by_key.get(n) or by_key.get(Path(n).stem) or by_key.get(_file_stem(n) or n) for n in names}
     pairs = {n: p for n, p in found.items() if p is not None}
     if not pairs and len(files) == len(names):
         pairs = dict(zip(names, files, strict=True))
-    return {n: p.read_bytes() for n, p in pairs.items()}
+    # The report is meant to be shared: a picture that links out of the run folder is not embedded.
+    return {n: read_bytes(p, IMAGE_BYTES, folder.parent, "run folder's image") for n, p in pairs.items()}
+
+
+def _file_stem(name: str) -> str | None:
+    """Return the stem of the file ``atsg run`` writes image ``name`` to (see :func:`image_file`)."""
+    try:
+        return file_name(name)
+    except InputError:
+        return None
 
 
 # --- run.json -------------------------------------------------------------------------------------

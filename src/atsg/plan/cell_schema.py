@@ -7,7 +7,9 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-Seconds = Annotated[float, Field(ge=0)]
+from ..limits import DURATION_S
+
+Seconds = Annotated[float, Field(ge=0, le=DURATION_S, allow_inf_nan=False)]
 
 
 class _Arm(BaseModel):

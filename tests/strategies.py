@@ -157,6 +157,9 @@ def detection_documents(draw: st.DrawFn, catalog: Catalog, unknown: bool = False
             image["kind"] = draw(st.sampled_from(("step", "parts")))
         if draw(st.booleans()):
             image["image"] = draw(st.sampled_from(("p1", "step 2", "x")))
+        for key, low in (("repeat", 1), ("step", 0), ("page", 1)):
+            if draw(st.integers(0, 3)) == 0:
+                image[key] = draw(st.integers(low, low + 3))
         images.append(image)
     return {"images": images}
 
@@ -209,6 +212,9 @@ _BOXES = st.sampled_from((
     [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 0.0], [0.0, 0.0, True, 1.0], [0.0, 0.0, float("nan"), 1.0],
     [0.0, 0.0, float("inf"), 1.0], [0.0, 0.0, "1", 1.0])).map(copy.copy)  # each its own: it may be changed
 _ODD_BOXES = st.one_of(_BOXES, _BOXES, _ODD)
+# ... and where an image's repeat, step or page goes: at their bounds (0 is a step but not a repeat or a
+# page), or an int only to Python.
+_ODD_INTS = st.one_of(st.sampled_from((0, 1, 2, -1, 2.0, True, None, "2")), _ODD)
 
 
 def _containers(value: Any) -> list[Any]:
@@ -240,10 +246,16 @@ def mangled_documents(draw: st.DrawFn, catalog: Catalog) -> Any:
             key = draw(st.sampled_from(("label", "score", "box", "extra")))
             det[key] = draw(_ODD_BOXES if key == "box" else _ODD_SCORES if key == "score" else _ODD)
             continue
+        images = [im for im in _containers(doc) if isinstance(im, dict) and "detections" in im]
+        if images and draw(st.integers(0, 3)) == 0:  # an image's own numbers, which the format bounds
+            draw(st.sampled_from(images))[draw(st.sampled_from(("repeat", "step", "page")))] = draw(_ODD_INTS)
+            continue
         node = draw(st.sampled_from(_containers(doc)))
         if isinstance(node, dict):
-            key = draw(st.sampled_from([*node, "score", "box", "label", "kind", "image", "extra"]))
-            node[key] = draw(_ODD_BOXES if key == "box" else _ODD)
+            key = draw(st.sampled_from([*node, "score", "box", "label", "kind", "image", "repeat", "step", "page",
+                                        "extra"]))
+            node[key] = draw(_ODD_BOXES if key == "box" else _ODD_INTS if key in ("repeat", "step", "page")
+                             else _ODD)
         elif node:
             node[draw(st.integers(0, len(node) - 1))] = draw(_ODD)
     return doc

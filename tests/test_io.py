@@ -4,16 +4,24 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import jsonschema
 import orjson
 import pytest
 
+from atsg.catalog import Catalog
 from atsg.errors import FileFormatError
 from atsg.io import atsg_json
+from atsg.io import detections as detections_io
+from atsg.io.catalog import read_catalog
 from atsg.io.detections import dump_detections, parse_detections, read_detections
 from atsg.io.files import AtomicDir, read_json, write_as_made
+from atsg.method import build
+from atsg.model import Manual
+from tests import handmade
 from tests.corpus import CORPUS, built, load
 
 
@@ -117,3 +125,65 @@ def test_a_large_atsg_json_in_pieces_is_the_same_document(monkeypatch: pytest.Mo
     assert len(pieces) > 20 and b"".join(pieces) == whole == atsg_json.encode(graph)
     write_as_made(tmp_path / "o", [{"atsg.json": iter(pieces)}])
     assert atsg_json.read(tmp_path / "o/atsg.json") == graph
+
+
+# --- an image's repeat, printed step and page -------------------------------------------------------
+
+
+def _repeated_cabinet() -> tuple[Catalog, Manual]:
+    c = handmade.catalog()
+    m = handmade.manual("side top side", "shelf screw screw")
+    steps = (replace(m.images[0], step=1, page=3), replace(m.images[1], repeat=2, step=2, page=3))
+    return c, Manual(steps)
+
+
+def test_an_image_keeps_its_repeat_step_and_page_through_the_detections_file(tmp_path: Path) -> None:
+    catalog, manual = _repeated_cabinet()
+    value = dump_detections(manual)
+    assert [{k: im.get(k) for k in ("repeat", "step", "page")} for im in value["images"]] == [
+        {"repeat": None, "step": 1, "page": 3}, {"repeat": 2, "step": 2, "page": 3}]
+    path = tmp_path / "d.json"
+    path.write_text(json.dumps(value))
+    assert read_detections(path, catalog).images == manual.images
+    assert detections_io._by_models(value, catalog) == manual  # the slow reader too, not only the fast one
+
+
+@pytest.mark.parametrize("image", [{"repeat": 0}, {"repeat": 2.0}, {"repeat": True}, {"step": -1},
+                                   {"step": "4"}, {"page": 0}, {"page": None, "repeat": None}])
+def test_a_bad_repeat_step_or_page_is_a_format_error(image: dict[str, Any]) -> None:
+    doc = {"images": [{"detections": ["side"], **image}]}
+    assert detections_io._well_formed(doc, handmade.catalog()) is None
+    with pytest.raises(FileFormatError, match=r"images\.0\.(repeat|step|page)"):
+        parse_detections(doc, handmade.catalog())
+
+
+def test_a_detections_file_without_them_is_written_as_before() -> None:
+    # The bundled truth was written before images had a repeat, step or page: reading and writing it
+    # again gives the same bytes.
+    path = Path(__file__).parents[1] / "examples/office-chair-manual/truth-detections.json"
+    catalog = read_catalog(path.with_name("catalog.yaml"))
+    again = json.dumps(dump_detections(read_detections(path, catalog)) | {"source": json.loads(
+        path.read_text())["source"]}, indent=1) + "\n"
+    assert again == path.read_text()
+
+
+def test_atsg_json_carries_repeat_and_step_only_when_given(tmp_path: Path) -> None:
+    catalog, manual = _repeated_cabinet()
+    graph = build(catalog, manual)
+    data = atsg_json.dump(graph)
+    jsonschema.Draft202012Validator(atsg_json.schema()).validate(data)
+    assert [(im.get("repeat"), im.get("step")) for im in data["images"]] == [(None, 1), (2, 2)]
+    (tmp_path / "atsg.json").write_bytes(atsg_json.encode(graph))
+    assert atsg_json.read(tmp_path / "atsg.json") == graph
+    plain = atsg_json.dump(built("office-chair"))
+    assert [list(im) for im in plain["images"]] == [["image", "name", "detections", "below_min_score"]] * 6
+
+
+def test_the_schema_knows_the_repeated_origin_and_no_repeat_of_one() -> None:
+    data = atsg_json.dump(built("office-chair"))
+    data["units"][0]["origin"] = "repeated"
+    validator = jsonschema.Draft202012Validator(atsg_json.schema())
+    validator.validate(data)
+    data["images"][0]["repeat"] = 1  # written only when 2 or more
+    with pytest.raises(jsonschema.ValidationError):
+        validator.validate(data)

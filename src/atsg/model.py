@@ -42,6 +42,7 @@ class UnitOrigin(StrEnum):
     DETECTED = "detected"
     REGROUPED = "regrouped"
     COUNT_ADDED = "count-added"
+    REPEATED = "repeated"  # a copy of a repeated step's units ("2x"; spec, "Repeated steps")
 
 
 class NodeKind(StrEnum):
@@ -79,11 +80,18 @@ class Detection:
 
 @dataclass(frozen=True, slots=True)
 class Image:
-    """One image of the manual; only ``kind == "step"`` images take part in the method."""
+    """One image of the manual; only ``kind == "step"`` images take part in the method.
+
+    ``repeat`` is how many times the manual says to do the step ("2x" beside it; spec, "Repeated
+    steps"); ``step`` and ``page`` are its printed step number and its page, kept for display only.
+    """
 
     name: str
     detections: tuple[Detection, ...] = ()
     kind: str = "step"
+    repeat: int = 1
+    step: int | None = None
+    page: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,7 +112,8 @@ class Manual:
             return self
         return Manual(
             tuple(
-                Image(im.name, tuple(d for d in im.detections if d.score >= min_score), im.kind)
+                Image(im.name, tuple(d for d in im.detections if d.score >= min_score), im.kind, im.repeat,
+                      im.step, im.page)
                 for im in self.images
             ),
             self.source,
@@ -140,12 +149,15 @@ class DetectionRecord:
 
 @dataclass(frozen=True, slots=True)
 class ImageRecord:
-    """One instruction image: its name, its detections' fates, and how many fell below ``min_score``."""
+    """One instruction image: its name, its detections' fates, how many fell below ``min_score``, and
+    the image's ``repeat`` and printed ``step`` as read (see :class:`Image`)."""
 
     image: int
     name: str
     detections: tuple[DetectionRecord, ...]
     below_min_score: int = 0
+    repeat: int = 1
+    step: int | None = None
 
 
 @dataclass(frozen=True, slots=True)

@@ -85,6 +85,21 @@ def _nodes(nodes: tuple[Node, ...]) -> list[dict[str, Any]]:
     return out
 
 
+def _images(records: tuple[ImageRecord, ...]) -> list[dict[str, Any]]:
+    # An image's ``repeat`` and ``step`` are written only when given, so that the atsg.json of a manual
+    # without them is what it always was; the detections stay frozen values for orjson.
+    out: list[dict[str, Any]] = []
+    for r in records:
+        d: dict[str, Any] = {"image": r.image, "name": r.name, "detections": r.detections,
+                             "below_min_score": r.below_min_score}
+        if r.repeat != 1:
+            d["repeat"] = r.repeat
+        if r.step is not None:
+            d["step"] = r.step
+        out.append(d)
+    return out
+
+
 def _head(graph: Atsg) -> dict[str, Any]:
     """Return the document's small fields, in order; the large arrays (``_ARRAYS``) follow them."""
     return {
@@ -102,12 +117,13 @@ def _head(graph: Atsg) -> dict[str, Any]:
 # takes. Where a model value's fields are exactly its JSON object's keys (units, corrections, images and
 # their detections, instances, edges) that is the frozen values themselves, which orjson writes in Rust
 # (dataclass fields in order, enums by value, tuples as arrays): making a dict for each first cost more
-# than encoding the whole file. Nodes have optional keys and parts as an object, so they become dicts.
+# than encoding the whole file. Nodes have optional keys and parts as an object, so they become dicts;
+# so do images (a dict per image, its detections left as they are), for their optional keys.
 _Convert = Callable[[tuple[Any, ...]], Any]
 _ARRAYS: tuple[tuple[str, Callable[[Atsg], tuple[Any, ...]], _Convert | None], ...] = (
     ("units", attrgetter("units"), None),
     ("corrections", attrgetter("corrections"), None),
-    ("images", attrgetter("images"), None),
+    ("images", attrgetter("images"), _images),
     ("instances", attrgetter("instances"), None),
     ("nodes", attrgetter("nodes"), _nodes),
     ("edges", attrgetter("edges"), None),
@@ -221,7 +237,8 @@ def load(data: Any) -> Atsg:
             images=tuple(ImageRecord(im["image"], im["name"], tuple(
                 new_record(d["position"], d["label"], d["score"],
                                 None if d["box"] is None else tuple(d["box"]), Fate(d["fate"]), d["instance"])
-                for d in im["detections"]), im["below_min_score"]) for im in data["images"]),
+                for d in im["detections"]), im["below_min_score"], im.get("repeat", 1), im.get("step"))
+                for im in data["images"]),
             stats=Stats(rows, Totals(*(stats["entire"][k] for k in _TOTALS))),
             final=None if final is None else Final(final["main"], counts(final["parts"])),
             corrections=tuple(Correction(CorrectionKind(c["kind"]), c["type"], c["image"], c["instance"],

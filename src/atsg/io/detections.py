@@ -4,6 +4,8 @@
      "images": [
        {"image": "page-3-step-1",                      optional name
         "kind": "step",                                "step" (default) or "parts" (skipped)
+        "repeat": 2, "step": 4, "page": 3,             optional: "2x" beside the step (default 1), the
+                                                       printed step number, the page (display only)
         "detections": ["seat", {"label": "screw", "score": 0.91, "box": [x1, y1, x2, y2]}]}]}
 
 A bare string is a detection with score 1.0 and no box. Labels are catalog types or aliases.
@@ -41,6 +43,9 @@ class _Image(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
     image: str | None = None
     kind: Literal["step", "parts"] = "step"
+    repeat: Annotated[int, Field(ge=1)] = 1
+    step: Annotated[int, Field(ge=0)] | None = None
+    page: Annotated[int, Field(ge=1)] | None = None
     detections: list[_Det] = []
 
     @field_validator("detections", mode="before")
@@ -71,6 +76,11 @@ def _number(x: object) -> bool:
     return t is float or t is int  # exactly: a bool is an int to Python but not a number to the format
 
 
+def _at_least(x: object, low: int) -> bool:
+    """Whether ``x`` is exactly an int (not a bool, not 2.0) of at least ``low``, as the models take it."""
+    return type(x) is int and x >= low
+
+
 def _well_formed(data: object, catalog: Catalog) -> Manual | None:
     """Return the :class:`Manual` of a document that is plainly well formed, in one pass; ``None`` for
     anything else, which the models of :func:`parse_detections` then judge and word.
@@ -95,6 +105,10 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
         if (name is not None and type(name) is not str) or type(kind) is not str or kind not in _KINDS \
                 or type(raw) is not list:
             return None
+        repeat, step, page = im.get("repeat", 1), im.get("step"), im.get("page")
+        if not _at_least(repeat, 1) or (step is not None and not _at_least(step, 0)) \
+                or (page is not None and not _at_least(page, 1)):
+            return None
         dets: list[Detection] = []
         for d in raw:
             label: object
@@ -118,7 +132,7 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
             if type_ is None:  # unknown or empty: the models and the catalog say which, and where
                 return None
             dets.append(new_detection(type_, score, box))
-        images.append(Image(name or f"image-{i + 1}", tuple(dets), kind))
+        images.append(Image(name or f"image-{i + 1}", tuple(dets), kind, repeat, step, page))
     return Manual(tuple(images), source)
 
 
@@ -148,7 +162,7 @@ def _by_models(data: object, catalog: Catalog) -> Manual:
                     raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
             box = None if d.box is None else (d.box[0], d.box[1], d.box[2], d.box[3])
             dets.append(new_detection(name, d.score, box))
-        images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind))
+        images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind, im.repeat, im.step, im.page))
     return Manual(tuple(images), raw.source)
 
 
@@ -172,8 +186,16 @@ def dump_detections(manual: Manual) -> dict[str, Any]:
             out["box"] = list(d.box)
         return out
 
-    return {
-        "source": manual.source,
-        "images": [{"image": im.name, "kind": im.kind, "detections": [det(d) for d in im.detections]}
-                   for im in manual.images],
-    }
+    def image(im: Image) -> dict[str, Any]:
+        out: dict[str, Any] = {"image": im.name, "kind": im.kind}
+        # Written only when given, so that a file without them is written as it always was.
+        if im.repeat != 1:
+            out["repeat"] = im.repeat
+        if im.step is not None:
+            out["step"] = im.step
+        if im.page is not None:
+            out["page"] = im.page
+        out["detections"] = [det(d) for d in im.detections]
+        return out
+
+    return {"source": manual.source, "images": [image(im) for im in manual.images]}

@@ -40,7 +40,8 @@ def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -
         moved = expand(live, units, facts, i, seen)
         present = tuple((a.root, seen.main_position.get(a.root, -1)) for a, _ in seen.present)
         traces.append(ImageTrace(i, present, tuple(seen.incorporated), tuple(moved)))
-        records.append(ImageRecord(i, img.name, tuple(seen.records), below[i - 1] if below else 0))
+        records.append(ImageRecord(i, img.name, tuple(seen.records), below[i - 1] if below else 0, img.repeat,
+                                   img.step))
     return Pass1(
         tuple(units.flat()),
         tuple(instances),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from atsg.catalog import Catalog, parse_catalog
@@ -38,3 +39,10 @@ def manual(*images: str | list[str]) -> Manual:
         names = labels.split() if isinstance(labels, str) else labels
         out.append(Image(f"step-{i + 1}", tuple(Detection(n) for n in names)))
     return Manual(tuple(out))
+
+
+def repeated(m: Manual, **repeats: int) -> Manual:
+    """Return ``m`` with images marked "Nx": ``repeated(m, step_2=2)`` does image step-2 twice."""
+    marks = {name.replace("_", "-"): n for name, n in repeats.items()}
+    assert marks.keys() <= {im.name for im in m.images}, marks
+    return Manual(tuple(replace(im, repeat=marks.get(im.name, 1)) for im in m.images), m.source)

@@ -131,7 +131,7 @@ def manuals(draw: st.DrawFn, catalog: Catalog, max_images: int = 7, max_detectio
     for i in range(draw(st.integers(0, max_images)) or draw(st.integers(0, max_images))):
         kind = draw(st.sampled_from(("step", "step", "step", "step", "parts")))
         dets = draw(st.lists(detections(catalog.names), max_size=max_detections))
-        images.append(Image(f"image-{i + 1}", tuple(dets), kind))
+        images.append(Image(f"image-{i + 1}", tuple(dets), kind, draw(st.sampled_from((1, 1, 1, 1, 2, 3)))))
     return Manual(tuple(images), draw(st.sampled_from(("", "random"))))
 
 

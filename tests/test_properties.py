@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from collections import Counter
 from functools import cache
 from typing import Any
@@ -30,6 +31,7 @@ from atsg.io.detections import dump_detections, parse_detections
 from atsg.method.pass1 import read_images
 from atsg.model import Atsg, CorrectionKind, Fate, Manual, NodeKind, Unit, UnitOrigin, counts, total
 
+from .repeated_manuals import RepeatedManual, repeated_manuals
 from .strategies import catalog_dicts, catalogs, detection_documents, mangled_documents, manuals, min_scores, noisy
 from .true_manuals import TrueManual, true_manuals
 
@@ -138,25 +140,45 @@ def check_reading(g: Atsg, manual: Manual, min_score: float) -> None:
         assert [d.position for d in record.detections] == list(range(len(kept)))
 
 
+def copy_numbers(units: tuple[Unit, ...]) -> list[int]:
+    """Which copy of its image's step each unit belongs to: k for "copy k of N" (a repeated step), 1 for
+    the image as drawn, and a count-added unit that of the unit it follows."""
+    out: list[int] = []
+    for u in units:
+        if u.origin is UnitOrigin.REPEATED:
+            found = re.match(r"copy (\d+) of (\d+) of image (\d+)", u.provenance)
+            assert found is not None and int(found[3]) == u.image, u
+            out.append(int(found[1]))
+        else:
+            out.append(out[-1] if u.origin is UnitOrigin.COUNT_ADDED and out else 1)
+    return out
+
+
 def check_units(g: Atsg, catalog: Catalog) -> None:
-    """Units run in image order; each image's units form one chain on one main; motions and hands come
+    """Units run in image order; each image's units form one chain on one main (each copy of a repeated
+    step its own chain); motions and hands come
     from the catalog; detected units join bodies by rank, high to low, then fasteners; every count-added
     unit follows the last unit joining its type, or ends the product when none does."""
     inst = {s.id: s for s in g.instances}
     images = [u.image for u in g.units]
     assert images == sorted(images), "execution order is image order"
     names = {n.id: n.name for n in g.nodes}
+    copies = copy_numbers(g.units)
     for k, u in enumerate(g.units):
         assert u.motion == catalog.motion(u.main, u.part)
         assert u.hand == names[u.hand_node] == catalog[u.part].hand
         assert names[u.holding_node] == catalog[inst[u.main_root].type].hand
         assert (u.main, u.part) == (inst[u.main_root].type, inst[u.part_root].type)
         assert (u.origin is UnitOrigin.COUNT_ADDED) == (inst[u.part_root].origin is UnitOrigin.COUNT_ADDED)
-        if k and g.units[k - 1].image == u.image:
+        if u.origin is UnitOrigin.REPEATED:
+            assert UnitOrigin.REPEATED in (inst[u.main_root].origin, inst[u.part_root].origin), u
+            assert u.provenance.startswith(f"copy {copies[k]} of "), u
+        if k and g.units[k - 1].image == u.image and copies[k - 1] == copies[k]:
             prev = g.units[k - 1]
             assert u.main_root == prev.main_root and u.main_input == prev.output, (prev, u)
-    for i in sorted(set(images)):
-        read = [u for u in g.units if u.image == i and u.origin is not UnitOrigin.COUNT_ADDED]
+    for i, c in sorted(set(zip(images, copies, strict=True))):
+        read = [u for u, n in zip(g.units, copies, strict=True)
+                if u.image == i and n == c and u.origin is not UnitOrigin.COUNT_ADDED]
         kinds = [catalog[u.part].is_fastener for u in read]
         assert kinds == sorted(kinds), f"image {i}: body parts join before fasteners"
         ranks = [catalog[u.part].rank for u in read if not catalog[u.part].is_fastener]
@@ -336,6 +358,30 @@ def test_true_manuals_converge_to_their_parts(truth: TrueManual) -> None:
     assert not any(c.kind is CorrectionKind.DROPPED for c in g.corrections), g.warnings
     if truth.clean:
         assert not _count_fixes(g) and not g.warnings, (g.corrections, truth.steps)
+
+
+@THOROUGH
+@given(repeated_manuals())
+def test_repeated_steps_still_converge_to_the_catalog_parts(truth: RepeatedManual) -> None:
+    """A product whose steps are marked "Nx" (cases a, b, c) is one tree ending in one product that holds
+    every catalog part exactly its count after pass 2; without planted faults nothing is corrected."""
+    g = atsg.build(truth.catalog, truth.manual)
+    assert g.consistent, (g.warnings, truth.manual)
+    check_any(g, truth.catalog, truth.manual, 0.0)
+    check_tree(g, truth.catalog)
+    check_added(g)
+    check_removal_order(g, {u.main_root for u in read_images(truth.catalog, truth.manual).joins})
+    repeats = sum(u.origin is UnitOrigin.REPEATED for u in g.units)
+    assert repeats >= sum((im.repeat - 1) for im in truth.manual.images), "every mark made copies"
+    if not truth.faults:
+        assert not g.corrections, g.corrections
+        # Each of the N sub-assemblies was built alike, and each took the case-b step once.
+        held: dict[int, Counter[str]] = {}
+        for u in g.units:
+            if u.main == "frame":
+                held.setdefault(u.main_root, Counter())[u.part] += 1
+        assert len(held) == truth.manual.images[0].repeat
+        assert len({tuple(sorted(c.items())) for c in held.values()}) == 1, held
 
 
 @QUICK

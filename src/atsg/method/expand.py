@@ -7,8 +7,9 @@ from .presence import Seen
 from .state import Assembly, Join, Live, TypeFacts, Units, new_join
 
 
-def _join(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
+def make_unit(live: Live, units: Units, image: int, main: Assembly, part: Assembly, origin: UnitOrigin,
           note: str) -> Join:
+    """Return the unit in which ``main`` takes ``part`` (numbered next), and join them in ``live``."""
     units.seq += 1  # the new unit's number (see Units.seq)
     join = new_join(units.seq, image, main.root, part.root, main.type, part.type, origin, note)
     live.join(main, part)
@@ -26,7 +27,7 @@ def expand(live: Live, units: Units, facts: TypeFacts, image: int, seen: Seen) -
         target = live.last_changed
         if target is not None:
             for asm, pos in new_fasteners:
-                units.append(_join(live, units, image, target, asm, UnitOrigin.DETECTED,
+                units.append(make_unit(live, units, image, target, asm, UnitOrigin.DETECTED,
                                    f"{asm.type} (image {image}, detection {pos + 1}) fastens the "
                                    f"{target.type} assembly that was just built"))
         return []
@@ -62,11 +63,11 @@ def expand(live: Live, units: Units, facts: TypeFacts, image: int, seen: Seen) -
     for asm, pos in body + fasteners:
         where = regroup.get(asm.root)
         if where is None:
-            units.append(_join(live, units, image, main, asm, UnitOrigin.DETECTED,
+            units.append(make_unit(live, units, image, main, asm, UnitOrigin.DETECTED,
                                f"{asm.type} (image {image}, detection {pos + 1}) joined onto {main.type}"))
             continue
         anchor = anchors.get(asm.type, where)
-        join = _join(live, units, anchor.image, main, asm, UnitOrigin.REGROUPED,
+        join = make_unit(live, units, anchor.image, main, asm, UnitOrigin.REGROUPED,
                      f"{asm.type} detected as new in image {image} (detection {pos + 1}) beside a first "
                      f"joining of another type: drawn late, so moved after the last {asm.type} unit on "
                      f"{main.type} (image {anchor.image})")

@@ -8,6 +8,7 @@ from ..catalog import Catalog
 from ..model import ImageRecord, Instance, Manual
 from .expand import expand
 from .presence import see
+from .repeat import others_of, repeat
 from .state import ImageTrace, Join, Live, TypeFacts, Units
 
 
@@ -37,7 +38,12 @@ def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -
     records: list[ImageRecord] = []
     for i, img in enumerate(manual.steps, start=1):
         seen = see(live, facts, i, img.detections, instances)
-        moved = expand(live, units, facts, i, seen)
+        if img.repeat > 1:  # "Nx": read once, then done again (spec, "Repeated steps")
+            others, order, inserted = others_of(live, seen, img.repeat), len(units.order), len(units.inserted)
+            moved = expand(live, units, facts, i, seen)
+            repeat(live, units, instances, i, img.repeat, seen, units.made_since(order, inserted), others)
+        else:
+            moved = expand(live, units, facts, i, seen)
         present = tuple((a.root, seen.main_position.get(a.root, -1)) for a, _ in seen.present)
         traces.append(ImageTrace(i, present, tuple(seen.incorporated), tuple(moved)))
         records.append(ImageRecord(i, img.name, tuple(seen.records), below[i - 1] if below else 0, img.repeat,

@@ -73,6 +73,9 @@ class _Holdings:
 def _leaf_note(inst: Instance) -> str:
     if inst.origin is UnitOrigin.COUNT_ADDED:
         return "added by the count check"
+    if inst.origin is UnitOrigin.REPEATED:
+        return (f"a copy of detection {inst.position + 1} of image {inst.image} (score {inst.score:g}): "
+                "the image's step is done more than once")
     return f"detected in image {inst.image} (detection {inst.position + 1}, score {inst.score:g})"
 
 

@@ -152,6 +152,7 @@ class Units:
         self.after: dict[int, Join] = {}
         self.last_of: dict[tuple[int, str], Join] = {}  # (main root, joined type) -> last such unit
         self.seq = 0  # the last unit's number: units are numbered 1, 2, ... as they are made
+        self.inserted: list[Join] = []  # the units inserted after another, in the order they were made
 
     def append(self, join: Join) -> None:
         self.order.append(join)
@@ -160,9 +161,15 @@ class Units:
     def insert_after(self, anchor: Join, join: Join) -> None:
         assert anchor.seq not in self.after, "a regroup anchor is the last unit of its type"
         self.after[anchor.seq] = join
+        self.inserted.append(join)
         key = (join.main_root, join.part)
         if self.last_of.get(key) is anchor:
             self.last_of[key] = join
+
+    def made_since(self, order: int, inserted: int) -> list[Join]:
+        """Return the units made since ``order`` and ``inserted`` were the lengths of those lists, in the
+        order they were made."""
+        return sorted(self.order[order:] + self.inserted[inserted:], key=lambda j: j.seq)
 
     def flat(self) -> list[Join]:
         """Return every unit in execution order."""

@@ -30,7 +30,7 @@ from atsg.synth.writer import bundled_products, manual_files, read_product
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "examples" / "office-chair-manual"
-PRODUCTS = ("office-chair", "stool", "bookshelf")
+PRODUCTS = ("office-chair", "stool", "bookshelf", "trestle-stool")
 
 
 @cache
@@ -159,6 +159,26 @@ def test_truth_detections_build_the_true_units(name: str) -> None:
     assert units_built(m) == m.units
     again = parse_detections(truth_detections(m), m.catalog)
     assert again == truth_manual(m)
+
+
+def test_a_repeated_step_is_played_as_the_method_reads_its_mark() -> None:
+    pl = play(read_product("trestle-stool"))
+    assert [sc.repeat for sc in pl.steps] == [2, 2, 1, 2, 1]
+    # (a) a side frame built twice; (b) a brace on each; (c) glides on one side, then the other.
+    assert [u[2] for u in pl.steps[0].units] == ["leg", "leg", "screw", "screw"] * 2
+    assert [u[2] for u in pl.steps[1].units] == ["brace", "dowel", "dowel"] * 2
+    assert [u[2] for u in pl.steps[3].units] == ["glide"] * 4
+    assert {p.name: p.count for p in pl.catalog.parts} == {
+        "seat": 1, "rail": 2, "leg": 4, "brace": 2, "screw": 4, "dowel": 4, "bolt": 4, "glide": 4}
+    # Drawn once: the step shows one copy's new parts.
+    assert sum(1 for s in pl.steps[0].shown if s.type == "leg") == 2
+
+
+def test_a_repeated_step_that_joins_an_assembly_is_refused() -> None:
+    data = copy.deepcopy(raw("trestle-stool"))
+    data["steps"][2]["repeat"] = 2
+    with pytest.raises(ProductError, match=r"steps\.2\.repeat: a repeated step joins new parts only"):
+        play(parse_product(data))
 
 
 def test_the_office_chair_is_the_papers_manual() -> None:

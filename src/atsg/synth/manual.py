@@ -36,6 +36,9 @@ class Placed:
     region: tuple[int, int, int, int]
     kind: str  # "parts" or "step"
     objects: tuple[Obj, ...]
+    repeat: int = 1  # "Nx" beside the step
+    step: int | None = None  # the printed step number, where the layout records it
+    name: str = ""  # the image's name, where the layout gives one (else parts / step-N)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -184,7 +187,7 @@ def synthesize(product: Product, *, seed: int = 0, dpi: int = 150) -> SynthManua
         region = (x0 + ink[0], y0 + ink[1], x0 + ink[2], y0 + ink[3])
         objs = tuple(Obj(o.label, (o.box[0] - ink[0], o.box[1] - ink[1], o.box[2] - ink[0], o.box[3] - ink[1]),
                          o.visible, o.inset, o.mounted) for o in d.objects)
-        placed.append(Placed(len(pages), region, "step", tuple(_clip(o, region) for o in objs)))
+        placed.append(Placed(len(pages), region, "step", tuple(_clip(o, region) for o in objs), pl.steps[i].repeat))
     for n, pg in enumerate(pages):
         ImageDraw.Draw(pg).text((pw / 2, ph - my / 2), str(n + 1), fill=0, font=overlay.font(round(18 * k)),
                                 anchor="mm")

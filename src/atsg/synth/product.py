@@ -22,10 +22,12 @@
         focus: [seat_plate]                  # fit the view to these parts (the rest may leave the picture)
         jitter: [10, 5]                      # random change of azimuth and elevation (degrees), by seed
         turn: false                          # a "turn it over" arrow
+        repeat: 2                            # "2x": the step is done twice, drawn once (see scene.play)
 
 A shape is a list of primitives (see :mod:`atsg.synth.shapes`), each with ``at``, ``rot`` and ``tone``.
 ``count`` may be given per part; it must then equal the number of instances the steps use. ``scale``
-draws a part larger than its size (as manuals enlarge small hardware); ``view`` is its parts-list view.
+draws a part larger than its size (as manuals enlarge small hardware); ``view`` is its parts-list view;
+``article`` is its 6-digit article number (the ``ikea`` layout prints it; else it draws one by seed).
 :func:`parse_product` validates and returns a frozen :class:`Product`; errors are one line naming the key.
 """
 
@@ -66,6 +68,7 @@ class PartSpec:
     aliases: tuple[str, ...] = ()
     view: tuple[float, float] | None = None  # the parts list's view of it (azimuth, elevation)
     scale: float = 1.0  # drawn this much larger than its size (manuals enlarge small hardware)
+    article: str | None = None  # its 6-digit article number, as flat-pack manuals print it
 
     @property
     def is_fastener(self) -> bool:
@@ -111,6 +114,7 @@ class Step:
     turn: bool = False
     focus: tuple[str, ...] = ()
     jitter: tuple[float, float] = (10.0, 5.0)
+    repeat: int = 1
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,6 +144,7 @@ class _Part(_Strict):
     aliases: list[str] = []
     view: tuple[float, float] | None = None
     scale: float = Field(default=1.0, gt=0.0, le=10.0)
+    article: str | None = Field(default=None, pattern=r"^[0-9]{6}$")
     shape: list[dict[str, Any]] = Field(min_length=1)
 
 
@@ -181,6 +186,7 @@ class _Step(_Strict):
     turn: bool = False
     focus: list[str] = []
     jitter: tuple[float, float] = (10.0, 5.0)
+    repeat: int = Field(default=1, ge=1, le=9)
 
 
 class _Product(_Strict):
@@ -253,7 +259,8 @@ def parse_product(data: object) -> Product:
         if name == "*":
             raise ProductError("parts.*: '*' is reserved for action rules and cannot name a part type")
         shape = tuple(_primitive(s, ("parts", name, "shape", i)) for i, s in enumerate(p.shape))
-        parts[name] = PartSpec(name, p.role, p.rank, p.hand, shape, p.count, tuple(p.aliases), p.view, p.scale)
+        parts[name] = PartSpec(name, p.role, p.rank, p.hand, shape, p.count, tuple(p.aliases), p.view, p.scale,
+                               p.article)
     actions: list[tuple[str, str, str]] = []
     for i, rule in enumerate(raw.actions):
         if set(rule) != {"main", "part", "motion"}:
@@ -283,5 +290,5 @@ def parse_product(data: object) -> Product:
             at = tuple(it.at) if isinstance(it.at, list) else (it.at,)
             items.append(Item(it.part, it.assembly, at, it.rot, it.explode, _ring(it.ring), it.backoff))
         steps.append(Step(s.main, s.pose, s.view, tuple(items), s.inset, s.tighten, s.turn, tuple(s.focus),
-                          s.jitter))
+                          s.jitter, s.repeat))
     return Product(raw.product, parts, tuple(actions), tuple(steps), raw.regroup, raw.steps_per_page)

@@ -10,7 +10,7 @@ It is also where a product that cannot be assembled as written is refused, namin
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,6 +67,7 @@ class StepScene:
     jitter: tuple[float, float]
     focus: tuple[str, ...] = ()
     turn_over: bool = False
+    repeat: int = 1  # "Nx": done this many times, drawn once; ``units`` holds every copy's units
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -136,6 +137,43 @@ def _catalog(product: Product, counts: Mapping[str, int]) -> Catalog:
         raise ProductError(exc.message) from None
 
 
+def _copies(n: int, fresh: bool, main: _Assembly, live: list[_Assembly],
+            joins: list[tuple[tuple[bool, int], int, str, list[_Member], _Assembly | None]],
+            new: Callable[[str], int], where: str, joins_assembly: bool) -> list[Unit]:
+    """Do a step marked "``n``x" again ``n - 1`` times, as the method reads the mark (spec, "Repeated
+    steps"), and return the copies' units in order. ``joins`` are the step's inputs as drawn once.
+
+    (a) a main new in this step: the sub-assembly is built again, each copy an assembly of its own (live,
+    the last copy most recent); (b) a main of which ``n`` assemblies are live: the step is done on each of
+    the ``n - 1`` most recent others; (c) otherwise the parts join the same main again, each copy turned
+    by a further 360/n degrees about its z axis ("the other side").
+    """
+    if joins_assembly:
+        raise ProductError(f"{where}.repeat: a repeated step joins new parts only (no 'assembly' entry)")
+    order = sorted(range(len(joins)), key=lambda j: (not joins[j][0][0], -joins[j][0][1] if joins[j][0][0]
+                                                     else 0, j))
+    same = [a for a in reversed(live) if a.type == main.type and a is not main]
+    units: list[Unit] = []
+    for k in range(2, n + 1):
+        turn = np.eye(4)
+        if fresh:
+            target = _Assembly([_Member(new(main.type), main.type, np.eye(4))])
+            live.append(target)
+        elif len(same) >= n - 1:
+            target = same[k - 2]
+            live.remove(target)
+            live.append(target)
+        else:
+            target = main
+            turn = pose(rot=(0.0, 0.0, 360.0 * (k - 1) / n))
+        for j in order:
+            _, _, kind, members, _ = joins[j]
+            target.members.extend(_Member(new(m.type), m.type, turn @ m.pose) for m in members)
+            target.joined += 1
+            units.append(("", target.type, kind))
+    return units
+
+
 def play(product: Product) -> Play:
     """Play the steps of ``product``; return the per-step scenes, the catalog and the part meshes.
 
@@ -160,6 +198,7 @@ def play(product: Product) -> Play:
     for si, step in enumerate(product.steps):
         where = f"steps.{si}"
         main = next((a for a in reversed(live) if a.type == step.main), None)
+        fresh = main is None
         if main is None:
             main = _Assembly([_Member(new(step.main), step.main, np.eye(4))])
             live.append(main)
@@ -171,7 +210,9 @@ def play(product: Product) -> Play:
             loc = f"{where}.add.{k}"
             explode = translation(item.explode)
             if item.assembly is not None:
-                other = next((a for a in reversed(live) if a.type == item.assembly and a is not main), None)
+                taken = {id(j[4]) for j in joins}  # two entries of one type join two assemblies of it
+                other = next((a for a in reversed(live) if a.type == item.assembly and a is not main
+                              and id(a) not in taken), None)
                 if other is None:
                     raise ProductError(f"{loc}.assembly: no live {item.assembly!r} assembly to join here")
                 place = _places(item)[0]
@@ -220,6 +261,9 @@ def play(product: Product) -> Play:
                 live.remove(other)
         live.remove(main)
         live.append(main)
+        if step.repeat > 1:
+            units.extend(_copies(step.repeat, fresh, main, live, joins, new, where,
+                                 any(it.assembly for it in step.add)))
 
         turns: list[Turn] = []
         if step.tighten is not None:
@@ -239,7 +283,7 @@ def play(product: Product) -> Play:
                 raise ProductError(f"{where}.inset: step {si + 1} shows no {step.inset!r}")
             inset = (step.inset, apply(spot, (0.0, 0.0, 0.0)))
         scenes.append(StepScene(si + 1, tuple(shown), tuple(moves), tuple(turns), inset, tuple(units), step.view,
-                                step.jitter, step.focus, step.turn))
+                                step.jitter, step.focus, step.turn, step.repeat))
 
     if len(live) > 1:
         names = ", ".join(a.type for a in live)
@@ -259,5 +303,5 @@ def play(product: Product) -> Play:
             except AtsgError as exc:
                 raise ProductError(f"steps.{sc.number - 1}: {exc.message}") from None
         out.append(StepScene(sc.number, sc.shown, sc.moves, sc.turns, sc.inset, tuple(units), sc.view,
-                             sc.jitter, sc.focus, sc.turn_over))
+                             sc.jitter, sc.focus, sc.turn_over, sc.repeat))
     return Play(catalog, tuple(out), meshes)

@@ -36,7 +36,10 @@ def image_names(m: SynthManual) -> list[str]:
     """Return the name of each instruction image: ``parts`` for the parts list, ``step-N`` for steps."""
     names, n = [], 0
     for pl in m.images:
-        if pl.kind == "parts":
+        if pl.name:
+            names.append(pl.name)
+            n += pl.kind == "step"
+        elif pl.kind == "parts":
             names.append("parts")
         else:
             n += 1
@@ -62,7 +65,7 @@ def truth_manual(m: SynthManual) -> Manual:
     images = []
     for name, pl in zip(image_names(m), m.images, strict=True):
         dets = tuple(Detection(o.label, 1.0, o.box) for o in pl.objects if o.visible and not o.inset)
-        images.append(Image(name, dets, pl.kind))
+        images.append(Image(name, dets, pl.kind, pl.repeat, pl.step, pl.page if pl.step is not None else None))
     return Manual(tuple(images), f"ground truth of the synthetic {m.product} manual (seed {m.seed})")
 
 

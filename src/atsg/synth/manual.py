@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import random
 import statistics
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -19,7 +19,8 @@ from ..catalog import Catalog
 from . import overlay
 from .camera import Camera
 from .draw import Solid, render, to_image, visible_boxes
-from .geometry import Array
+from .geometry import Array, Mesh
+from .ikea_record import IkeaRecord
 from .product import Product
 from .scene import Play, play
 from .stepimage import SS, Box, Drawn, Obj, draw_step
@@ -51,9 +52,11 @@ class SynthManual:
     units: tuple[tuple[int, str, str, str], ...]  # (step image, motion, main, part)
     catalog: Catalog
     templates: dict[str, tuple[int, Box]]  # type -> (page, box on it)
+    drawings: dict[str, Image.Image] = field(default_factory=dict)  # templates drawn apart from any page
+    record: IkeaRecord | None = None  # what the ``ikea`` layout drew where (its truth, its text layer)
 
 
-def _ink_box(img: Image.Image, pad: float) -> tuple[int, int, int, int]:
+def ink_box(img: Image.Image, pad: float) -> tuple[int, int, int, int]:
     a = np.asarray(img) < 250
     rows, cols = np.nonzero(a.any(axis=1))[0], np.nonzero(a.any(axis=0))[0]
     if not len(rows):
@@ -63,7 +66,7 @@ def _ink_box(img: Image.Image, pad: float) -> tuple[int, int, int, int]:
             min(img.height, int(rows[-1]) + 1 + p))
 
 
-def _first_looks(pl: Play, product: Product) -> dict[str, tuple[Array, tuple[float, float]]]:
+def first_looks(pl: Play, product: Product) -> dict[str, tuple[Array, tuple[float, float]]]:
     """Return how the parts list draws each part: turned and seen as the first step that shows it
     draws it (so that a template cut from the list looks like the part in the steps), unless the
     product gives the part a ``view`` of its own (then upright, from that view)."""
@@ -78,14 +81,21 @@ def _first_looks(pl: Play, product: Product) -> dict[str, tuple[Array, tuple[flo
     return out
 
 
-def _part_drawing(pl: Play, part: str, scale: float, k: float,
-                  look: tuple[Array, tuple[float, float]]) -> tuple[Image.Image, Box]:
+def part_drawing(pl: Play, part: str, scale: float, k: float,
+                 look: tuple[Array, tuple[float, float]]) -> tuple[Image.Image, Box]:
     """Draw one part alone at ``scale``, turned by ``look``'s rotation and seen from its view; return
     the image and the part's box in it."""
+    return mesh_drawing(pl.meshes[(part, False)], scale, k, look)
+
+
+def mesh_drawing(mesh: Mesh, scale: float, k: float,
+                 look: tuple[Array, tuple[float, float]]) -> tuple[Image.Image, Box]:
+    """Draw ``mesh`` alone at ``scale`` (pixels per millimetre), turned and seen as ``look`` says; return the
+    image and the drawing's box in it."""
     turn, view = look
     m = np.eye(4)
     m[:3, :3] = turn
-    mesh = pl.meshes[(part, False)].transformed(m)
+    mesh = mesh.transformed(m)
     cam = Camera(*view)
     probe = cam.at_scale(scale, mesh.vertices, (0.0, 0.0)).project(mesh.vertices)
     pad = 6 * k
@@ -106,10 +116,10 @@ def _parts_page(pl: Play, product: Product, page: tuple[int, int], scales: dict[
     inner = (mx + 24 * k, my + 70 * k, pw - mx - 24 * k, ph - my - 24 * k)
     gap, label = 44 * k, 34 * k
     names = [p.name for p in pl.catalog.parts]
-    looks = _first_looks(pl, product)
+    looks = first_looks(pl, product)
     fit = 1.0
     for _ in range(8):
-        drawings = {n: _part_drawing(pl, n, scales[n] * fit, k, looks[n]) for n in names}
+        drawings = {n: part_drawing(pl, n, scales[n] * fit, k, looks[n]) for n in names}
         rows: list[list[str]] = [[]]
         x = inner[0]
         for n in names:
@@ -183,11 +193,11 @@ def synthesize(product: Product, *, seed: int = 0, dpi: int = 150) -> SynthManua
         pg = pages[-1]
         x0, y0 = mx, my + slot * (cell[1] + gutter)
         pg.paste(d.image, (x0, y0))
-        ink = _ink_box(d.image, 6 * k)
+        ink = ink_box(d.image, 6 * k)
         region = (x0 + ink[0], y0 + ink[1], x0 + ink[2], y0 + ink[3])
         objs = tuple(Obj(o.label, (o.box[0] - ink[0], o.box[1] - ink[1], o.box[2] - ink[0], o.box[3] - ink[1]),
                          o.visible, o.inset, o.mounted) for o in d.objects)
-        placed.append(Placed(len(pages), region, "step", tuple(_clip(o, region) for o in objs), pl.steps[i].repeat))
+        placed.append(Placed(len(pages), region, "step", tuple(clip(o, region) for o in objs), pl.steps[i].repeat))
     for n, pg in enumerate(pages):
         ImageDraw.Draw(pg).text((pw / 2, ph - my / 2), str(n + 1), fill=0, font=overlay.font(round(18 * k)),
                                 anchor="mm")
@@ -196,7 +206,7 @@ def synthesize(product: Product, *, seed: int = 0, dpi: int = 150) -> SynthManua
                        {n: (1, b) for n, b in boxes.items()})
 
 
-def _clip(o: Obj, region: tuple[int, int, int, int]) -> Obj:
+def clip(o: Obj, region: tuple[int, int, int, int]) -> Obj:
     w, h = region[2] - region[0], region[3] - region[1]
     b = (min(max(0.0, o.box[0]), w), min(max(0.0, o.box[1]), h), min(max(0.0, o.box[2]), w),
          min(max(0.0, o.box[3]), h))

@@ -192,13 +192,15 @@ def _moves(draw: ImageDraw.ImageDraw, sc: StepScene, cam: Camera, by_id: dict[in
         _turn_arrow(draw, cam, t.point, t.axis, k)
 
 
-def draw_step(play: Play, sc: StepScene, size: tuple[int, int], rng: random.Random, dpi: int) -> Drawn:
-    """Return step ``sc`` drawn on a ``size`` (w, h) canvas at ``dpi``, with the parts it shows."""
+def draw_step(play: Play, sc: StepScene, size: tuple[int, int], rng: random.Random, dpi: int, *,
+              number: bool = True) -> Drawn:
+    """Return step ``sc`` drawn on a ``size`` (w, h) canvas at ``dpi``, with the parts it shows; without
+    its step number when not ``number`` (a layout that prints the number itself)."""
     k = dpi / 150
     w, h = size
     m = 16 * k
     top = 12 * k
-    left = m + 64 * k  # the step number's column
+    left = m + (64 * k if number else 0.0)  # the step number's column
     inset_w = 0.24 * w if sc.inset else 0.0
     az = sc.view[0] + rng.uniform(-sc.jitter[0], sc.jitter[0])
     el = min(85.0, max(-85.0, sc.view[1] + rng.uniform(-sc.jitter[1], sc.jitter[1])))
@@ -229,7 +231,8 @@ def draw_step(play: Play, sc: StepScene, size: tuple[int, int], rng: random.Rand
     ink = area if sc.focus else _ink(raster.grey, SS)
     if sc.turn_over:
         overlay.turn_over(draw, (min(ink[2] + 40 * k, area[2] - 50 * k), ink[1] + 30 * k), 46 * k, SS)
-    overlay.text(draw, (max(m, ink[0] - 60 * k), ink[1]), str(sc.number), SS, size=40 * k, bold=True)
+    if number:
+        overlay.text(draw, (max(m, ink[0] - 60 * k), ink[1]), str(sc.number), SS, size=40 * k, bold=True)
     insets = [_inset(play, sc, draw, canvas, raster, cam, (w - m - inset_w, inset_w, m), k)] if sc.inset else []
 
     seen = visible_boxes(raster, 2.0 * k)  # again: the inset covers part of the drawing

@@ -94,8 +94,9 @@ def catalog_data(m: SynthManual, templates: dict[str, str]) -> dict[str, Any]:
 
 
 def template_images(m: SynthManual) -> dict[str, PILImage.Image]:
-    """Return each part's template: its drawing cut from the parts-list page."""
-    out = {}
+    """Return each part's template: its drawing cut from the parts-list page (or drawn apart, for the
+    parts a layout's inventory does not draw)."""
+    out = dict(m.drawings)
     for name, (page, box) in m.templates.items():
         x1, y1, x2, y2 = (round(v) for v in box)
         out[name] = m.pages[page - 1].crop((x1, y1, x2, y2))

@@ -6,6 +6,7 @@
     DIR/templates/<type>.png        each part's drawing cut from the parts-list page
     DIR/truth.json                  the ground truth (see :mod:`atsg.synth.truth`)
     DIR/truth-detections.json       what a perfect detector reports, in the detections format
+    DIR/manual.json                 (ikea layout) the truth in the real manuals' schema (see ikea_truth)
 
 Everything is staged and moved into place at the end (:class:`~atsg.io.files.AtomicDir`), so a
 failure leaves ``DIR`` as it was.
@@ -22,6 +23,7 @@ from PIL import Image
 
 from ..errors import AtsgError
 from ..io.files import AtomicDir, read_yaml
+from .ikea_truth import manual_truth
 from .manual import SynthManual
 from .pdf import pdf_bytes
 from .product import Product, parse_product
@@ -59,7 +61,8 @@ def _png(img: Image.Image) -> bytes:
 
 def manual_files(m: SynthManual) -> dict[str, bytes]:
     """Return every file of the manual's folder, by relative path."""
-    files: dict[str, bytes] = {"manual.pdf": pdf_bytes(m.pages, m.dpi)}
+    texts = m.record.text if m.record is not None and m.record.text_layer else None
+    files: dict[str, bytes] = {"manual.pdf": pdf_bytes(m.pages, m.dpi, texts)}
     for i, page in enumerate(m.pages, start=1):
         files[f"pages/page-{i:03d}.png"] = _png(page)
     names: dict[str, str] = {}
@@ -69,6 +72,8 @@ def manual_files(m: SynthManual) -> dict[str, bytes]:
     files["catalog.yaml"] = yaml.safe_dump(catalog_data(m, names), sort_keys=False).encode()
     files["truth.json"] = (json.dumps(truth_json(m), indent=1) + "\n").encode()
     files["truth-detections.json"] = (json.dumps(truth_detections(m), indent=1) + "\n").encode()
+    if m.record is not None:
+        files["manual.json"] = (json.dumps(manual_truth(m), indent=1) + "\n").encode()
     return files
 
 

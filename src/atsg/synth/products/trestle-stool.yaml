@@ -86,9 +86,9 @@ steps:
     repeat: 2
     view: [-58, 24]
     add:
-      - {part: brace, at: [0, 0, -320], explode: [-200, 0, 0]}
-      - {part: dowel, at: [0, 112, -305], rot: [-90, 0, 0], explode: [-200, 0, 0], backoff: 80}
-      - {part: dowel, at: [0, -112, -305], rot: [90, 0, 0], explode: [-200, 0, 0], backoff: 80}
+      - {part: brace, at: [0, 0, -320], explode: [220, 0, 0]}
+      - {part: dowel, at: [0, 112, -305], rot: [-90, 0, 0], explode: [220, 0, 0], backoff: 80}
+      - {part: dowel, at: [0, -112, -305], rot: [90, 0, 0], explode: [220, 0, 0], backoff: 80}
   - main: seat
     pose: [180, 0, 0]
     view: [-50, 26]

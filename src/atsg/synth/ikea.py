@@ -237,9 +237,10 @@ def synthesize_ikea(product: Product, *, seed: int = 0, dpi: int = 150, text_lay
     kinds.append(PageKind(inv_no, "inventory", ("tools",) if front == "shared" else ()))
     front_runs += [[] for _ in front_pages[1:]]
     front_pages.append(inv)
+    life = dpi / 25.4 * rng.uniform(0.6, 1.2)  # about life size, as inventories draw hardware
     items = [Hardware(p.name, ikea_pages.describe(p.name, tuple(x.kind for x in lay.product.parts[p.name].shape)),
                       p.count, lay.articles[p.name], True, pl.meshes[(p.name, False)], lay.looks[p.name],
-                      median.get(p.name, 1.0) * rng.uniform(3.0, 6.0))
+                      life)
              for p in pl.catalog.parts if p.is_fastener]
     if "hex key" in tools:
         key_article = str(rng.randint(100000, 199999))

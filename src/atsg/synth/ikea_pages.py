@@ -90,7 +90,7 @@ def inventory(page: Image.Image, page_no: int, box: Box, items: list[Hardware], 
     n = len(items)
     cols = max(1, min(n, 3 if n <= 6 else 4))
     rows = math.ceil(n / cols)
-    cw, ch = (x2 - x1) / cols, (y2 - y1) / max(rows, 1)
+    cw, ch = (x2 - x1) / cols, min((y2 - y1) / max(rows, 1), 0.26 * page.height)
     out: list[InventoryItem] = []
     runs: list[TextRun] = []
     for slot, it in enumerate(items):
@@ -100,7 +100,7 @@ def inventory(page: Image.Image, page_no: int, box: Box, items: list[Hardware], 
         oy = cy1 + 0.08 * ch + (0.62 * ch - (pbox[3] - pbox[1])) / 2 - pbox[1]
         px, py = pictograms.darken(page, img, (ox, oy))
         drawn = (px + pbox[0], py + pbox[1], px + pbox[2], py + pbox[3])
-        label_y = max(drawn[3] + 8 * k, cy1 + 0.72 * ch)
+        label_y = drawn[3] + rng.uniform(8, 24) * k
         label = f"{it.count}x"  # printed, and in the text layer and the truth, as one string
         count_box = pictograms.text(page, (cx1 + 0.1 * cw, label_y), label, 24 * k, bold=True)
         art_at = (count_box[2] + rng.uniform(14, 40) * k, label_y + rng.uniform(2, 10) * k)

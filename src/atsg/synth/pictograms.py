@@ -147,17 +147,29 @@ def call_us(draw: ImageDraw.ImageDraw, box: Box, k: float) -> Box:
     return box
 
 
+def _print(draw: ImageDraw.ImageDraw, xy: tuple[float, float], s: str, size: float, bold: bool) -> Box:
+    f = overlay.font(max(1, round(size)))
+    # Bold by a stroke of a 22nd of the size: none below 22 px, where a stroke fills the digits' holes
+    # (a "6" turns into a blot) and a reader could not tell 6, 8 and 0 apart.
+    stroke = int(size / 22) if bold else 0
+    draw.text(xy, s, fill=BLACK, font=f, stroke_width=stroke, stroke_fill=BLACK)
+    x1, y1, x2, y2 = draw.textbbox(xy, s, font=f, stroke_width=stroke)
+    return (float(x1), float(y1), float(x2), float(y2))
+
+
 def text(page: Image.Image, xy: tuple[float, float], s: str, size: float, *, bold: bool = False,
          angle: float = 0.0) -> Box:
     """Draw ``s`` on ``page`` with its top-left at ``xy``, turned by ``angle`` degrees (anticlockwise);
     return the box of its ink on the page."""
     if not angle:
-        return overlay.text(ImageDraw.Draw(page), xy, s, 1, size=size, bold=bold)
+        box = _print(ImageDraw.Draw(page), xy, s, size, bold)
+        x1, y1, x2, y2 = (max(0, round(v)) for v in box)
+        return ink_of(page.crop((x1, y1, x2, y2)), (x1, y1))
     probe = Image.new("L", (1, 1), WHITE)
-    *_, x2, y2 = overlay.text(ImageDraw.Draw(probe), (0, 0), s, 1, size=size, bold=bold)
+    *_, x2, y2 = _print(ImageDraw.Draw(probe), (0, 0), s, size, bold)
     pad = 2
     sub = Image.new("L", (math.ceil(x2) + 2 * pad, math.ceil(y2) + 2 * pad), WHITE)
-    overlay.text(ImageDraw.Draw(sub), (pad, pad), s, 1, size=size, bold=bold)
+    _print(ImageDraw.Draw(sub), (pad, pad), s, size, bold)
     turned = sub.rotate(angle, resample=Image.Resampling.BICUBIC, expand=True, fillcolor=WHITE)
     x, y = darken(page, turned, xy)
     return ink_of(turned, (x, y))

@@ -163,8 +163,8 @@ def text(page: Image.Image, xy: tuple[float, float], s: str, size: float, *, bol
     return the box of its ink on the page."""
     if not angle:
         box = _print(ImageDraw.Draw(page), xy, s, size, bold)
-        x1, y1, x2, y2 = (max(0, round(v)) for v in box)
-        return ink_of(page.crop((x1, y1, x2, y2)), (x1, y1))
+        bx1, by1, bx2, by2 = (max(0, round(v)) for v in box)
+        return ink_of(page.crop((bx1, by1, bx2, by2)), (bx1, by1))
     probe = Image.new("L", (1, 1), WHITE)
     *_, x2, y2 = _print(ImageDraw.Draw(probe), (0, 0), s, size, bold)
     pad = 2

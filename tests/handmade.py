@@ -27,6 +27,28 @@ CABINET: dict[str, Any] = {
 }
 
 
+# A stool whose two side frames are each built from a frame and two legs ("2x"), then joined to a seat.
+STOOL: dict[str, Any] = {
+    "product": "stool",
+    "parts": {
+        "seat": {"role": "body", "rank": 5, "count": 1, "hand": "gripper"},
+        "frame": {"role": "body", "rank": 4, "count": 2, "hand": "gripper"},
+        "leg": {"role": "body", "rank": 3, "count": 4, "hand": "gripper"},
+        "rung": {"role": "body", "rank": 2, "count": 2, "hand": "gripper"},
+        "screw": {"role": "fastener", "rank": 1, "count": 8, "hand": "driver"},
+    },
+    "actions": [{"main": "*", "part": "*", "motion": "insert"}, {"main": "*", "part": "screw", "motion": "screw"}],
+}
+
+
+def stool(**counts: int) -> Catalog:
+    """The stool catalog with the given counts (a count of 0 leaves the type out)."""
+    parts = {name: {**p, "count": counts.get(name, p["count"])} for name, p in STOOL["parts"].items()
+             if counts.get(name, 1) > 0}
+    actions = [a for a in STOOL["actions"] if a["part"] in parts or a["part"] == "*"]
+    return parse_catalog({**STOOL, "parts": parts, "actions": actions})
+
+
 def catalog(**changes: Any) -> Catalog:
     """Return the cabinet catalog with top-level keys replaced (``parts=...``, ``regroup=False``)."""
     return parse_catalog({**CABINET, **changes})

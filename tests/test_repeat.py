@@ -4,33 +4,10 @@ steps", cases a, b, c)."""
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
 
 from atsg import build
-from atsg.catalog import Catalog, parse_catalog
 from atsg.model import Atsg, CorrectionKind, Detection, Manual, UnitOrigin
-from tests.handmade import CABINET, catalog, manual, repeated
-
-# A stool whose two side frames are each built from a frame and two legs ("2x"), then joined to a seat.
-STOOL: dict[str, Any] = {
-    "product": "stool",
-    "parts": {
-        "seat": {"role": "body", "rank": 5, "count": 1, "hand": "gripper"},
-        "frame": {"role": "body", "rank": 4, "count": 2, "hand": "gripper"},
-        "leg": {"role": "body", "rank": 3, "count": 4, "hand": "gripper"},
-        "rung": {"role": "body", "rank": 2, "count": 2, "hand": "gripper"},
-        "screw": {"role": "fastener", "rank": 1, "count": 8, "hand": "driver"},
-    },
-    "actions": [{"main": "*", "part": "*", "motion": "insert"}, {"main": "*", "part": "screw", "motion": "screw"}],
-}
-
-
-def stool(**counts: int) -> Catalog:
-    """The stool catalog with the given counts (a count of 0 leaves the type out)."""
-    parts = {name: {**p, "count": counts.get(name, p["count"])} for name, p in STOOL["parts"].items()
-             if counts.get(name, 1) > 0}
-    actions = [a for a in STOOL["actions"] if a["part"] in parts or a["part"] == "*"]
-    return parse_catalog({**STOOL, "parts": parts, "actions": actions})
+from tests.handmade import CABINET, catalog, manual, repeated, stool
 
 
 def units(g: Atsg) -> list[tuple[int, str, str, str]]:

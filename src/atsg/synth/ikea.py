@@ -70,13 +70,14 @@ def _pages_of_steps(n: int, rng: random.Random) -> list[list[int]]:
     return out
 
 
-def _hardware_of(sc: StepScene, fasteners: set[str]) -> list[tuple[str, int]]:
-    """Return the hardware a step brings, by type in drawn order, with how many one copy uses."""
+def _new_parts(sc: StepScene, hardware: bool) -> list[tuple[str, int]]:
+    """Return the new hardware (or the new body parts) a step brings, by type in drawn order, with how
+    many one copy uses; an assembly joined whole is not new."""
     kinds = {s.instance: s.type for s in sc.shown}
     found: dict[str, int] = {}
     for mv in sc.moves:
-        for i in mv.instances if mv.fastener else ():
-            if kinds[i] in fasteners:
+        if mv.fastener == hardware and (hardware or len(mv.paths) == len(mv.instances)):
+            for i in mv.instances:
                 found[kinds[i]] = found.get(kinds[i], 0) + 1
     return list(found.items())
 
@@ -110,9 +111,13 @@ class _Layout:
         runs: list[TextRun] = []
         number_box = pictograms.text(page, (rx1, ry1), str(sc.number), rng.uniform(48, 62) * k, bold=True)
         runs.append(TextRun(str(sc.number), number_box))
-        hardware = _hardware_of(sc, self.fasteners)[:2]
-        others = sorted(self.fasteners - {t for t, _ in hardware})
+        hardware: list[tuple[str, int, str | None]] = [
+            (t, n, None if rng.random() < 0.08 else self.articles[t]) for t, n in _new_parts(sc, True)[:2]]
+        others = sorted(self.fasteners - {t for t, _, _ in hardware})
         do_dont = bool(hardware) and bool(others) and rng.random() < 0.3
+        if not hardware and rng.random() < 0.3:  # a zoom on body parts: "4x", no article (a leg, a glide)
+            no_article: str | None = None
+            hardware = [(t, n, no_article) for t, n in _new_parts(sc, False) if n >= 2][:1]
         col = 0.27 * (rx2 - rx1) if hardware else 0.0
         art = (rx1 + 70 * k, ry1 + 6 * k, rx2 - col - (12 * k if col else 0.0), ry2)
         drawn = draw_step(self.pl, replace(sc, inset=None), (round(art[2] - art[0]), round(art[3] - art[1])), rng,
@@ -126,12 +131,11 @@ class _Layout:
         insets: list[DoDont] = []
         slots = len(hardware) + do_dont
         y = ry1 + 8 * k
-        for type_, count in hardware:
+        for type_, count, article in hardware:
             s = min(col, (ry2 - ry1 - 16 * k) / max(slots, 1) - 14 * k) * rng.uniform(0.8, 0.95)
             box = (rx2 - col + (col - s) / 2, y, rx2 - col + (col + s) / 2, y + s)
-            article = None if rng.random() < 0.08 else self.articles[type_]
             c = draw_callout(page, self.drawing(type_, 0.62 * s), type_, count, article, box,
-                             rng.choice(("circle", "circle", "box")), k, rng)
+                             rng.choice(("circle", "circle", "box")) if type_ in self.fasteners else "circle", k, rng)
             callouts.append(c)
             objs.append(Obj(type_, c.part_box, True, inset=True))
             boxes.append(_union([c.box] + [b for b in (c.count_box, c.article_box) if b is not None]))
@@ -139,7 +143,7 @@ class _Layout:
                      if t is not None and b is not None]
             y = boxes[-1][3] + 14 * k
         if do_dont:
-            right, wrong = hardware[0][0], rng.choice(others)
+            right, wrong = hardware[0][0], rng.choice(others)  # do_dont: hardware holds fasteners
             h = min(0.6 * col, ry2 - y)
             if h > 40 * k:
                 box = (rx2 - col, y, rx2, y + h)

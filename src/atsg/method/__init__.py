@@ -1,6 +1,7 @@
 """The ATSG method as a pure function: ``build(catalog, manual) -> Atsg``.
 
     pass1.read_images   presence, incorporated and new parts, expansion, regrouping   (per image)
+    repeat.repeat       a step marked "Nx": copies 2..N of its units                    (per such image)
     collate.collate     pass 2: drop stray parts, remove excess, add missing            (whole manual)
     rebuild.rebuild     units -> object/motion/hand nodes and edges, the final product
     stats.tabulate      the paper's Tables II and III

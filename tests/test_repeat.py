@@ -169,3 +169,13 @@ def test_the_images_repeat_and_step_are_on_the_record() -> None:
     m = replace(m, images=(replace(m.images[0], step=7, page=2), m.images[1]))
     g = build(stool(leg=2, rung=0, screw=0), m)
     assert [(r.repeat, r.step) for r in g.images] == [(2, 7), (1, None)]
+
+
+def test_a_new_part_of_the_present_type_is_not_an_assembly_to_do_the_step_on_again() -> None:
+    # Image 2 shows the live frame and a new one, both joined to a new seat, 2x: the new frame is the
+    # image's own (joined in copy 1), so this is case c, not case b on the new frame.
+    m = repeated(manual("frame", "frame frame seat"), step_2=2)
+    g = build(stool(frame=3, leg=0, rung=0, screw=0), m)
+    assert [(u.main, u.part, u.origin.value) for u in g.units] == [
+        ("seat", "frame", "detected"), ("seat", "frame", "detected"), ("seat", "frame", "repeated")]
+    assert g.consistent, g.warnings

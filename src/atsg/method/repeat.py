@@ -33,7 +33,8 @@ def others_of(live: Live, seen: Seen, n: int) -> list[Assembly] | None:
     if len(seen.present) != 1:
         return None
     present = seen.present[0][0]
-    same = [a for a in live.most_recent_first(live.by_main, present.type) if a is not present]
+    new = {a.root for a, _ in seen.new}  # live since steps 1-3, but the image's own: not another copy's
+    same = [a for a in live.most_recent_first(live.by_main, present.type) if a is not present and a.root not in new]
     return same[:n - 1] if len(same) >= n - 1 else None
 
 

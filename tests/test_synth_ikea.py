@@ -86,6 +86,7 @@ def test_the_inventory_draws_the_hardware_only_with_the_catalogs_counts_and_arti
     assert {b["name"] for b in truth["bodies"]} == bodies and all(b["first_step"] for b in truth["bodies"])
 
 
+@pytest.mark.slow
 def test_the_text_layer_prints_the_inventorys_counts_and_articles_where_they_are_drawn() -> None:
     pdfium = pytest.importorskip("pypdfium2")
     m = manual(seed=2, dpi=100, text=True)
@@ -114,6 +115,7 @@ def test_without_a_text_layer_the_pdf_holds_no_text() -> None:
     assert all(doc[i].get_textpage().get_text_range() == "" for i in range(len(doc)))
 
 
+@pytest.mark.slow
 def test_the_same_seed_draws_the_same_manual_and_another_seed_does_not() -> None:
     a, b = manual(seed=5), synthesize_ikea(read_product("trestle-stool"), seed=5, dpi=80)
     assert all(np.array_equal(np.asarray(x), np.asarray(y)) for x, y in zip(a.pages, b.pages, strict=True))

@@ -30,7 +30,7 @@ from atsg.synth.writer import bundled_products, manual_files, read_product
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = ROOT / "examples" / "office-chair-manual"
-PRODUCTS = ("office-chair", "stool", "bookshelf", "trestle-stool")
+PRODUCTS = ("office-chair", "stool", "bookshelf", "trestle-stool", "side-table")
 
 
 @cache

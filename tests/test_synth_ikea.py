@@ -35,7 +35,7 @@ def inside(box: Any, outer: Any, slack: float = 0.5) -> bool:
 
 
 @pytest.mark.parametrize(("name", "seed"), [("trestle-stool", 0), ("trestle-stool", 1), ("stool", 2),
-                                            ("bookshelf", 3)])
+                                            ("bookshelf", 3), ("side-table", 4)])
 def test_truth_boxes_lie_inside_their_images_and_pages(name: str, seed: int) -> None:
     m = manual(name, seed)
     for im in truth_json(m)["images"]:
@@ -136,6 +136,17 @@ def test_the_true_detections_of_a_manual_with_repeats_build_the_true_atsg(seed: 
     assert g.consistent and not g.corrections, g.warnings
     assert [(u.image, u.motion, u.main, u.part) for u in g.units] == list(m.units)
     assert sum(u.origin.value == "repeated" for u in g.units) == 4 + 3 + 2
+
+
+def test_the_side_tables_legs_go_on_one_side_then_the_other() -> None:
+    m = manual("side-table", 1)
+    steps = [im for im in truth_manual(m).images if im.kind == "step"]
+    assert [im.repeat for im in steps] == [1, 2, 1, 1]
+    g = atsg.build(m.catalog, truth_manual(m))
+    assert [(u.image, u.main, u.part, u.origin.value) for u in g.units if u.image == 2] == [
+        (2, "top", "leg", "detected")] * 2 + [(2, "top", "leg", "repeated")] * 2
+    assert [(u.image, u.motion, u.main, u.part) for u in g.units] == list(m.units) and g.consistent
+    assert manual_truth(m)["steps"][1]["joins"] == [{"main": "top", "part": "leg", "count": 2, "motion": "screw"}]
 
 
 def test_the_truth_lists_one_copys_joins_and_the_final_product_by_article() -> None:

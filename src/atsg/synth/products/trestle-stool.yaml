@@ -15,7 +15,7 @@ parts:
     rank: 6
     hand: gripper
     shape:
-      - {kind: slab, size: [420, 320, 22], radius: 30, at: [0, 0, 11]}
+      - {kind: slab, size: [420, 320, 22], radius: 30}
   rail:
     role: body
     rank: 5

@@ -36,7 +36,10 @@ def image_names(m: SynthManual) -> list[str]:
     """Return the name of each instruction image: ``parts`` for the parts list, ``step-N`` for steps."""
     names, n = [], 0
     for pl in m.images:
-        if pl.kind == "parts":
+        if pl.name:
+            names.append(pl.name)
+            n += pl.kind == "step"
+        elif pl.kind == "parts":
             names.append("parts")
         else:
             n += 1
@@ -62,7 +65,8 @@ def truth_manual(m: SynthManual) -> Manual:
     images = []
     for name, pl in zip(image_names(m), m.images, strict=True):
         dets = tuple(Detection(o.label, 1.0, o.box) for o in pl.objects if o.visible and not o.inset)
-        images.append(Image(name, dets, ImageKind(pl.kind)))
+        images.append(Image(name, dets, ImageKind(pl.kind), pl.repeat, pl.step,
+                            pl.page if pl.step is not None else None))
     return Manual(tuple(images), f"ground truth of the synthetic {m.product} manual (seed {m.seed})")
 
 
@@ -91,8 +95,9 @@ def catalog_data(m: SynthManual, templates: dict[str, str]) -> dict[str, Any]:
 
 
 def template_images(m: SynthManual) -> dict[str, PILImage.Image]:
-    """Return each part's template: its drawing cut from the parts-list page."""
-    out = {}
+    """Return each part's template: its drawing cut from the parts-list page (or drawn apart, for the
+    parts a layout's inventory does not draw)."""
+    out = dict(m.drawings)
     for name, (page, box) in m.templates.items():
         x1, y1, x2, y2 = (round(v) for v in box)
         out[name] = m.pages[page - 1].crop((x1, y1, x2, y2))

@@ -17,7 +17,7 @@ This is what ``atsg run`` calls; a batch runner calls it the same way.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, fields, replace
 from itertools import chain
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -92,6 +92,10 @@ def _ignore(text: str) -> None:
     pass
 
 
+def _ignore_stage(record: rf.StageRecord) -> None:
+    pass
+
+
 @dataclass(frozen=True, slots=True)
 class Hooks:
     """What :func:`run_manual` tells its caller while it works (each does nothing by default):
@@ -100,7 +104,7 @@ class Hooks:
 
     counter: Callable[[str, int | None], Callable[[], None]] = _no_counter
     warn: Callable[[str], None] = _ignore
-    stage: Callable[[rf.StageRecord], None] = field(default=_ignore)  # type: ignore[assignment]
+    stage: Callable[[rf.StageRecord], None] = _ignore_stage
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,88 @@
+"""Callout containers: the zoom circles and the upright frames that hold a detail with its "Nx".
+
+Circles are found by OpenCV's gradient Hough transform (the ``ALT`` variant, which scores how round
+and complete each circle is) on the page at half resolution; frames are closed ink outlines that are
+rectangles (four corners, filling their box). Radii and sides are in millimetres, so any dpi will do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .glyphs import INK, Grey
+
+CIRCLE = "circle"
+FRAME = "frame"
+MIN_RADIUS_MM, MAX_RADIUS_MM = 6.0, 40.0
+MIN_FRAME_MM = 10.0
+_ROUND = 0.75  # the ALT transform's circle-perfectness threshold
+Box = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Container:
+    """A zoom circle (``centre`` and ``radius`` set) or a frame, with its box in page pixels."""
+
+    kind: str
+    box: Box
+    centre: tuple[float, float]
+    radius: float
+
+    def holds(self, point: tuple[float, float], grow: float = 1.0) -> bool:
+        """Return whether ``point`` lies inside (a circle grown ``grow`` times)."""
+        x, y = point
+        if self.kind == CIRCLE:
+            return bool(np.hypot(x - self.centre[0], y - self.centre[1]) < self.radius * grow)
+        return self.box[0] <= x <= self.box[2] and self.box[1] <= y <= self.box[3]
+
+    def gap(self, box: Box) -> float:
+        """Return how far ``box``'s centre lies outside the outline (0 inside, in pixels)."""
+        x, y = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
+        if self.kind == CIRCLE:
+            return max(0.0, float(np.hypot(x - self.centre[0], y - self.centre[1])) - self.radius)
+        dx = max(self.box[0] - x, 0.0, x - self.box[2])
+        dy = max(self.box[1] - y, 0.0, y - self.box[3])
+        return float(np.hypot(dx, dy))
+
+
+def circles(grey: Grey, dpi: float) -> list[Container]:
+    """Return the zoom circles drawn on a grey page at ``dpi``."""
+    small = cv2.resize(grey, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
+    px = dpi / 25.4 / 2
+    found = cv2.HoughCircles(small, cv2.HOUGH_GRADIENT_ALT, dp=1, minDist=MIN_RADIUS_MM * px, param1=150,
+                             param2=_ROUND, minRadius=round(MIN_RADIUS_MM * px), maxRadius=round(MAX_RADIUS_MM * px))
+    out = []
+    for x, y, r in ([] if found is None else found[0]):
+        cx, cy, rr = 2 * float(x), 2 * float(y), 2 * float(r)
+        out.append(Container(CIRCLE, (cx - rr, cy - rr, cx + rr, cy + rr), (cx, cy), rr))
+    return out
+
+
+def frames(grey: Grey, dpi: float) -> list[Container]:
+    """Return the upright rectangular frames drawn on a grey page at ``dpi`` (each outline once)."""
+    ink = (grey < INK).astype(np.uint8)
+    contours, _ = cv2.findContours(ink, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE)
+    side = MIN_FRAME_MM * dpi / 25.4
+    height, width = grey.shape
+    out: list[Container] = []
+    for c in contours:
+        x, y, w, h = cv2.boundingRect(c)
+        if w < side or h < side or w * h > 0.5 * width * height:
+            continue
+        corners = cv2.approxPolyDP(c, 0.02 * cv2.arcLength(c, True), True)
+        if len(corners) != 4 or cv2.contourArea(c) < 0.85 * w * h:
+            continue
+        box = (float(x), float(y), float(x + w), float(y + h))
+        # The outline's inner and outer edges are both contours: keep one.
+        if not any(abs(o.box[0] - box[0]) + abs(o.box[1] - box[1]) + abs(o.box[2] - box[2]) + abs(o.box[3] - box[3])
+                   < 0.5 * side for o in out):
+            out.append(Container(FRAME, box, (x + w / 2, y + h / 2), 0.0))
+    return out
+
+
+def containers(grey: Grey, dpi: float) -> list[Container]:
+    """Return the page's zoom circles and frames."""
+    return circles(grey, dpi) + frames(grey, dpi)

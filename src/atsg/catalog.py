@@ -6,9 +6,12 @@ A catalog is read from YAML (see ``examples/office-chair/catalog.yaml``)::
     regroup: true                 # optional, pass 1 step 5
     parts:
       seat:  {role: body, rank: 6, count: 1, hand: gripper, aliases: ["Seat"]}
-      screw: {role: fastener, rank: 1, count: 8, hand: wrench}
+      screw: {role: fastener, rank: 1, count: 8, hand: wrench, article: "100001"}
     actions:
       - {main: seat, part: screw, motion: screw}     # "*" matches any type
+    tools:                        # optional: tools supplied in the box (not parts)
+      - {name: a100092, article: "100092", count: 1}
+    guessed: [parts.seat.count]   # optional: fields a reader guessed rather than read (atsg catalog)
 
 :func:`parse_catalog` validates a loaded mapping (pydantic) and returns a frozen :class:`Catalog`;
 reading the file is :mod:`atsg.io.files`' job.
@@ -42,6 +45,8 @@ class PartType:
     aliases: tuple[str, ...] = ()
     # Template images of this part (paths relative to the catalog), for the template detector.
     templates: tuple[str, ...] = ()
+    # The manual's 6-digit article number of this part, when the inventory prints one.
+    article: str | None = None
 
     @property
     def is_fastener(self) -> bool:
@@ -61,13 +66,25 @@ class ActionRule:
 
 
 @dataclass(frozen=True, slots=True)
+class Tool:
+    """A tool supplied with the product (an allen key): not a part, so never detected or counted."""
+
+    name: str
+    article: str | None = None
+    count: int = 1
+
+
+@dataclass(frozen=True, slots=True)
 class Catalog:
-    """A validated catalog. Lookups are precomputed; they are derived data, so not compared."""
+    """A validated catalog. Lookups are precomputed; they are derived data, so not compared.
+    ``guessed`` lists the fields (``parts.NAME.KEY``) a reader guessed rather than read."""
 
     product: str
     parts: tuple[PartType, ...]
     actions: tuple[ActionRule, ...]
     regroup: bool = True
+    tools: tuple[Tool, ...] = ()
+    guessed: tuple[str, ...] = ()
     _types: Mapping[str, PartType] = field(init=False, repr=False, compare=False, hash=False)
     _labels: Mapping[str, str] = field(init=False, repr=False, compare=False, hash=False)
     _rules: Mapping[tuple[str, str], str] = field(init=False, repr=False, compare=False, hash=False)
@@ -131,6 +148,14 @@ class _Part(BaseModel):
     hand: str = Field(min_length=1)
     aliases: list[str] = []
     templates: list[str] = []
+    article: str | None = Field(default=None, pattern=r"^[0-9]{6}$")
+
+
+class _Tool(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    name: str = Field(min_length=1)
+    article: str | None = Field(default=None, pattern=r"^[0-9]{6}$")
+    count: int = Field(default=1, ge=1)
 
 
 class _Rule(BaseModel):
@@ -146,6 +171,8 @@ class _Catalog(BaseModel):
     parts: dict[str, _Part] = Field(min_length=1)
     actions: list[_Rule] = Field(min_length=1)
     regroup: bool = True
+    tools: list[_Tool] = []
+    guessed: list[str] = []
 
     @field_validator("parts")
     @classmethod
@@ -174,7 +201,7 @@ def parse_catalog(data: object) -> Catalog:
                 raise CatalogError(f"parts.{name}.aliases: {alias!r} already names {owner!r}")
             labels[alias] = name
         aliases = tuple(dict.fromkeys(p.aliases))
-        parts.append(PartType(name, Role(p.role), p.rank, p.count, p.hand, aliases, tuple(p.templates)))
+        parts.append(PartType(name, Role(p.role), p.rank, p.count, p.hand, aliases, tuple(p.templates), p.article))
 
     seen: dict[tuple[str, str], int] = {}
     for i, rule in enumerate(raw.actions):
@@ -188,4 +215,9 @@ def parse_catalog(data: object) -> Catalog:
             raise CatalogError(f"actions.{i}: the pair {rule.main}/{rule.part} already has rule {seen[pair]}")
         seen[pair] = i
     actions = tuple(ActionRule(r.main, r.part, r.motion) for r in raw.actions)
-    return Catalog(raw.product, tuple(parts), actions, raw.regroup)
+    for i, path in enumerate(raw.guessed):
+        key = path.split(".")
+        if len(key) != 3 or key[0] != "parts" or key[1] not in raw.parts or key[2] not in _Part.model_fields:
+            raise CatalogError(f"guessed.{i}: {path!r} names no part field (write parts.NAME.KEY)")
+    tools = tuple(Tool(t.name, t.article, t.count) for t in raw.tools)
+    return Catalog(raw.product, tuple(parts), actions, raw.regroup, tools, tuple(dict.fromkeys(raw.guessed)))

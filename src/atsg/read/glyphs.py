@@ -26,7 +26,8 @@ INK = 150  # grey level below which a pixel is ink
 MIN_GLYPH_MM = 1.0  # smallest glyph height read (the article numbers printed along a screw)
 MAX_GLYPH_MM = 14.0  # largest (a bold step number)
 STEP_MM = 4.0  # a lone glyph at least this tall may be a step number; smaller ones are not read
-MAX_GLYPHS = 8
+BOLD = 0.2  # stroke weight (thickest stroke over glyph size) of a bold number; plain text is lighter
+MAX_GLYPHS = 7  # an article number's six digits, and one glyph to spare
 _UPRIGHT = 8.0  # degrees: a line this close to level is read level only
 _SHORT_UPRIGHT = 25.0  # the same for runs of up to three glyphs
 _LINK = 1.25  # centre distance, in glyph sizes, that links two glyphs
@@ -154,8 +155,8 @@ def find_lines(grey: Grey, dpi: float) -> list[Line]:
         weight = 2.0 * float(dist.max()) / size
         crops: list[Grey] = []
         if len(group) == 1:
-            if size < STEP_MM * dpi / 25.4:
-                continue  # a lone small glyph is no label we read (page numbers come from the text layer)
+            if size < STEP_MM * dpi / 25.4 or weight < BOLD:
+                continue  # a lone glyph is read only as a bold step number (page numbers: the text layer)
             # One glyph has no reading direction of its own: read it as printed, upright.
             crops.append(_crop(mask, ((x1 + x2) / 2 - bx1, (y1 + y2) / 2 - by1), (x2 - x1) + 2 * pad,
                                (y2 - y1) + 2 * pad, 0.0))

@@ -4,8 +4,10 @@ On an inventory page, every count label names one item: the drawing nearest to i
 above it (manuals print the count under the item, or beside it). Drawings are the page's ink with the
 labels taken out, each blob grown by :data:`JOIN_MM` so that a screw's head and shank stay one. An
 article number belongs to the drawing nearest to it of *all* drawings: one printed in an info frame or
-beside a pictogram stays with that, not with the nearest item. An item supplied once (an allen key, a
-marking jig) is taken for a tool rather than a fastener.
+beside a pictogram stays with that, not with the nearest item; articles inside a frame (an info box
+showing how the allen key fits its handle) name nothing. An article whose drawing has no count label
+read is an item of unknown count (``count`` None), for the catalog to guess and mark. An item supplied
+once (an allen key, a marking jig) is taken for a tool rather than a fastener.
 """
 
 from __future__ import annotations
@@ -60,9 +62,12 @@ def items(page: int, grey: Grey, dpi: float, words: Sequence[Word],
     """Return the inventory items of one page (see the module), in reading order."""
     counts = [w for w in words if w.kind == COUNT]
     articles = [w for w in words if w.kind == ARTICLE]
+    frames = [c for c in containers if c.kind == FRAME]
+    articles = [a for a in articles if not any(f.holds(a.centre) for f in frames)]
     boxes = drawings(grey, dpi, [w.box for w in counts + articles])
-    boxes = [b for b in boxes if not any(c.kind == FRAME and c.box == b for c in containers)]
     far = MAX_GAP_MM * dpi / 25.4
+    near = 3.0 * dpi / 25.4
+    boxes = [b for b in boxes if not any(max(abs(b[k] - f.box[k]) for k in range(4)) <= near for f in frames)]
     pairs = sorted((_count_gap(c.box, b), ci, bi) for ci, c in enumerate(counts) for bi, b in enumerate(boxes))
     owner: dict[int, int] = {}  # drawing -> count label
     taken: set[int] = set()
@@ -76,7 +81,7 @@ def items(page: int, grey: Grey, dpi: float, words: Sequence[Word],
         if not boxes:
             break
         bi = min(range(len(boxes)), key=lambda i: gap(a.box, boxes[i]))
-        if bi in owner and gap(a.box, boxes[bi]) <= far:
+        if gap(a.box, boxes[bi]) <= far:
             named.setdefault(bi, []).append((gap(a.box, boxes[bi]), a))
     out = []
     for bi, ci in owner.items():
@@ -86,4 +91,8 @@ def items(page: int, grey: Grey, dpi: float, words: Sequence[Word],
         labels = (count.box, *(a.box for _, a in arts))
         n = count.number
         out.append(Item(page, boxes[bi], n, article, labels, tool=n == 1))
+    for bi, arts in named.items():
+        if bi not in owner:
+            first = min(arts, key=lambda t: t[0])[1]
+            out.append(Item(page, boxes[bi], None, first.value, tuple(a.box for _, a in arts)))
     return sorted(out, key=lambda it: (round(it.box[1] / (20 * dpi / 25.4)), it.box[0]))

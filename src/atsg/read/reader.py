@@ -44,9 +44,11 @@ def read_manual(greys: Sequence[Grey], dpi: float, recognizer: Recognizer,
         layer = text_words(text[i], dpi) if text is not None else []
         # Text-layer numbers are not known bold: a step number only ever comes from the pixels.
         layer = [w for w in layer if w.kind != "number"]
-        words = read_words(g, dpi, recognizer, layer)
+        bottom = footer_top(g, dpi)
+        # The footer's page number and print codes ("AA-568479-2") are no labels of the drawings.
+        words = [w for w in read_words(g, dpi, recognizer, layer) if w.centre[1] < bottom]
         pages.append(PageText(i + 1, (int(g.shape[1]), int(g.shape[0])), tuple(words), tuple(containers(g, dpi))))
-        bottoms.append(footer_top(g, dpi))
+        bottoms.append(bottom)
         if page_done is not None:
             page_done()
     steps = find_steps(pages, bottoms)

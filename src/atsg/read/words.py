@@ -12,14 +12,13 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .glyphs import STEP_MM, Grey, Line, find_lines
+from .glyphs import BOLD, STEP_MM, Grey, Line, find_lines
 from .ocr import Reading, Recognizer
 
 COUNT = "count"
 ARTICLE = "article"
 NUMBER = "number"
 MIN_SCORE = 0.6
-BOLD = 0.2  # stroke weight (thickest stroke over glyph size) of a bold number; plain text is lighter
 _SHAPES = ((COUNT, re.compile(r"^([1-9]\d{0,2})x$")), (ARTICLE, re.compile(r"^(\d{6})$")),
            (NUMBER, re.compile(r"^([1-9]\d?)$")))
 Box = tuple[float, float, float, float]

@@ -1,0 +1,115 @@
+"""``atsg catalog``: a manual's PDF (or pages) in, a proposed catalog out, read from its own print.
+
+Writes into ``--out`` (atomically): ``catalog.yaml`` (hardware from the inventory with its articles and
+counts, tools supplied, body parts proposed from the steps; every guessed field marked),
+``templates/`` (each item's crop, its labels cut away), ``reading.json`` (page kinds, steps and their
+regions, inventory, callouts) and ``pages/`` (each page with what was read drawn on it).
+Exit codes: 0 written; 1 written but some counts could not be read (guessed, marked, warned);
+2 bad input (no inventory found, an unreadable PDF): one line, nothing written.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from ..errors import ManualError
+from .common import EXIT_INCONSISTENT, handled
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
+    from ..read.model import ManualText
+    from ..read.propose import Proposal
+
+NO_INVENTORY = ("no inventory found (no page before the first printed step has count labels such as '4x'); "
+                "atsg run --catalog takes a hand-made catalog instead")
+
+
+def read_file(manual: Path, dpi: float, page_done: Callable[[], None] | None = None,
+              ) -> tuple[list[npt.NDArray[np.uint8]], ManualText]:
+    """Return a manual's pages (RGB) and what they say; the PDF's text layer is used inside each page."""
+    from ..ingest import open_manual
+    from ..ingest.model import grey
+    from ..ingest.pdftext import page_words
+    from ..read.ocr import Recognizer
+    from ..read.reader import read_manual
+
+    pages = open_manual(manual, dpi)
+    rgb = [p.pixels for p in pages]
+    text = page_words(manual, dpi) if manual.suffix.lower() == ".pdf" else None
+    return rgb, read_manual([grey(p) for p in rgb], dpi, Recognizer(), text, page_done)
+
+
+def propose_file(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText,
+                 product: str | None) -> Proposal:
+    """Return the catalog proposed from a read manual; raise :class:`ManualError` if it has no inventory."""
+    from ..ingest.model import grey
+    from ..read.bodies import propose_bodies
+    from ..read.propose import propose
+
+    if not read.items:
+        raise ManualError(NO_INVENTORY, manual)
+    greys = [grey(p) for p in rgb]
+    blanked = [[k.box for k in p.containers] for p in read.pages]
+    bodies = propose_bodies(read.steps, greys, [p.words for p in read.pages], blanked, read.dpi)
+    name = product or re.sub(r"[^a-z0-9]+", "-", manual.stem.lower()).strip("-") or "product"
+    return propose(read, greys, bodies, name)
+
+
+def catalog_files(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText,
+                  proposal: Proposal) -> dict[str, bytes | str]:
+    """Return the files ``atsg catalog`` writes, by path inside ``--out``."""
+    from ..io.proposal import catalog_yaml, reading_json
+    from ..render.reading import reading_overlay
+    from .run_cmd import png
+
+    files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(proposal, manual.name),
+                                     "reading.json": reading_json(read, str(manual))}
+    for name, crop in proposal.templates.items():
+        files[name] = png(crop)
+    for i, pixels in enumerate(rgb):
+        files[f"pages/page-{i + 1:03d}.png"] = reading_overlay(pixels, read, i + 1)
+    return files
+
+
+def summary(read: ManualText, proposal: Proposal) -> str:
+    """Return the one-line account of what was read."""
+    parts = proposal.catalog["parts"]
+    assert isinstance(parts, dict)
+    bodies = sum(1 for e in parts.values() if e["role"] == "body")
+    tools = proposal.catalog.get("tools") or []
+    assert isinstance(tools, list)
+    return (f"{len(read.pages)} pages: {len(read.items)} inventory items ({len(parts) - bodies} hardware, "
+            f"{len(tools)} tools), {len(read.steps)} printed steps, {len(read.callouts)} callouts, "
+            f"{bodies} body parts proposed (guessed)")
+
+
+@handled
+def catalog(
+    manual: Annotated[Path, typer.Argument(help="The manual: a PDF, a folder of page images, or a page image.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write catalog.yaml, templates/, reading.")],
+    dpi: Annotated[float, typer.Option(min=72, max=600, help="Resolution the pages are read at.")] = 150.0,
+    product: Annotated[str | None, typer.Option(help="The product's name (default: from the file name).")] = None,
+) -> None:
+    """Read a manual's inventory, steps and callouts from its print and propose its catalog."""
+    from ..io.files import AtomicDir, write_files
+
+    rgb, read = read_file(manual, dpi)
+    proposal = propose_file(manual, rgb, read, product)
+    files = catalog_files(manual, rgb, read, proposal)
+    with AtomicDir(out) as stage:
+        write_files(stage, files)
+    typer.echo(f"{summary(read, proposal)}; wrote catalog.yaml, templates/, reading.json, pages/ to {out}")
+    typer.echo(f"review {out / 'catalog.yaml'} (what was read is drawn on {out / 'pages'}/)")
+    for note in proposal.notes:
+        typer.echo(f"note: {note}", err=True)
+    if proposal.unread_counts:
+        typer.echo(f"warning: the count of {', '.join(proposal.unread_counts)} could not be read: written as 1, "
+                   "marked guessed", err=True)
+        raise typer.Exit(EXIT_INCONSISTENT)

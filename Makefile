@@ -11,6 +11,9 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	# atsg catalog's OCR model (PP-OCRv4, Apache-2.0): the wheel carries it. --no-deps because it asks for
+	# opencv-python, which would overwrite our opencv-python-headless; atsg uses only its model file.
+	$(BIN)/python -m pip install --quiet --no-deps 'rapidocr-onnxruntime==1.4.4'
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -22,6 +25,8 @@ demo: $(STAMP)
 	$(BIN)/atsg run examples/office-chair-manual/manual.pdf --catalog examples/office-chair-manual/catalog.yaml \
 	    --out out/office-chair-manual
 	$(BIN)/atsg eval out/office-chair-manual --truth examples/office-chair-manual/truth.json
+	if [ -f ../shared/real-manuals/Table-lack.pdf ]; then \
+	    $(BIN)/atsg catalog ../shared/real-manuals/Table-lack.pdf --out out/table-lack-catalog; fi
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

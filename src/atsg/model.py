@@ -71,11 +71,14 @@ class CorrectionKind(StrEnum):
 
 @dataclass(frozen=True, slots=True)
 class Detection:
-    """One detected part: ``label`` is a catalog type (aliases are resolved on reading)."""
+    """One detected part: ``label`` is a catalog type (aliases are resolved on reading). ``origin`` says
+    what found it: ``detector``, or ``callout`` (added because a callout's "Nx" names that hardware in the
+    step, where the detector found fewer; no box)."""
 
     label: str
     score: float = 1.0
     box: Box | None = None
+    origin: str = "detector"
 
 
 @dataclass(frozen=True, slots=True)

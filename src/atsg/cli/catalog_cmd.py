@@ -24,6 +24,8 @@ if TYPE_CHECKING:
     import numpy as np
     import numpy.typing as npt
 
+    from ..ingest.model import InstructionImage
+    from ..model import Detection
     from ..read.model import ManualText
     from ..read.propose import Proposal
 
@@ -113,3 +115,52 @@ def catalog(
         typer.echo(f"warning: the count of {', '.join(proposal.unread_counts)} could not be read: written as 1, "
                    "marked guessed", err=True)
         raise typer.Exit(EXIT_INCONSISTENT)
+
+
+class Reading:
+    """What ``atsg run`` without ``--catalog`` read first: the proposed catalog, written to a temporary
+    folder for the detector (its templates are files) and kept as files for ``OUT/catalog/``."""
+
+    def __init__(self, manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText, proposal: Proposal) -> None:
+        import tempfile
+
+        from ..io.files import write_files
+
+        self.rgb, self.read = rgb, read
+        self.files = catalog_files(manual, rgb, read, proposal)
+        self._tmp = tempfile.TemporaryDirectory(prefix="atsg-catalog-")
+        write_files(Path(self._tmp.name), self.files)
+        self.catalog_path = Path(self._tmp.name) / "catalog.yaml"
+        self._steps = {f"step-{s.number}": s for s in read.steps}
+
+    def images(self) -> list[InstructionImage]:
+        from ..read.evidence import step_images
+
+        return step_images(self.rgb, self.read)
+
+    def step_page(self, image: InstructionImage) -> tuple[int | None, int | None]:
+        """Return the printed step number and the page of an instruction image."""
+        s = self._steps.get(image.name)
+        return (s.number, s.page) if s is not None else (None, image.page)
+
+    def with_callouts(self, images: list[InstructionImage], found: list[tuple[Detection, ...]],
+                      types: frozenset[str]) -> list[tuple[Detection, ...]]:
+        from ..read.evidence import with_callouts
+
+        return [with_callouts(self._steps[im.name], f, self.read.callouts, types) if im.name in self._steps else f
+                for im, f in zip(images, found, strict=True)]
+
+    def close(self) -> None:
+        self._tmp.cleanup()
+
+
+def read_catalog_first(manual: Path, dpi: float) -> Reading:
+    """Return the catalog read from ``manual`` (see :class:`Reading`), as ``atsg catalog`` would write it."""
+    rgb, read = read_file(manual, dpi)
+    proposal = propose_file(manual, rgb, read, None)
+    for note in proposal.notes:
+        typer.echo(f"note: {note}", err=True)
+    if proposal.unread_counts:
+        typer.echo(f"warning: the count of {', '.join(proposal.unread_counts)} could not be read: written as 1, "
+                   "marked guessed", err=True)
+    return Reading(manual, rgb, read, proposal)

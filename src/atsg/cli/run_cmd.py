@@ -97,6 +97,18 @@ def run_files(graph: Atsg, manual: Manual, images: list[InstructionImage], sourc
     return files
 
 
+def unit_origins(graph: Atsg) -> str:
+    """Return how many units came from detections and how many from the corrections, for the summary:
+    "consistent" says nothing of how much the count check had to add."""
+    from collections import Counter
+
+    from ..model import UnitOrigin
+
+    by = Counter(u.origin for u in graph.units)
+    detected = by[UnitOrigin.DETECTED] + by[UnitOrigin.REGROUPED] + by[UnitOrigin.REPEATED]
+    return f"{detected} from detections, {by[UnitOrigin.COUNT_ADDED]} added by the count check"
+
+
 def _progress(console: Console) -> Progress:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -107,8 +119,10 @@ def _progress(console: Console) -> Progress:
 @handled
 def run(
     manual: Annotated[Path, typer.Argument(help="The manual: a PDF, a folder of page images, or a YAML manifest.")],
-    catalog: Annotated[Path, typer.Option("--catalog", "-c", help="The product's catalog (YAML).")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write images, detections, overlays, ATSG.")],
+    catalog: Annotated[Path | None, typer.Option(
+        "--catalog", "-c", help="The product's catalog (YAML); without it, atsg catalog reads one from the "
+                                "manual first and writes it into OUT/catalog/ for review.")] = None,
     detector: Annotated[str, typer.Option(help=f"One of: {DETECTOR_NAMES}.")] = "template",
     model: Annotated[Path | None, typer.Option(help="The ONNX model (--detector onnx).")] = None,
     labels: Annotated[Path | None, typer.Option(help="The label file or folder (--detector labels).")] = None,
@@ -140,6 +154,12 @@ def run(
     from ..ingest.pagekinds import classify
 
     auto, listed = parse_parts_pages(parts_pages)
+    reading = None
+    if catalog is None:
+        from .catalog_cmd import read_catalog_first
+
+        reading = read_catalog_first(manual, dpi)
+        catalog = reading.catalog_path
     cat = read_catalog(catalog)
     if detector not in DETECTORS:
         raise InputError(f"--detector: unknown detector {detector!r}; choose from {', '.join(DETECTORS)}")
@@ -150,14 +170,19 @@ def run(
             typer.echo(f"warning: {part.name} has no template image: the template detector cannot see it", err=True)
     with _progress(console) as progress:
         task = progress.add_task("pages")
-        images = instruction_images(manual, dpi, gutter, lambda: progress.advance(task))
+        if reading is None:
+            images = instruction_images(manual, dpi, gutter, lambda: progress.advance(task))
+        else:
+            images = reading.images()
         check = getattr(det, "check", None)
         warnings: list[str] = check(images) if callable(check) else []
         task = progress.add_task("images", total=len(images))
         found = detect_all(det, images, jobs, lambda _: progress.advance(task))
     images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=frozenset(listed))
-    the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
-                        str(manual))
+    if reading is not None:  # the print's step numbers and callouts (see atsg.read.evidence)
+        found = reading.with_callouts(images, found, frozenset(cat.names))
+    the_manual = Manual(tuple(Image(im.name, dets, kind, 1, *(reading.step_page(im) if reading else (None, None)))
+                              for im, dets, kind in zip(images, found, kinds, strict=True)), str(manual))
     try:
         graph = build_atsg(cat, the_manual, min_score=min_score)
     except MissingActionError as exc:
@@ -180,6 +205,8 @@ def run(
     if render is None and not should_render(graph, None):
         typer.echo(not_rendered(graph))
     files = run_files(graph, the_manual, images, manual, dpi)
+    if reading is not None:
+        files.update({f"catalog/{name}": data for name, data in reading.files.items()})
     with AtomicDir(out) as stage:
         write_files(stage, files)
         written = write_outputs(graph, stage, render)
@@ -187,8 +214,12 @@ def run(
     parts = sum(k == PARTS for k in kinds)
     verdict = "consistent" if graph.consistent else "NOT consistent"
     typer.echo(f"{graph.product}: {len(images)} images ({parts} parts list), {n_det} detections, "
-               f"{len(graph.units)} units, {verdict}; wrote images/, overlays/, detections.json, "
-               f"{', '.join(written)} to {out}")
+               f"{len(graph.units)} units ({unit_origins(graph)}), {verdict}; wrote images/, overlays/, "
+               f"detections.json, {', '.join(written)} to {out}")
+    if reading is not None:
+        typer.echo(f"catalog read from the manual: review {out / 'catalog' / 'catalog.yaml'} (what was read is "
+                   f"drawn on {out / 'catalog' / 'pages'}/), then rerun with --catalog")
+        reading.close()
     for w in (*warnings, *graph.warnings):
         typer.echo(f"warning: {w}", err=True)
     if not graph.consistent:

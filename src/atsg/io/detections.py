@@ -31,6 +31,7 @@ class _Det(BaseModel):
     label: str = Field(min_length=1)
     score: Annotated[float, Field(ge=0.0, le=1.0)] = 1.0
     box: Annotated[list[float], Field(min_length=4, max_length=4)] | None = None
+    origin: Literal["detector", "callout"] = "detector"
 
     @model_validator(mode="after")
     def _box_order(self) -> _Det:
@@ -116,8 +117,8 @@ def _well_formed(data: object, catalog: Catalog) -> Manual | None:
                 label, score, box = d, 1.0, None
             elif type(d) is dict and d.keys() <= _DET_KEYS:
                 label, score, b = d.get("label"), d.get("score", 1.0), d.get("box")
-                if not _number(score) or not 0.0 <= score <= 1.0:
-                    return None
+                if not _number(score) or not 0.0 <= score <= 1.0 or d.get("origin", "detector") != "detector":
+                    return None  # a callout's detection is rare: the models read it
                 score = float(score)
                 if b is None:
                     box = None
@@ -161,7 +162,7 @@ def _by_models(data: object, catalog: Catalog) -> Manual:
                 except AtsgError as exc:
                     raise type(exc)(f"images.{i}.detections.{k}: {exc.message}") from None
             box = None if d.box is None else (d.box[0], d.box[1], d.box[2], d.box[3])
-            dets.append(new_detection(name, d.score, box))
+            dets.append(new_detection(name, d.score, box, d.origin))
         images.append(Image(im.image or f"image-{i + 1}", tuple(dets), im.kind, im.repeat, im.step, im.page))
     return Manual(tuple(images), raw.source)
 
@@ -179,11 +180,13 @@ def read_detections(path: str | Path, catalog: Catalog) -> Manual:
 def dump_detections(manual: Manual) -> dict[str, Any]:
     """Return the JSON value of ``manual`` in the detections format (labels as catalog types)."""
     def det(d: Detection) -> Any:
-        if d.score == 1.0 and d.box is None:
+        if d.score == 1.0 and d.box is None and d.origin == "detector":
             return d.label
         out: dict[str, Any] = {"label": d.label, "score": d.score}
         if d.box is not None:
             out["box"] = list(d.box)
+        if d.origin != "detector":
+            out["origin"] = d.origin
         return out
 
     def image(im: Image) -> dict[str, Any]:

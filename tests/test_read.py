@@ -1,0 +1,196 @@
+"""The readers of atsg.read on hand-made values and tiny drawn pages: steps in sequence and their
+regions, the footer, page kinds, inventory items, callouts, callouts as evidence, the proposed catalog."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import ImageDraw
+
+from atsg.catalog import parse_catalog
+from atsg.errors import CatalogError
+from atsg.io.proposal import catalog_yaml
+import yaml
+from atsg.model import Detection
+from atsg.read.containers import CIRCLE, FRAME, Container, circles, frames
+from atsg.read.evidence import with_callouts
+from atsg.read.inventory import items
+from atsg.read.model import COVER, END, INFO, INVENTORY, STEPS, Callout, ManualText, PageText, Step
+from atsg.read.pages import page_kinds
+from atsg.read.propose import propose
+from atsg.read.steps import find_steps, footer_top, regions
+from atsg.read.words import ARTICLE, COUNT, NUMBER, Word
+
+from .drawn import DPI, grey, page
+
+W, H = 1240, 1754
+
+
+def number(value: int, x: float, y: float, size: float = 50.0) -> Word:
+    return Word(NUMBER, str(value), (x, y, x + 0.7 * size, y + size), 1.0, size, 0.3)
+
+
+def count(value: int, x: float, y: float) -> Word:
+    return Word(COUNT, str(value), (x, y, x + 40, y + 24), 1.0, 24)
+
+
+def article(value: str, x: float, y: float) -> Word:
+    return Word(ARTICLE, value, (x, y, x + 60, y + 14), 1.0, 14)
+
+
+def text_page(n: int, words: list[Word], containers: tuple[Container, ...] = ()) -> PageText:
+    return PageText(n, (W, H), tuple(words), containers)
+
+
+def test_steps_are_the_longest_run_counting_up_through_the_pages() -> None:
+    pages = [
+        text_page(1, []),
+        text_page(2, [number(1, 100, 90), number(2, 100, 880)]),
+        text_page(3, [number(3, 100, 90)]),
+        # step 4, then a tightening order 1-4 in detail panels: bold numbers that are no steps
+        text_page(4, [number(4, 100, 90), number(1, 110, 290), number(2, 660, 290), number(3, 110, 1280),
+                      number(4, 660, 1280)]),
+    ]
+    steps = find_steps(pages, [H] * 4)
+    assert [(s.number, s.page) for s in steps] == [(1, 2), (2, 2), (3, 3), (4, 4)]
+
+
+def test_a_missed_number_breaks_the_run_and_the_longer_part_wins() -> None:
+    pages = [text_page(1, [number(1, 100, 90)]), text_page(2, [number(3, 100, 90)]),
+             text_page(3, [number(4, 100, 90), number(5, 100, 800)])]
+    assert [s.number for s in find_steps(pages, [H] * 3)] == [3, 4, 5]
+
+
+def test_regions_split_rows_at_the_next_number_and_columns_at_its_left_edge() -> None:
+    stacked = regions([number(1, 100, 90), number(2, 100, 880)], (W, H), 1650)
+    assert stacked[0] == (0, 0, W, 855) and stacked[1] == (0, 855, W, 1650)
+    side = regions([number(2, 700, 95), number(1, 100, 90)], (W, H), 1650)
+    assert side[1][2] == side[0][0] == 675 and side[0][2] == W
+
+
+def test_footer_is_the_last_band_below_a_blank_strip() -> None:
+    g = np.full((H, W), 255, np.uint8)
+    g[100:1500, 100:1100] = 0  # the drawing
+    g[1680:1695, 80:100] = 0  # the page number
+    top = footer_top(g, DPI)
+    assert 1500 < top < 1680
+    g[1500:1680, 100:1100] = 0  # a drawing running into the bottom: no footer to cut
+    assert footer_top(g, DPI) == H
+
+
+def test_page_kinds() -> None:
+    pages = [text_page(1, []), text_page(2, []), text_page(3, [count(4, 100, 400), count(8, 300, 400)]),
+             text_page(4, []), text_page(5, [])]
+    steps = [Step(1, 4, (0, 0, 1, 1), (0, 0, W, H))]
+    kinds = [k.kind for k in page_kinds(pages, steps)]
+    assert kinds == [COVER, INFO, INVENTORY, STEPS, END]
+
+
+def test_inventory_counts_name_the_drawing_above_them_and_articles_the_nearest() -> None:
+    canvas = page((W, 900))
+    d = ImageDraw.Draw(canvas)
+    d.rectangle((100, 100, 140, 400), outline=0, width=3)  # a long screw
+    d.rectangle((400, 250, 520, 400), outline=0, width=3)  # a bracket
+    d.rectangle((90, 470, 160, 520), outline=0, width=3)  # a drawing just below the "4x": not its item
+    d.rectangle((700, 100, 1100, 700), outline=0, width=3)  # an info frame ...
+    d.line((800, 300, 900, 320), fill=0, width=3)  # ... showing something with its article
+    words = [count(4, 100, 430), count(16, 420, 430), article("115980", 150, 200),
+             article("120298", 530, 300), article("100092", 820, 340)]
+    frame = Container(FRAME, (700.0, 100.0, 1100.0, 700.0), (900.0, 400.0), 0.0)
+    found = items(2, grey(canvas), DPI, words, (frame,))
+    assert [(it.count, it.article, it.box[1]) for it in found] == [(4, "115980", 100), (16, "120298", 250)]
+    assert not any(it.tool for it in found)
+
+
+def test_an_article_without_a_count_is_an_item_of_unknown_count() -> None:
+    canvas = page((W, 900))
+    ImageDraw.Draw(canvas).rectangle((100, 100, 140, 400), outline=0, width=3)
+    found = items(2, grey(canvas), DPI, [article("115980", 150, 200)])
+    assert [(it.count, it.article) for it in found] == [(None, "115980")]
+
+
+def test_circles_and_frames_are_found() -> None:
+    canvas = page((W, 900))
+    d = ImageDraw.Draw(canvas)
+    d.ellipse((100, 100, 400, 400), outline=0, width=3)
+    d.rectangle((600, 200, 900, 500), outline=0, width=3)
+    c = circles(grey(canvas), DPI)
+    assert len(c) == 1 and abs(c[0].centre[0] - 250) < 6 and abs(c[0].radius - 150) < 8
+    f = frames(grey(canvas), DPI)
+    assert len(f) == 1 and abs(f[0].box[0] - 600) < 4 and abs(f[0].box[3] - 500) < 4
+
+
+def _manual(words: list[Word], containers: tuple[Container, ...]) -> tuple[Step, PageText]:
+    return Step(4, 6, (100, 90, 135, 140), (0, 0, W, 860)), text_page(6, words, containers)
+
+
+def test_one_count_labels_every_article_in_its_circle_and_none_in_a_frame() -> None:
+    from atsg.read.callouts import step_callouts
+
+    circle = Container(CIRCLE, (250.0, 250.0, 510.0, 510.0), (380.0, 380.0), 130.0)
+    inset = Container(FRAME, (70.0, 270.0, 230.0, 470.0), (150.0, 370.0), 0.0)
+    words = [count(2, 250, 290), article("108530", 320, 330), article("120298", 370, 440),
+             article("108530", 100, 370), article("109041", 170, 370)]
+    step, p = _manual(words, (circle, inset))
+    got = step_callouts(step, p.words, p.containers, DPI, W)
+    assert sorted((c.count, c.article) for c in got) == [(2, "108530"), (2, "120298")]
+
+
+def test_a_count_in_a_note_panel_across_the_page_is_no_callout() -> None:
+    from atsg.read.callouts import step_callouts
+
+    note = Container(FRAME, (70.0, 600.0, 1130.0, 850.0), (600.0, 725.0), 0.0)
+    step, p = _manual([count(4, 700, 650)], (note,))
+    assert step_callouts(step, p.words, p.containers, DPI, W) == []
+
+
+def test_callouts_top_up_the_hardware_and_drop_what_their_circle_shows() -> None:
+    circle = Container(CIRCLE, (200.0, 200.0, 400.0, 400.0), (300.0, 300.0), 100.0)
+    step = Step(1, 3, (0, 0, 1, 1), (0, 100, W, 800))
+    call = Callout(1, 3, 4, "115980", (150, 180, 190, 200), circle)
+    found = (Detection("a115980", 0.9, (10, 10, 30, 40)),  # drawn in the step
+             Detection("a115980", 0.8, (280, 180, 300, 220)),  # inside the circle (page y 280..320)
+             Detection("top", 0.9, (500, 100, 900, 500)))
+    out = with_callouts(step, found, [call], frozenset({"a115980", "top"}))
+    assert [d.origin for d in out if d.label == "a115980"] == ["detector", "callout", "callout", "callout"]
+    assert sum(d.label == "top" for d in out) == 1
+    # a callout of an article the catalog lacks adds nothing
+    assert with_callouts(step, found, [Callout(1, 3, 4, "999999", call.label, None)], frozenset({"top"})) == found
+
+
+def test_the_proposed_catalog_reads_back_with_its_guesses() -> None:
+    from atsg.read.bodies import Body
+    from atsg.read.model import Item
+
+    g = np.full((400, 400), 255, np.uint8)
+    g[50:300, 50:70] = 0
+    read = ManualText((), (), (), (Item(2, (50, 50, 70, 300), 4, "115980", ((50, 310, 90, 330),)),
+                                   Item(2, (100, 50, 300, 100), None, "120298", ()),
+                                   Item(2, (100, 200, 300, 260), 1, "100092", (), tool=True)), (), DPI)
+    body = Body(1, 3, ((0, 0, 100, 50),), g[:50, :100])
+    proposal = propose(read, [g, g], [body], "bench")
+    text = catalog_yaml(proposal, "bench.pdf")
+    cat = parse_catalog(yaml.safe_load(text))
+    assert cat.names == ("a115980", "a120298", "part-1")
+    assert cat["a115980"].article == "115980" and cat["a115980"].count == 4
+    assert [(t.name, t.article) for t in cat.tools] == [("a100092", "100092")]
+    assert "parts.a120298.count" in cat.guessed and "parts.part-1.count" in cat.guessed
+    assert "# guessed: hand, count" in text
+    assert proposal.unread_counts == ("a120298",)
+    assert cat.motion("part-1", "a115980") == "screw" and cat.motion("part-1", "part-1") == "place"
+    assert set(proposal.templates) == {"templates/a115980.png", "templates/a120298.png", "templates/a100092.png",
+                                       "templates/part-1.png"}
+    # the count label is cut out of the screw's template
+    assert proposal.templates["templates/a115980.png"].min() == 0
+
+
+def test_catalog_keys_article_tools_guessed() -> None:
+    base = {"product": "p", "parts": {"a": {"role": "body", "rank": 1, "count": 1, "hand": "gripper",
+                                            "article": "100001"}},
+            "actions": [{"main": "*", "part": "*", "motion": "place"}]}
+    cat = parse_catalog(base | {"tools": [{"name": "key", "article": "100092"}], "guessed": ["parts.a.count"]})
+    assert cat["a"].article == "100001" and cat.tools[0].count == 1 and cat.guessed == ("parts.a.count",)
+    with pytest.raises(CatalogError, match="guessed.0"):
+        parse_catalog(base | {"guessed": ["parts.b.count"]})
+    with pytest.raises(CatalogError, match="article"):
+        parse_catalog(base | {"parts": {"a": base["parts"]["a"] | {"article": "12"}}})  # type: ignore[index]

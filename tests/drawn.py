@@ -19,7 +19,7 @@ def label(text: str, px: int, angle: float = 0.0, stroke: int = 0) -> Image.Imag
     """Return ``text`` drawn black on white, ``px`` high, turned ``angle`` degrees counter-clockwise."""
     f = font(px)
     box = ImageDraw.Draw(Image.new("L", (1, 1))).textbbox((0, 0), text, font=f, stroke_width=stroke)
-    img = Image.new("L", (box[2] + 20, box[3] + 20), 255)
+    img = Image.new("L", (int(box[2]) + 20, int(box[3]) + 20), 255)
     ImageDraw.Draw(img).text((10, 10), text, font=f, fill=0, stroke_width=stroke, stroke_fill=0)
     return img.rotate(angle, expand=True, fillcolor=255) if angle else img
 

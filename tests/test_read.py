@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 from PIL import ImageDraw
 
 from atsg.catalog import parse_catalog
 from atsg.errors import CatalogError
 from atsg.io.proposal import catalog_yaml
-import yaml
 from atsg.model import Detection
 from atsg.read.containers import CIRCLE, FRAME, Container, circles, frames
 from atsg.read.evidence import with_callouts
@@ -190,7 +190,7 @@ def test_catalog_keys_article_tools_guessed() -> None:
             "actions": [{"main": "*", "part": "*", "motion": "place"}]}
     cat = parse_catalog(base | {"tools": [{"name": "key", "article": "100092"}], "guessed": ["parts.a.count"]})
     assert cat["a"].article == "100001" and cat.tools[0].count == 1 and cat.guessed == ("parts.a.count",)
-    with pytest.raises(CatalogError, match="guessed.0"):
+    with pytest.raises(CatalogError, match=r"guessed\.0"):
         parse_catalog(base | {"guessed": ["parts.b.count"]})
     with pytest.raises(CatalogError, match="article"):
         parse_catalog(base | {"parts": {"a": base["parts"]["a"] | {"article": "12"}}})  # type: ignore[index]

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import pytest
 
+from atsg.read import ocr
 from atsg.read.glyphs import find_lines
+from atsg.read.ocr import Recognizer
 from atsg.read.words import ARTICLE, COUNT, NUMBER, classify, read_words
 
 from .drawn import DPI, grey, label, page, paste
 
-ocr = pytest.importorskip("atsg.read.ocr")
-
 
 @pytest.fixture(scope="module")
-def recognizer() -> ocr.Recognizer:
-    return ocr.Recognizer()
+def recognizer() -> Recognizer:
+    return Recognizer()
 
 
 def test_classify_shapes() -> None:
@@ -28,14 +28,14 @@ def test_classify_shapes() -> None:
 
 
 @pytest.mark.parametrize("angle", [0, 90, -90, 20, -25])
-def test_articles_read_at_any_angle(recognizer: ocr.Recognizer, angle: float) -> None:
+def test_articles_read_at_any_angle(recognizer: Recognizer, angle: float) -> None:
     canvas = page((600, 600))
     paste(canvas, label("120938", 20, angle), (200, 200))  # digits ~2.5 mm, as printed
     words = read_words(grey(canvas), DPI, recognizer)
     assert [(w.kind, w.value) for w in words] == [(ARTICLE, "120938")]
 
 
-def test_counts_and_a_bold_step_number(recognizer: ocr.Recognizer) -> None:
+def test_counts_and_a_bold_step_number(recognizer: Recognizer) -> None:
     canvas = page((800, 600))
     paste(canvas, label("4x", 22), (100, 400))
     paste(canvas, label("16x", 22), (400, 400))
@@ -47,7 +47,7 @@ def test_counts_and_a_bold_step_number(recognizer: ocr.Recognizer) -> None:
     assert step.box[0] < 300
 
 
-def test_hatching_is_not_read_as_digits(recognizer: ocr.Recognizer) -> None:
+def test_hatching_is_not_read_as_digits(recognizer: Recognizer) -> None:
     from PIL import ImageDraw
 
     canvas = page((600, 400))

@@ -216,8 +216,8 @@ def parse_catalog(data: object) -> Catalog:
         seen[pair] = i
     actions = tuple(ActionRule(r.main, r.part, r.motion) for r in raw.actions)
     for i, path in enumerate(raw.guessed):
-        key = path.split(".")
-        if len(key) != 3 or key[0] != "parts" or key[1] not in raw.parts or key[2] not in _Part.model_fields:
+        keys = path.split(".")
+        if len(keys) != 3 or keys[0] != "parts" or keys[1] not in raw.parts or keys[2] not in _Part.model_fields:
             raise CatalogError(f"guessed.{i}: {path!r} names no part field (write parts.NAME.KEY)")
     tools = tuple(Tool(t.name, t.article, t.count) for t in raw.tools)
     return Catalog(raw.product, tuple(parts), actions, raw.regroup, tools, tuple(dict.fromkeys(raw.guessed)))

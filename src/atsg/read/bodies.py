@@ -58,8 +58,8 @@ class Body:
 
 def _silhouette(grey: Grey, box: Box) -> npt.NDArray[np.bool_]:
     x1, y1, x2, y2 = (int(v) for v in box)
-    cut = (grey[y1:y2 + 1, x1:x2 + 1] < INK).astype(np.uint8) * 255
-    cut = cv2.dilate(cut, np.ones((5, 5), np.uint8))
+    cut = np.asarray((grey[y1:y2 + 1, x1:x2 + 1] < INK).astype(np.uint8) * 255, np.uint8)
+    cut = np.asarray(cv2.dilate(cut, np.ones((5, 5), np.uint8)), np.uint8)
     return np.asarray(cv2.resize(cut, (_SILHOUETTE, _SILHOUETTE), interpolation=cv2.INTER_AREA) > 64)
 
 

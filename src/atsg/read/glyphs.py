@@ -59,7 +59,7 @@ def _glyphs(ink: npt.NDArray[np.uint8], dpi: float) -> tuple[npt.NDArray[np.int3
         size = max(w, h)
         if lo <= size <= hi and area >= 3 and area <= 0.85 * w * h + 4 and min(w, h) >= 1:
             keep.append(i)
-    return labels, stats, keep
+    return np.asarray(labels, np.int32), np.asarray(stats, np.int32), keep
 
 
 def _link(stats: npt.NDArray[np.int32], keep: list[int]) -> list[list[int]]:

@@ -1,9 +1,10 @@
 """Each page's kind: cover, info (tools, warnings, contact), inventory, steps, end.
 
 Pages holding a printed step are step pages. Before the first of them, a page with a count label and
-at least :data:`MIN_LABELS` labels (counts and article numbers) is the inventory (the inventory may span pages, and share one with
-the tools and info pictograms); the first page, with no count, is the cover; the rest are info (we do not
-tell the tools pictograms from the other info pictograms). Pages after the last step are the end.
+at least :data:`MIN_LABELS` labels (counts and article numbers) is the inventory (the inventory may span
+pages, and share one with the tools and info pictograms); the first page, with no count, is the cover; the
+rest are info (we do not tell the tools pictograms from the other info pictograms). Pages after the last
+step are the end.
 """
 
 from __future__ import annotations

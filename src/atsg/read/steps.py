@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 from .glyphs import INK, Grey
 from .model import PageText, Step
 from .words import NUMBER, Word
@@ -52,7 +54,7 @@ def _chain(cands: list[tuple[int, Word]]) -> list[int]:
 def footer_top(grey: Grey, dpi: float) -> int:
     """Return the y where a page's footer (page number, article codes) begins; the page height if none."""
     h = grey.shape[0]
-    rows = (grey < INK).any(axis=1)
+    rows = np.asarray((grey < INK).any(axis=1), dtype=bool)
     gap = max(1, round(FOOTER_GAP_MM * dpi / 25.4))
     start = int(h * (1 - FOOTER_SHARE))
     blank = 0
@@ -89,10 +91,10 @@ def regions(marks: Sequence[Word], size: tuple[int, int], bottom: int) -> list[t
             end = int(min(marks[i].box[1] - _ABOVE * (marks[i].box[3] - marks[i].box[1]) for i in nxt))
         else:
             end = bottom
+        starts = [int(marks[i].box[0] - _ABOVE * (marks[i].box[3] - marks[i].box[1])) for i in row]
         for k, i in enumerate(row):
-            left = 0 if k == 0 else int(marks[i].box[0] - _ABOVE * (marks[i].box[3] - marks[i].box[1]))
-            right = width if k + 1 == len(row) else int(marks[row[k + 1]].box[0]
-                                                        - _ABOVE * (marks[row[k + 1]].box[3] - marks[row[k + 1]].box[1]))
+            left = 0 if k == 0 else starts[k]
+            right = width if k + 1 == len(row) else starts[k + 1]
             out[i] = (max(0, left), max(0, top), min(width, right), max(top + 1, end))
     return [out[i] for i in range(len(marks))]
 

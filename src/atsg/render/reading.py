@@ -25,7 +25,7 @@ def reading_overlay(pixels: npt.NDArray[np.uint8], read: ManualText, page: int) 
     """Return the PNG of page ``page`` (1-based) with what ``read`` found on it drawn over it."""
     img = Image.fromarray(pixels).convert("RGB")
     draw = ImageDraw.Draw(img)
-    font = ImageFont.load_default()
+    font = ImageFont.load_default(size=max(12, pixels.shape[0] // 70))
     p = read.pages[page - 1]
     for s in read.steps:
         if s.page == page:
@@ -39,7 +39,7 @@ def reading_overlay(pixels: npt.NDArray[np.uint8], read: ManualText, page: int) 
     for w in p.words:
         draw.rectangle(w.box, outline=WORD, width=2)
         text = f"{w.value}x" if w.kind == COUNT else w.value
-        draw.text((w.box[0], w.box[3] + 2), text if w.kind in (COUNT, ARTICLE) else f"#{text}", fill=WORD, font=font)
+        draw.text((w.box[0], w.box[3] + 1), text if w.kind in (COUNT, ARTICLE) else f"#{text}", fill=WORD, font=font)
     for it in read.items:
         if it.page == page:
             draw.rectangle(it.box, outline=ITEM, width=3)

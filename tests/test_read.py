@@ -3,6 +3,8 @@ regions, the footer, page kinds, inventory items, callouts, callouts as evidence
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import yaml
@@ -169,7 +171,7 @@ def test_the_proposed_catalog_reads_back_with_its_guesses() -> None:
                                    Item(2, (100, 200, 300, 260), 1, "100092", (), tool=True)), (), DPI)
     body = Body(1, 3, ((0, 0, 100, 50),), g[:50, :100])
     proposal = propose(read, [g, g], [body], "bench")
-    text = catalog_yaml(proposal, "bench.pdf")
+    text = catalog_yaml(proposal.catalog, "bench.pdf")
     cat = parse_catalog(yaml.safe_load(text))
     assert cat.names == ("a115980", "a120298", "part-1")
     assert cat["a115980"].article == "115980" and cat["a115980"].count == 4
@@ -194,3 +196,56 @@ def test_catalog_keys_article_tools_guessed() -> None:
         parse_catalog(base | {"guessed": ["parts.b.count"]})
     with pytest.raises(CatalogError, match="article"):
         parse_catalog(base | {"parts": {"a": base["parts"]["a"] | {"article": "12"}}})  # type: ignore[index]
+
+
+def _proposed() -> dict[str, object]:
+    return {"product": "p", "parts": {
+        "a115980": {"role": "fastener", "rank": 1, "count": 4, "hand": "driver", "article": "115980",
+                    "templates": ["templates/a115980.png"]},
+        "part-1": {"role": "body", "rank": 3, "count": 1, "hand": "gripper", "templates": ["templates/part-1.png"]},
+        "part-2": {"role": "body", "rank": 2, "count": 1, "hand": "gripper", "templates": ["templates/part-2.png"]}},
+        "actions": [{"main": "*", "part": "a115980", "motion": "screw"},
+                    {"main": "part-2", "part": "*", "motion": "place"}, {"main": "*", "part": "*", "motion": "place"}],
+        "guessed": ["parts.part-1.count", "parts.part-1.role", "parts.part-2.count"]}
+
+
+def test_edits_rename_count_merge_delete_add() -> None:
+    from atsg.read.edits import apply_edits
+
+    final, crops = apply_edits(_proposed(), {"rename": {"part-1": "top"}, "counts": {"part-1": 1},
+                                             "merge": {"part-2": "part-1"},
+                                             "add": [{"name": "leg", "page": 2, "box": [10, 20, 110, 220],
+                                                      "count": 4}]},
+                               pages=3)
+    cat = parse_catalog(final)
+    assert cat.names == ("a115980", "top", "leg")
+    assert cat["top"].templates == ("templates/part-1.png", "templates/part-2.png")
+    assert cat["leg"].count == 4 and cat["leg"].rank > cat["top"].rank
+    assert cat.guessed == ("parts.top.role",)  # the count was set by a person; part-2 is gone
+    assert [(c.file, c.page, c.box) for c in crops] == [("templates/leg.png", 2, (10.0, 20.0, 110.0, 220.0))]
+    assert all(r.main != "part-2" for r in cat.actions)
+
+
+@pytest.mark.parametrize(("edits", "fault"), [
+    ({"delete": ["nope"]}, "delete.0: no part type 'nope'"),
+    ({"counts": {"part-9": 2}}, "counts.part-9"),
+    ({"add": [{"name": "leg", "page": 9, "box": [0, 0, 1, 1]}]}, "page 9 is not a page"),
+    ({"add": [{"name": "leg", "page": 1, "box": [5, 0, 1, 1]}]}, "box must be"),
+    ({"rename": {"part-1": "part-2"}}, "already a part type"),
+    ({"colour": {}}, "unknown key 'colour'"),
+])
+def test_edits_naming_what_does_not_exist_are_refused(edits: dict[str, object], fault: str) -> None:
+    from atsg.read.edits import EditsError, apply_edits
+
+    with pytest.raises(EditsError, match=re.escape(fault)):
+        apply_edits(_proposed(), edits, pages=3)
+
+
+def test_catalog_html_is_one_self_contained_file() -> None:
+    from atsg.render.catalog_html import catalog_html
+
+    page_png = b"\\x89PNG-page"
+    text = catalog_html(_proposed(), {"templates/part-1.png": b"\\x89PNG-t"}, [(page_png, 2.0)], "m.pdf")
+    assert "http" not in text.replace("http-equiv", "") and "<script src" not in text
+    assert text.count("data-part=") == 3 and 'data-page="1" data-scale="2.0000"' in text
+    assert "data:image/png;base64," in text and "guessed" in text

@@ -155,3 +155,19 @@ def test_atsg_run_without_a_catalog_reads_one_first(tmp_path: Path) -> None:
     dets = json.loads((tmp_path / "o" / "detections.json").read_text())
     steps_read = [(im.get("step"), im.get("page")) for im in dets["images"] if im["kind"] == "step"]
     assert steps_read == [(1, 2), (2, 3)]
+
+
+def test_apply_edits_naming_an_unknown_type_is_exit_2(tmp_path: Path) -> None:
+    out = tmp_path / "c"
+    assert runner.invoke(app, ["catalog", str(REAL / "Table-lack.pdf"), "--out", str(out)]).exit_code == 0
+    assert (out / "catalog.html").is_file()
+    before = (out / "catalog.yaml").read_text()
+    edits = tmp_path / "edits.yaml"
+    edits.write_text('{"delete": ["a999999"]}')
+    result = runner.invoke(app, ["catalog", str(REAL / "Table-lack.pdf"), "--out", str(out), "--apply", str(edits)])
+    assert result.exit_code == 2 and "a999999" in result.stderr and "edits.yaml" in result.stderr
+    assert (out / "catalog.yaml").read_text() == before
+    edits.write_text('{"counts": {"a115980": 4}, "add": [{"name": "leg", "page": 4, "box": [900, 300, 1000, 700]}]}')
+    result = runner.invoke(app, ["catalog", str(REAL / "Table-lack.pdf"), "--out", str(out), "--apply", str(edits)])
+    assert result.exit_code == 0, result.stderr
+    assert (out / "templates" / "leg.png").is_file() and (out / "templates" / "a115980.png").is_file()

@@ -68,16 +68,38 @@ def catalog_files(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualTe
                   proposal: Proposal) -> dict[str, bytes | str]:
     """Return the files ``atsg catalog`` writes, by path inside ``--out``."""
     from ..io.proposal import catalog_yaml, reading_json
+    from ..render.catalog_html import catalog_html
     from ..render.reading import reading_overlay
     from .run_cmd import png
 
-    files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(proposal, manual.name),
+    files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(proposal.catalog, manual.name),
                                      "reading.json": reading_json(read, str(manual))}
     for name, crop in proposal.templates.items():
         files[name] = png(crop)
+    small = []
     for i, pixels in enumerate(rgb):
-        files[f"pages/page-{i + 1:03d}.png"] = reading_overlay(pixels, read, i + 1)
+        drawn = reading_overlay(pixels, read, i + 1)
+        files[f"pages/page-{i + 1:03d}.png"] = drawn
+        small.append(_shrunk(drawn, HTML_PAGE_WIDTH))
+    templates = {k: v for k, v in files.items() if k.startswith("templates/") and isinstance(v, bytes)}
+    files["catalog.html"] = catalog_html(proposal.catalog, templates, small, manual.name)
     return files
+
+
+HTML_PAGE_WIDTH = 620  # px of a page in catalog.html: 300 pages stay a file a browser opens
+
+
+def _shrunk(png_bytes: bytes, width: int) -> tuple[bytes, float]:
+    """Return a PNG scaled to ``width`` and the original pixels per new pixel."""
+    import io
+
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png_bytes))
+    scale = img.width / width
+    buf = io.BytesIO()
+    img.resize((width, max(1, round(img.height / scale))), Image.Resampling.LANCZOS).save(buf, format="PNG")
+    return buf.getvalue(), scale
 
 
 def summary(read: ManualText, proposal: Proposal) -> str:
@@ -98,11 +120,21 @@ def catalog(
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write catalog.yaml, templates/, reading.")],
     dpi: Annotated[float, typer.Option(min=72, max=600, help="Resolution the pages are read at.")] = 150.0,
     product: Annotated[str | None, typer.Option(help="The product's name (default: from the file name).")] = None,
+    apply: Annotated[Path | None, typer.Option(
+        "--apply", help="Apply a person's edits (saved by OUT/catalog.html) to OUT/catalog.yaml.")] = None,
 ) -> None:
     """Read a manual's inventory, steps and callouts from its print and propose its catalog."""
-    from ..io.files import AtomicDir, write_files
+    if apply is not None:
+        apply_file(manual, out, apply, dpi)
+        return
+    from rich.console import Console
 
-    rgb, read = read_file(manual, dpi)
+    from ..io.files import AtomicDir, write_files
+    from .run_cmd import _progress
+
+    with _progress(Console(stderr=True)) as progress:
+        task = progress.add_task("pages")
+        rgb, read = read_file(manual, dpi, lambda: progress.advance(task))
     proposal = propose_file(manual, rgb, read, product)
     files = catalog_files(manual, rgb, read, proposal)
     with AtomicDir(out) as stage:
@@ -164,3 +196,38 @@ def read_catalog_first(manual: Path, dpi: float) -> Reading:
         typer.echo(f"warning: the count of {', '.join(proposal.unread_counts)} could not be read: written as 1, "
                    "marked guessed", err=True)
     return Reading(manual, rgb, read, proposal)
+
+
+def apply_file(manual: Path, out: Path, edits_path: Path, dpi: float) -> None:
+    """``atsg catalog MANUAL --out DIR --apply EDITS``: the edits applied to DIR/catalog.yaml, the added
+    parts' templates cut from the manual's pages; DIR is rewritten atomically."""
+    from ..catalog import parse_catalog
+    from ..errors import AtsgError
+    from ..ingest import open_manual
+    from ..io.files import AtomicDir, read_yaml, write_files
+    from ..io.proposal import catalog_yaml
+    from ..read.edits import apply_edits
+    from .run_cmd import png
+
+    current = read_yaml(out / "catalog.yaml")
+    edits = read_yaml(edits_path)
+    pages = open_manual(manual, dpi)
+    try:
+        final, crops = apply_edits(current, edits, len(pages))
+        parse_catalog(final)
+    except AtsgError as exc:
+        raise exc.with_path(edits_path) from None
+    files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(final, manual.name)}
+    for t in sorted((out / "templates").glob("*.png")) if (out / "templates").is_dir() else []:
+        files[f"templates/{t.name}"] = t.read_bytes()
+    wanted = {c.page for c in crops}
+    for page in pages:
+        if page.number in wanted:
+            for c in crops:
+                if c.page == page.number:
+                    x1, y1, x2, y2 = (int(v) for v in c.box)
+                    files[c.file] = png(page.pixels[max(0, y1):y2, max(0, x1):x2])
+    with AtomicDir(out) as stage:
+        write_files(stage, files)
+    typer.echo(f"applied {edits_path}: {len(final['parts'])} part types, {len(crops)} added; "
+               f"wrote {out / 'catalog.yaml'}")

@@ -12,7 +12,6 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..read.model import ManualText
-from ..read.propose import Proposal
 
 READING_SCHEMA = "atsg-reading/1"
 
@@ -29,11 +28,12 @@ def _flow(value: Any) -> str:
     return json.dumps(str(value))  # a JSON string is a YAML string: quoted, so "100001" stays text
 
 
-def catalog_yaml(proposal: Proposal, source: str) -> str:
-    """Return the proposed catalog as YAML text, every guessed field named in a comment."""
-    cat = proposal.catalog
+def catalog_yaml(cat: Mapping[str, Any], source: str) -> str:
+    """Return a proposed catalog mapping (see :class:`~atsg.read.propose.Proposal`) as YAML text, every
+    guessed field (its ``guessed`` list) named in a comment on its part's line."""
+    listed = cat.get("guessed") or []
     guessed: dict[str, list[str]] = {}
-    for path in proposal.guessed:
+    for path in listed:
         _, name, key = path.split(".")
         guessed.setdefault(name, []).append(key)
     lines = [f"# Proposed by atsg catalog from {source}: review it (see catalog.html) before relying on it.",
@@ -52,9 +52,9 @@ def catalog_yaml(proposal: Proposal, source: str) -> str:
     if isinstance(tools, list) and tools:
         lines.append("tools:  # supplied with the product, not parts: taken for tools as each is supplied once")
         lines.extend(f"  - {_flow(t)}" for t in tools)
-    if proposal.guessed:
+    if listed:
         lines.append("guessed:")
-        lines.extend(f"  - {_flow(g)}" for g in proposal.guessed)
+        lines.extend(f"  - {_flow(g)}" for g in listed)
     return "\n".join(lines) + "\n"
 
 

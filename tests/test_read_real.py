@@ -171,3 +171,25 @@ def test_apply_edits_naming_an_unknown_type_is_exit_2(tmp_path: Path) -> None:
     result = runner.invoke(app, ["catalog", str(REAL / "Table-lack.pdf"), "--out", str(out), "--apply", str(edits)])
     assert result.exit_code == 0, result.stderr
     assert (out / "templates" / "leg.png").is_file() and (out / "templates" / "a115980.png").is_file()
+
+
+def test_a_page_turned_a_quarter_is_read_turned_back(tmp_path: Path) -> None:
+    from PIL import ImageDraw
+
+    inventory = page()
+    d = ImageDraw.Draw(inventory)
+    for x, n in ((100, "4x"), (400, "8x")):
+        d.rectangle((x, 300, x + 40, 600), outline=0, width=3)
+        paste(inventory, label(n, 28), (x - 5, 620))
+    paste(inventory, label("115980", 20, 90), (150, 350))
+    steps = []
+    for n in (1, 2):
+        p = page()
+        paste(p, label(str(n), 48, stroke=3), (80, 80))
+        steps.append(p)
+    steps[1] = steps[1].rotate(90, expand=True)  # exported sideways
+    result = runner.invoke(app, ["catalog", str(_pdf(tmp_path, [inventory, *steps])), "--out", str(tmp_path / "c")])
+    assert result.exit_code == 0, result.stderr
+    assert "page 3 is turned" in result.stderr
+    reading = json.loads((tmp_path / "c" / "reading.json").read_text())
+    assert [(s["step"], s["page"]) for s in reading["steps"]] == [(1, 2), (2, 3)]

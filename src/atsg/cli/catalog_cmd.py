@@ -40,12 +40,24 @@ def read_file(manual: Path, dpi: float, page_done: Callable[[], None] | None = N
     from ..ingest.model import grey
     from ..ingest.pdftext import page_words
     from ..read.ocr import Recognizer
+    from ..read.orient import quarter_turns
     from ..read.reader import read_manual
 
     pages = open_manual(manual, dpi)
     rgb = [p.pixels for p in pages]
     text = page_words(manual, dpi) if manual.suffix.lower() == ".pdf" else None
-    return rgb, read_manual([grey(p) for p in rgb], dpi, Recognizer(), text, page_done)
+    recognizer = Recognizer()
+    turns = quarter_turns([grey(p) for p in rgb], dpi, recognizer)
+    for i, k in enumerate(turns):
+        if k:
+            import numpy as np
+
+            typer.echo(f"warning: page {i + 1} is turned a quarter; it is read turned back "
+                       f"({90 * k} degrees counter-clockwise)", err=True)
+            rgb[i] = np.ascontiguousarray(np.rot90(rgb[i], k))
+            if text is not None:
+                text[i] = []  # its text-layer boxes are in the page's own frame: the pixels are read instead
+    return rgb, read_manual([grey(p) for p in rgb], dpi, recognizer, text, page_done)
 
 
 def propose_file(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText,

@@ -249,3 +249,18 @@ def test_catalog_html_is_one_self_contained_file() -> None:
     assert "http" not in text.replace("http-equiv", "") and "<script src" not in text
     assert text.count("data-part=") == 3 and 'data-page="1" data-scale="2.0000"' in text
     assert "data:image/png;base64," in text and "guessed" in text
+
+
+def test_overlay_lists_callout_detections_apart() -> None:
+    from atsg.method import build
+    from atsg.model import Image, Manual
+    from atsg.render.overlay import marks_for
+
+    from .handmade import catalog
+
+    cat = catalog()
+    steps = (Detection("side", 0.9, (10, 10, 100, 100)), Detection("screw", 1.0, None, "callout"),
+             Detection("screw", 1.0, None, "callout"))
+    graph = build(cat, Manual((Image("a", steps),)))
+    _, lines = marks_for(graph, 1, steps)
+    assert "from callouts: 2 x screw" in lines

@@ -93,6 +93,8 @@ def run_files(graph: Atsg, manual: Manual, images: list[InstructionImage], sourc
         else:
             step += 1
             marks, lines = marks_for(graph, step, im.detections)
+            if im.step is not None:
+                lines.insert(0, f"printed step {im.step}, page {im.page}")
             files[f"overlays/{im.name}.png"] = overlay(page.pixels, im.detections, marks, lines)
     return files
 

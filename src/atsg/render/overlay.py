@@ -25,6 +25,8 @@ REGROUPED = (255, 127, 14)
 DROPPED = (148, 103, 189)
 BELOW = (150, 150, 150)
 ADDED = (44, 160, 44)
+CALLOUT = (140, 86, 75)
+PRINTED = (0, 0, 0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,6 +71,11 @@ def marks_for(graph: Atsg, step: int, detections: Sequence[Detection]) -> tuple[
             if c.image == step and inst is not None and inst.image != step:
                 lines.append(f"regrouped here: {c.type} detected in image {inst.image}")
     lines[:0] = [f"count-added: {n} x {t}" for t, n in sorted(added.items())]
+    called: dict[str, int] = {}
+    for d in detections:
+        if d.origin == "callout":
+            called[d.label] = called.get(d.label, 0) + 1
+    lines[:0] = [f"from callouts: {n} x {t}" for t, n in sorted(called.items())]
     return out, lines
 
 
@@ -105,7 +112,8 @@ def overlay(pixels: npt.NDArray[np.uint8], detections: Sequence[Detection], mark
         draw.text((tx, ty), text, fill="white", font=font)
     for k, line in enumerate(lines):
         y = h + 4 + k * (size + 6)
-        colour = ADDED if line.startswith("count-added") else REGROUPED
+        colour = (ADDED if line.startswith("count-added") else CALLOUT if line.startswith("from callouts")
+                  else PRINTED if line.startswith("printed step") else REGROUPED)
         draw.rectangle((4, y + 2, 4 + size, y + size), fill=colour)
         draw.text((size + 10, y), line, fill="black", font=font)
     buf = io.BytesIO()

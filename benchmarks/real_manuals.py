@@ -2,10 +2,13 @@
 
     .venv/bin/python benchmarks/real_manuals.py                     # the manuals in ../shared/real-manuals/
     .venv/bin/python benchmarks/real_manuals.py --manuals A.pdf B.pdf --json out/real.json
+    .venv/bin/python benchmarks/real_manuals.py --generated 30         # and 30 generated ikea-layout manuals
 
 Each manual's PDF is read as ``atsg catalog`` reads it (150 dpi, PP-OCR on our glyph lines, the text
-layer inside the page box) and compared with the truth file beside it (same stem, ``.json``; the format
-is described in ../shared/real-manuals/README.md):
+layer inside the page box) and compared with the truth file beside it (same stem, ``.json``, or ``manual.json`` as ``atsg synth
+--layout ikea`` writes it; the format is described in ../shared/real-manuals/README.md). ``--generated N``
+draws N manuals with ``atsg synth --layout ikea`` (the bundled products in turn, seeds 0, 1, ...) and
+reports them apart from the real ones:
 - inventory articles found: truth items whose article is an item read; counts right: of those, the count;
 - steps: the printed step numbers read, with their pages, equal to the truth's (exact list per manual);
 - callouts: each truth callout matched to a read one of its step with the same count and article;
@@ -20,12 +23,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 import sys
+import tempfile
 import time
 from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+ATSG = Path(sys.executable).with_name("atsg")
+PRODUCTS = ("office-chair", "stool", "bookshelf", "trestle-stool")
 SHARED = ROOT.parent / "shared" / "real-manuals"
 
 from atsg.cli.catalog_cmd import read_file  # noqa: E402
@@ -69,43 +76,43 @@ def score(read: ManualText, truth: dict[str, object]) -> dict[str, object]:
                                                                      for c in read.callouts)).elements(), key=str)}
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--manuals", nargs="*", type=Path, default=None)
-    ap.add_argument("--dpi", type=float, default=150.0)
-    ap.add_argument("--json", type=Path, default=None)
-    args = ap.parse_args()
-    manuals = args.manuals if args.manuals else sorted(SHARED.glob("*.pdf"))
-    if not manuals:
-        print(f"no manuals (looked in {SHARED})", file=sys.stderr)
-        return 2
-    rows = []
-    print(f"{'manual':<16} {'items':>5} {'articles':>8} {'counts':>6} {'steps':>9} {'exact':>5} {'callouts':>8} "
+def truth_of(pdf: Path) -> dict[str, object]:
+    """Return the truth beside a manual: ``NAME.json``, or ``manual.json`` as atsg synth writes it."""
+    path = pdf.with_suffix(".json")
+    return dict(json.loads((path if path.is_file() else pdf.parent / "manual.json").read_text()))
+
+
+def measure(manuals: list[tuple[str, Path]], dpi: float, title: str) -> tuple[list[dict[str, object]], dict[str, float]]:
+    """Read and score each manual; print its row and the totals against the targets."""
+    rows: list[dict[str, object]] = []
+    print(f"\n{title}")
+    print(f"{'manual':<22} {'items':>5} {'articles':>8} {'counts':>6} {'steps':>9} {'exact':>5} {'callouts':>8} "
           f"{'kinds':>5} {'s/page':>6} {'x render':>8}")
-    for pdf in manuals:
-        truth = json.loads(pdf.with_suffix(".json").read_text())
+    for name, pdf in manuals:
+        truth = truth_of(pdf)
         t0 = time.perf_counter()
-        pages = open_manual(pdf, args.dpi)
-        n = sum(1 for _ in pages)
+        n = sum(1 for _ in open_manual(pdf, dpi))
         render = time.perf_counter() - t0
         t0 = time.perf_counter()
-        _, read = read_file(pdf, args.dpi)
+        _, read = read_file(pdf, dpi)
         spent = time.perf_counter() - t0
-        row = score(read, truth) | {"manual": pdf.stem, "s_per_page": spent / n, "x_render": spent / max(render, 1e-9)}
+        row = score(read, truth) | {"manual": name, "s_per_page": spent / n, "x_render": spent / max(render, 1e-9)}
         rows.append(row)
-        print(f"{pdf.stem:<16} {row['items']:>5} {row['articles']:>8} {row['counts']:>6} "
+        print(f"{name:<22} {row['items']:>5} {row['articles']:>8} {row['counts']:>6} "
               f"{row['steps_read']:>4}/{row['steps_true']:<4} {'yes' if row['steps_exact'] else 'no':>5} "
               f"{row['callouts_right']:>3}/{row['callouts']:<4} {row['kinds_right']:>2}/{row['pages']:<2} "
               f"{row['s_per_page']:>6.2f} {row['x_render']:>8.1f}")
         if row["missed_callouts"]:
-            print(f"{'':<16} callouts not read right (step, count, article): {row['missed_callouts']}")
-    items = sum(r["items"] for r in rows)
+            print(f"{'':<22} callouts not read right (step, count, article): {row['missed_callouts']}")
+    items = sum(int(r["items"]) for r in rows)  # type: ignore[call-overload]
+    pages = sum(int(r["pages"]) for r in rows)  # type: ignore[call-overload]
     total = {
-        "articles": sum(r["articles"] for r in rows) / max(1, items),
-        "counts": sum(r["counts"] for r in rows) / max(1, items),
-        "steps_exact": sum(bool(r["steps_exact"]) for r in rows) / len(rows),
-        "callouts": sum(r["callouts_right"] for r in rows) / max(1, sum(r["callouts"] for r in rows)),
-        "s_per_page": sum(r["s_per_page"] * r["pages"] for r in rows) / sum(r["pages"] for r in rows),
+        "articles": sum(int(r["articles"]) for r in rows) / max(1, items),  # type: ignore[call-overload]
+        "counts": sum(int(r["counts"]) for r in rows) / max(1, items),  # type: ignore[call-overload]
+        "steps_exact": sum(bool(r["steps_exact"]) for r in rows) / max(1, len(rows)),
+        "callouts": sum(int(r["callouts_right"]) for r in rows)  # type: ignore[call-overload]
+        / max(1, sum(int(r["callouts"]) for r in rows)),  # type: ignore[call-overload]
+        "s_per_page": sum(float(r["s_per_page"]) * int(r["pages"]) for r in rows) / max(1, pages),  # type: ignore[arg-type, call-overload]
     }
     print()
     for key, target in TARGETS.items():
@@ -114,11 +121,38 @@ def main() -> int:
         shown = f"{value:.2f} s" if key == "s_per_page" else f"{100 * value:.0f}%"
         bound = f"<= {target} s" if key == "s_per_page" else f">= {100 * target:.0f}%"
         print(f"{'ok  ' if ok else 'MISS'} {key:<12} {shown:>8}  (target {bound})")
-    repeats = sum(r["repeats"] for r in rows)
+    repeats = sum(int(r["repeats"]) for r in rows)  # type: ignore[call-overload]
     print(f"repeats in the truth: {repeats} (not read by this reader)")
+    return rows, total
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--manuals", nargs="*", type=Path, default=None)
+    ap.add_argument("--generated", type=int, default=0, help="Also this many generated ikea-layout manuals.")
+    ap.add_argument("--dpi", type=float, default=150.0)
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args()
+    manuals = args.manuals if args.manuals else sorted(SHARED.glob("*.pdf"))
+    out: dict[str, object] = {}
+    if manuals:
+        out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals")
+    if args.generated:
+        with tempfile.TemporaryDirectory() as tmp:
+            made = []
+            for k in range(args.generated):
+                product, seed = PRODUCTS[k % len(PRODUCTS)], k // len(PRODUCTS)
+                folder = Path(tmp) / f"{product}-{seed}"
+                subprocess.run([str(ATSG), "synth", product, "--layout", "ikea", "--seed", str(seed), "--out",
+                                str(folder)], check=True, capture_output=True)
+                made.append((f"{product} seed {seed}", folder / "manual.pdf"))
+            out["generated"] = measure(made, args.dpi, "generated ikea-layout manuals (atsg synth --layout ikea)")
+    if not out:
+        print(f"no manuals (looked in {SHARED})", file=sys.stderr)
+        return 2
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"manuals": rows, "total": total}, indent=1, default=str) + "\n")
+        args.json.write_text(json.dumps(out, indent=1, default=str) + "\n")
     return 0
 
 

@@ -23,7 +23,7 @@ Grey = npt.NDArray[np.uint8]
 Box = tuple[int, int, int, int]
 
 INK = 150  # grey level below which a pixel is ink
-MIN_GLYPH_MM = 1.0  # smallest glyph height read (the article numbers printed along a screw)
+MIN_GLYPH_MM = 0.8  # smallest glyph height read (the article numbers printed along a screw)
 MAX_GLYPH_MM = 14.0  # largest (a bold step number)
 STEP_MM = 4.0  # a lone glyph at least this tall may be a step number; smaller ones are not read
 BOLD = 0.2  # stroke weight (thickest stroke over glyph size) of a bold number; plain text is lighter
@@ -32,7 +32,7 @@ _UPRIGHT = 8.0  # degrees: a line this close to level is read level only
 _SHORT_UPRIGHT = 25.0  # the same for runs of up to three glyphs
 _LINK = 1.25  # centre distance, in glyph sizes, that links two glyphs
 _ALIKE = 1.8  # largest size ratio of two linked glyphs
-_MARGIN = 0.3  # of the glyph size, around a crop
+_MARGIN = 0.15  # of the glyph size, around a crop (more and a lone bold glyph reads as nothing)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -94,14 +94,14 @@ def _link(stats: npt.NDArray[np.int32], keep: list[int]) -> list[list[int]]:
     return list(groups.values())
 
 
-def _crop(mask: Grey, centre: tuple[float, float], length: float, height: float, angle: float) -> Grey:
-    """Return the upright crop (dark on white) of ``mask`` around ``centre``, read along ``angle``."""
+def _crop(ink: Grey, centre: tuple[float, float], length: float, height: float, angle: float) -> Grey:
+    """Return the upright crop of ``ink`` (the run's own grey pixels on white) around ``centre``, read
+    along ``angle``."""
     w, h = max(4, math.ceil(length)), max(4, math.ceil(height))
     m = cv2.getRotationMatrix2D(centre, angle, 1.0)
     m[0, 2] += w / 2 - centre[0]
     m[1, 2] += h / 2 - centre[1]
-    out = cv2.warpAffine(mask, m, (w, h), flags=cv2.INTER_LINEAR, borderValue=0)
-    return np.asarray(255 - out, np.uint8)
+    return np.asarray(cv2.warpAffine(ink, m, (w, h), flags=cv2.INTER_LINEAR, borderValue=255), np.uint8)
 
 
 def _axis(mask: Grey, stats: npt.NDArray[np.int32], group: list[int],
@@ -151,6 +151,9 @@ def find_lines(grey: Grey, dpi: float) -> list[Line]:
         bx2, by2 = min(grey.shape[1], x2 + pad), min(grey.shape[0], y2 + pad)
         local = labels[by1:by2, bx1:bx2]
         mask = np.isin(local, group).astype(np.uint8) * 255
+        # The recogniser reads anti-aliased grey better than a hard mask: the run's pixels and their rim.
+        rim = cv2.dilate(mask, np.ones((3, 3), np.uint8)) > 0
+        ink = np.where(rim, grey[by1:by2, bx1:bx2], 255).astype(np.uint8)
         dist = cv2.distanceTransform(mask // 255, cv2.DIST_L2, 3)
         weight = 2.0 * float(dist.max()) / size
         crops: list[Grey] = []
@@ -158,13 +161,13 @@ def find_lines(grey: Grey, dpi: float) -> list[Line]:
             if size < STEP_MM * dpi / 25.4 or weight < BOLD:
                 continue  # a lone glyph is read only as a bold step number (page numbers: the text layer)
             # One glyph has no reading direction of its own: read it as printed, upright.
-            crops.append(_crop(mask, ((x1 + x2) / 2 - bx1, (y1 + y2) / 2 - by1), (x2 - x1) + 2 * pad,
+            crops.append(_crop(ink, ((x1 + x2) / 2 - bx1, (y1 + y2) / 2 - by1), (x2 - x1) + 2 * pad,
                                (y2 - y1) + 2 * pad, 0.0))
             angle = 0.0
         else:
             angle, centre, length, height = _axis(mask, stats, group, (bx1, by1))
-            crops.append(_crop(mask, centre, length + 2 * pad, max(height, size) + 2 * pad, angle))
+            crops.append(_crop(ink, centre, length + 2 * pad, max(height, size) + 2 * pad, angle))
             if angle != 0.0:
-                crops.append(_crop(mask, centre, length + 2 * pad, max(height, size) + 2 * pad, angle + 180.0))
+                crops.append(_crop(ink, centre, length + 2 * pad, max(height, size) + 2 * pad, angle + 180.0))
         lines.append(Line((x1, y1, x2, y2), len(group), size, angle, weight, tuple(crops)))
     return lines

@@ -1,7 +1,7 @@
 """Each page's kind: cover, info (tools, warnings, contact), inventory, steps, end.
 
-Pages holding a printed step are step pages. Before the first of them, a page with a count label and
-at least :data:`MIN_LABELS` labels (counts and article numbers) is the inventory (the inventory may span
+Pages holding a printed step are step pages. Before the first of them, a page with a count label is
+the inventory (the inventory may span
 pages, and share one with the tools and info pictograms); the first page, with no count, is the cover; the
 rest are info (we do not tell the tools pictograms from the other info pictograms). Pages after the last
 step are the end.
@@ -14,7 +14,6 @@ from collections.abc import Sequence
 from .model import COVER, END, INFO, INVENTORY, STEPS, PageKind, PageText, Step
 from .words import ARTICLE, COUNT
 
-MIN_LABELS = 2
 
 
 def page_kinds(pages: Sequence[PageText], steps: Sequence[Step]) -> list[PageKind]:
@@ -29,7 +28,7 @@ def page_kinds(pages: Sequence[PageText], steps: Sequence[Step]) -> list[PageKin
         if p.number in with_steps:
             numbers = sorted(s.number for s in steps if s.page == p.number)
             out.append(PageKind(p.number, STEPS, f"printed step(s) {', '.join(map(str, numbers))}"))
-        elif (first is None or p.number < first) and counts and labels >= MIN_LABELS:
+        elif (first is None or p.number < first) and counts:
             out.append(PageKind(p.number, INVENTORY, f"{counts} count and {labels - counts} article labels "
                                 "before the first step"))
         elif last is not None and p.number > last:

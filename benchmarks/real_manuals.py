@@ -5,10 +5,10 @@
     .venv/bin/python benchmarks/real_manuals.py --generated 30         # and 30 generated ikea-layout manuals
 
 Each manual's PDF is read as ``atsg catalog`` reads it (150 dpi, PP-OCR on our glyph lines, the text
-layer inside the page box) and compared with the truth file beside it (same stem, ``.json``, or ``manual.json`` as ``atsg synth
---layout ikea`` writes it; the format is described in ../shared/real-manuals/README.md). ``--generated N``
-draws N manuals with ``atsg synth --layout ikea`` (the bundled products in turn, seeds 0, 1, ...) and
-reports them apart from the real ones:
+layer inside the page box) and compared with the truth file beside it (same stem, ``.json``, or
+``manual.json`` as ``atsg synth --layout ikea`` writes it; the format is described in
+../shared/real-manuals/README.md). ``--generated N`` draws N manuals with ``atsg synth --layout ikea``
+(the bundled products in turn, seeds 0, 1, ...) and reports them apart from the real ones:
 - inventory articles found: truth items whose article is an item read; counts right: of those, the count;
 - steps: the printed step numbers read, with their pages, equal to the truth's (exact list per manual);
 - callouts: each truth callout matched to a read one of its step with the same count and article;
@@ -29,6 +29,7 @@ import tempfile
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 ATSG = Path(sys.executable).with_name("atsg")
@@ -43,7 +44,7 @@ TARGETS = {"articles": 0.95, "counts": 0.90, "steps_exact": 0.90, "callouts": 0.
 _SAME = {"tools": "info"}
 
 
-def score(read: ManualText, truth: dict[str, object]) -> dict[str, object]:
+def score(read: ManualText, truth: dict[str, Any]) -> dict[str, Any]:
     """Return the figures of one manual."""
     inv = truth["inventory"]
     assert isinstance(inv, list)
@@ -76,15 +77,15 @@ def score(read: ManualText, truth: dict[str, object]) -> dict[str, object]:
                                                                      for c in read.callouts)).elements(), key=str)}
 
 
-def truth_of(pdf: Path) -> dict[str, object]:
+def truth_of(pdf: Path) -> dict[str, Any]:
     """Return the truth beside a manual: ``NAME.json``, or ``manual.json`` as atsg synth writes it."""
     path = pdf.with_suffix(".json")
     return dict(json.loads((path if path.is_file() else pdf.parent / "manual.json").read_text()))
 
 
-def measure(manuals: list[tuple[str, Path]], dpi: float, title: str) -> tuple[list[dict[str, object]], dict[str, float]]:
+def measure(manuals: list[tuple[str, Path]], dpi: float, title: str) -> tuple[list[dict[str, Any]], dict[str, float]]:
     """Read and score each manual; print its row and the totals against the targets."""
-    rows: list[dict[str, object]] = []
+    rows: list[dict[str, Any]] = []
     print(f"\n{title}")
     print(f"{'manual':<22} {'items':>5} {'articles':>8} {'counts':>6} {'steps':>9} {'exact':>5} {'callouts':>8} "
           f"{'kinds':>5} {'s/page':>6} {'x render':>8}")
@@ -104,15 +105,15 @@ def measure(manuals: list[tuple[str, Path]], dpi: float, title: str) -> tuple[li
               f"{row['s_per_page']:>6.2f} {row['x_render']:>8.1f}")
         if row["missed_callouts"]:
             print(f"{'':<22} callouts not read right (step, count, article): {row['missed_callouts']}")
-    items = sum(int(r["items"]) for r in rows)  # type: ignore[call-overload]
-    pages = sum(int(r["pages"]) for r in rows)  # type: ignore[call-overload]
+    items = sum(int(r["items"]) for r in rows)
+    pages = sum(int(r["pages"]) for r in rows)
     total = {
-        "articles": sum(int(r["articles"]) for r in rows) / max(1, items),  # type: ignore[call-overload]
-        "counts": sum(int(r["counts"]) for r in rows) / max(1, items),  # type: ignore[call-overload]
+        "articles": sum(int(r["articles"]) for r in rows) / max(1, items),
+        "counts": sum(int(r["counts"]) for r in rows) / max(1, items),
         "steps_exact": sum(bool(r["steps_exact"]) for r in rows) / max(1, len(rows)),
-        "callouts": sum(int(r["callouts_right"]) for r in rows)  # type: ignore[call-overload]
-        / max(1, sum(int(r["callouts"]) for r in rows)),  # type: ignore[call-overload]
-        "s_per_page": sum(float(r["s_per_page"]) * int(r["pages"]) for r in rows) / max(1, pages),  # type: ignore[arg-type, call-overload]
+        "callouts": sum(int(r["callouts_right"]) for r in rows)
+        / max(1, sum(int(r["callouts"]) for r in rows)),
+        "s_per_page": sum(float(r["s_per_page"]) * int(r["pages"]) for r in rows) / max(1, pages),
     }
     print()
     for key, target in TARGETS.items():
@@ -121,7 +122,7 @@ def measure(manuals: list[tuple[str, Path]], dpi: float, title: str) -> tuple[li
         shown = f"{value:.2f} s" if key == "s_per_page" else f"{100 * value:.0f}%"
         bound = f"<= {target} s" if key == "s_per_page" else f">= {100 * target:.0f}%"
         print(f"{'ok  ' if ok else 'MISS'} {key:<12} {shown:>8}  (target {bound})")
-    repeats = sum(int(r["repeats"]) for r in rows)  # type: ignore[call-overload]
+    repeats = sum(int(r["repeats"]) for r in rows)
     print(f"repeats in the truth: {repeats} (not read by this reader)")
     return rows, total
 

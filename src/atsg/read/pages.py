@@ -15,7 +15,6 @@ from .model import COVER, END, INFO, INVENTORY, STEPS, PageKind, PageText, Step
 from .words import ARTICLE, COUNT
 
 
-
 def page_kinds(pages: Sequence[PageText], steps: Sequence[Step]) -> list[PageKind]:
     """Return the kind of every page, with the reason."""
     with_steps = {s.page for s in steps}

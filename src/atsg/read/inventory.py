@@ -39,7 +39,7 @@ def drawings(grey: Grey, dpi: float, labels: Sequence[Box]) -> list[Box]:
     least = MIN_DRAWING_MM * dpi / 25.4
     out = []
     for x, y, w, h, _area in stats[1:n]:
-        if max(w, h) >= least:
+        if max(w, h) - 2 * grow >= least:  # the drawing's own size, not its grown one (a stray digit is none)
             out.append((float(x + grow), float(y + grow), float(x + w - grow), float(y + h - grow)))
     return out
 

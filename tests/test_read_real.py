@@ -178,9 +178,9 @@ def test_a_page_turned_a_quarter_is_read_turned_back(tmp_path: Path) -> None:
 
     inventory = page()
     d = ImageDraw.Draw(inventory)
-    for x, n in ((100, "4x"), (400, "8x")):
+    for x, text in ((100, "4x"), (400, "8x")):
         d.rectangle((x, 300, x + 40, 600), outline=0, width=3)
-        paste(inventory, label(n, 28), (x - 5, 620))
+        paste(inventory, label(text, 28), (x - 5, 620))
     paste(inventory, label("115980", 20, 90), (150, 350))
     steps = []
     for n in (1, 2):

@@ -10,7 +10,8 @@
     │   ├── ProductError            a synth product description that breaks its schema or its steps
     │   ├── CellError               a robot cell that breaks its schema or lacks a tool or motion a unit needs
     │   ├── ManualError             a manual whose pages cannot be read or split (PDF, folder, manifest)
-    │   └── DetectorError           a detector's own input that cannot be used (template, ONNX, labels)
+    │   ├── DetectorError           a detector's own input that cannot be used (template, ONNX, labels)
+    │   └── BatchError              a batch's sources, output folder or engine that cannot be used
     ├── SchemaVersionError(ValueError)  an atsg.json of a schema version this code does not read
     └── PlanViolationError          a robot plan that breaks a constraint: exit code 1 from the CLI
 
@@ -103,3 +104,7 @@ class CellError(InputError):
 
 class PlanViolationError(AtsgError):
     """A robot plan that breaks a constraint (precedence, arm overlap, tool, part use); the CLI exits 1."""
+
+
+class BatchError(InputError):
+    """A batch that cannot start: a missing or duplicate manual, an --out among the sources, no engine."""

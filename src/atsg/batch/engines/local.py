@@ -1,0 +1,91 @@
+"""The local engine: each manual in a worker process of its own, ``jobs`` at a time.
+
+A fresh process per manual (forked from a forkserver that has imported atsg once) is what isolates a
+crash: a manual that segfaults, exhausts memory or runs past its timeout takes only its own process
+with it. The parent waits on the workers' pipes and sentinels, so a dead worker is seen at once.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import time
+from multiprocessing.connection import Connection, wait
+from multiprocessing.process import BaseProcess
+
+from ..job import CRASHED, TIMEOUT, Outcome
+from .base import Done, Task
+
+_KILL_GRACE = 2.0  # seconds between asking a timed-out worker to stop and killing it
+
+
+def _work(task: Task, conn: Connection) -> None:
+    # Its own process group, so that a timed-out manual is stopped with any process it started.
+    os.setpgid(0, 0)
+    # A worker's own prints (warnings, progress) would garble the batch's progress bar.
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    conn.send(task())
+    conn.close()
+
+
+def run(tasks: list[Task], done: Done, *, jobs: int) -> None:
+    """Run ``tasks``, at most ``jobs`` at once, calling ``done`` with each outcome as it ends."""
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(["atsg.batch.job", "atsg.pipeline"])
+    pending = list(reversed(tasks))
+    running: dict[int, tuple[Task, BaseProcess, Connection, float]] = {}
+    while pending or running:
+        while pending and len(running) < jobs:
+            task = pending.pop()
+            recv, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_work, args=(task, send), daemon=True)
+            proc.start()
+            send.close()
+            running[proc.sentinel] = (task, proc, recv, time.monotonic())
+        deadline = min(start + t.settings.timeout for t, _, _, start in running.values())
+        ready = wait([*running, *(c for _, _, c, _ in running.values())],
+                     timeout=max(0.0, deadline - time.monotonic()))
+        now = time.monotonic()
+        for key, (task, proc, conn, start) in list(running.items()):
+            outcome: Outcome | None = None
+            if conn in ready or key in ready:
+                outcome = _result(task, proc, conn, now - start)
+            elif now - start >= task.settings.timeout:
+                _stop(proc)
+                outcome = Outcome(task.source.name, TIMEOUT, None, f"stopped after {task.settings.timeout:g} s",
+                                  round(now - start, 3), task.fingerprint)
+            if outcome is not None:
+                proc.join()
+                conn.close()
+                del running[key]
+                done(outcome)
+
+
+def _result(task: Task, proc: BaseProcess, conn: Connection, seconds: float) -> Outcome:
+    try:
+        if conn.poll():
+            got = conn.recv()
+            if isinstance(got, Outcome):
+                return got
+    except (EOFError, OSError):
+        pass
+    proc.join()
+    code = proc.exitcode
+    why = (f"the worker was killed by {signal.Signals(-code).name}" if code is not None and code < 0
+           else f"the worker exited with code {code} before reporting")
+    return Outcome(task.source.name, CRASHED, None, why, round(seconds, 3), task.fingerprint)
+
+
+def _stop(proc: BaseProcess) -> None:
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        if proc.pid is not None:
+            try:
+                os.killpg(proc.pid, sig)
+            except (ProcessLookupError, PermissionError):
+                pass
+        proc.join(_KILL_GRACE)
+        if not proc.is_alive():
+            return

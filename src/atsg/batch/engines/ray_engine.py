@@ -1,0 +1,136 @@
+"""The Ray engine: each manual a Ray task, retried when the worker or node running it is lost.
+
+``address`` is passed to ``ray.init``: ``auto`` joins the cluster this machine belongs to, ``HOST:PORT``
+a head node, and None starts a private local Ray. Every node writes its manuals' folders straight into
+the batch's ``--out``, which must therefore be the same folder on every node (a shared file system).
+At most one task per cluster CPU is in flight, so that a task's wait for a CPU does not count against
+its timeout and a 10,000-manual batch does not put 10,000 tasks in the scheduler at once.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import sys
+import time
+from collections.abc import Iterator
+from typing import Any
+
+from ...errors import BatchError
+from ..job import CRASHED, TIMEOUT, Outcome
+from .base import Done, Task
+
+RETRIES = 3  # a task whose worker process or node dies is run again this many times
+CONNECT_TIMEOUT = 30.0  # seconds to join the cluster before saying it does not answer
+PROBE_TIMEOUT = 5.0  # seconds for HOST:PORT to accept a connection at all
+
+
+def _ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise BatchError("--engine ray needs Ray: pip install 'atsg[ray]'") from None
+    return ray
+
+
+def run(tasks: list[Task], done: Done, *, jobs: int, address: str | None) -> None:
+    """Run ``tasks`` as Ray tasks on the cluster at ``address``, calling ``done`` with each outcome."""
+    ray = _ray()
+    started_here = not ray.is_initialized()
+    if started_here:
+        _connect(ray, address)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=RETRIES, retry_exceptions=False)(_run_task)
+        slots = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        if jobs > 0:
+            slots = min(slots, jobs) if address is None else slots
+        pending = list(reversed(tasks))
+        flying: dict[Any, tuple[Task, float]] = {}
+        while pending or flying:
+            while pending and len(flying) < slots:
+                task = pending.pop()
+                flying[remote.remote(task)] = (task, time.monotonic())
+            deadline = min(start + t.settings.timeout for t, start in flying.values())
+            ready, _ = ray.wait(list(flying), num_returns=1, timeout=max(0.0, deadline - time.monotonic()))
+            now = time.monotonic()
+            for ref in ready:
+                task, start = flying.pop(ref)
+                done(_outcome(ray, ref, task, now - start))
+            for ref, (task, start) in list(flying.items()):
+                if now - start >= task.settings.timeout:
+                    ray.cancel(ref, force=True)
+                    del flying[ref]
+                    done(Outcome(task.source.name, TIMEOUT, None, f"stopped after {task.settings.timeout:g} s",
+                                 round(now - start, 3), task.fingerprint))
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def _run_task(task: Task) -> Outcome:
+    return task()
+
+
+def _connect(ray: Any, address: str | None) -> None:
+    """``ray.init`` at ``address``, or raise one :class:`BatchError` line: a HOST:PORT is probed first,
+    and the attempt is bounded, since Ray retries a silent address for long, printing as it goes."""
+    import threading
+
+    if address not in (None, "auto"):
+        _probe(address)
+    failure: list[BaseException] = []
+
+    def connect() -> None:
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
+        try:
+            ray.init(**kwargs) if address is None else ray.init(address=address, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - every way of not reaching a cluster is one line
+            failure.append(exc)
+
+    thread = threading.Thread(target=connect, daemon=True)
+    with _quiet_stderr():
+        thread.start()
+        thread.join(CONNECT_TIMEOUT)
+    if thread.is_alive():
+        raise BatchError(f"--address {address}: no Ray cluster answered within {CONNECT_TIMEOUT:g} s")
+    if failure:
+        text = str(failure[0]).strip()
+        raise BatchError(f"--address {address}: cannot reach a Ray cluster: "
+                         f"{text.splitlines()[0] if text else type(failure[0]).__name__}")
+
+
+def _probe(address: str) -> None:
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        raise BatchError(f"--address {address}: not 'auto' nor HOST:PORT")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=PROBE_TIMEOUT).close()
+    except OSError as exc:
+        raise BatchError(f"--address {address}: no Ray cluster answers there ({exc.strerror or exc})") from None
+
+
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Silence file descriptor 2 while Ray connects: its C++ core logs every retry there itself."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
+def _outcome(ray: Any, ref: Any, task: Task, seconds: float) -> Outcome:
+    try:
+        got = ray.get(ref)
+        if isinstance(got, Outcome):
+            return got
+        why = f"the task returned {type(got).__name__}, not an outcome"
+    except Exception as exc:  # noqa: BLE001 - a task lost after its retries is a crashed manual
+        why = f"{type(exc).__name__} after {RETRIES} retries: {str(exc).strip().splitlines()[0][:300]}"
+    return Outcome(task.source.name, CRASHED, None, why, round(seconds, 3), task.fingerprint)

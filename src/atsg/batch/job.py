@@ -1,0 +1,97 @@
+"""One manual of a batch, run where an engine puts it: staged, then moved into ``OUT/<name>/`` whole.
+
+The manual goes through the same library pipeline as ``atsg run``, into a staging folder under
+``OUT/.staging/``; only when the run has ended (consistent, inconsistent, or stopped by bad input after
+writing the stages it finished) is the staging folder swapped in for ``OUT/<name>/``. An interrupted or
+crashed manual leaves its old folder (or none) as it was.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from ..errors import AtsgError
+from .settings import Settings
+from .sources import Source
+
+STAGING = ".staging"
+
+# The statuses a manual can end with, as batch.json names them.
+CONSISTENT, INCONSISTENT, BAD_INPUT, CRASHED, TIMEOUT, SKIPPED = (
+    "consistent", "inconsistent", "bad_input", "crashed", "timeout", "skipped")
+STATUSES = (CONSISTENT, INCONSISTENT, BAD_INPUT, CRASHED, TIMEOUT, SKIPPED)
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """How one manual ended: its status, the exit code ``atsg run`` would have given, a one-line reason
+    when it did not end consistent, its wall time, and the fingerprint of its inputs and settings."""
+
+    name: str
+    status: str
+    exit_code: int | None
+    reason: str
+    seconds: float
+    fingerprint: str
+
+
+Runner = Callable[[Source, Path, Settings], int]
+
+
+def run_pipeline(source: Source, out: Path, settings: Settings) -> int:
+    """Run ``source`` through the pipeline into ``out``; return ``atsg run``'s exit code (0, 1).
+
+    Raises the pipeline's :class:`AtsgError` for bad input, after the stages it finished were written.
+    """
+    import typer
+
+    from ..cli import run_cmd  # TEMPORARY: until atsg.pipeline.run_manual lands
+
+    try:
+        run_cmd.run.__wrapped__(source.manual, source.catalog, out, detector=settings.detector,  # type: ignore[attr-defined]
+                                model=settings.model, labels=settings.labels, dpi=settings.dpi,
+                                cell=source.cell or settings.cell)
+    except typer.Exit as exc:
+        return int(exc.exit_code)
+    return 0
+
+
+def run_source(source: Source, root: Path, settings: Settings, fingerprint: str,
+               runner: Runner = run_pipeline) -> Outcome:
+    """Run one manual into ``root/<name>/`` through its own staging folder; return how it ended.
+
+    Bad input is an outcome (``bad_input``, with the error's line), not an exception; anything else
+    that escapes the run is ``crashed`` with the exception's type and message: the batch goes on.
+    """
+    start = time.monotonic()
+    stage = root / STAGING / f"{source.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
+    stage.parent.mkdir(parents=True, exist_ok=True)
+    outcome = Outcome(source.name, CRASHED, None, "", 0.0, fingerprint)
+    try:
+        code = runner(source, stage / "out", settings)
+        outcome = replace(outcome, status=CONSISTENT if code == 0 else INCONSISTENT, exit_code=code,
+                          reason="" if code == 0 else "the ATSG is not consistent (see warnings in atsg.json)")
+    except AtsgError as exc:
+        outcome = replace(outcome, status=BAD_INPUT, exit_code=2, reason=str(exc).replace("\n", " "))
+    except Exception as exc:  # noqa: BLE001 - isolation: one manual's bug must not stop the batch
+        outcome = replace(outcome, reason=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
+    if outcome.status != CRASHED and (stage / "out").is_dir():
+        swap_in(stage / "out", root / source.name)
+    shutil.rmtree(stage, ignore_errors=True)
+    return replace(outcome, seconds=round(time.monotonic() - start, 3))
+
+
+def swap_in(new: Path, target: Path) -> None:
+    """Put the folder ``new`` at ``target``, replacing what is there; each rename is atomic, and the old
+    folder is moved aside before the new one takes its name, so ``target`` is never a mix of both."""
+    old = target.with_name(f".{target.name}.old.{os.getpid()}")
+    if target.exists():
+        target.rename(old)
+    new.rename(target)
+    shutil.rmtree(old, ignore_errors=True)

@@ -1,0 +1,237 @@
+"""atsg batch: sources, isolation, timeouts, resuming, the summary, on the local engine and on a real Ray."""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from atsg.batch import Settings, Source, check_out, read_sources, run_batch
+from atsg.batch.summary import BATCH_CSV, BATCH_JSON, INDEX_HTML
+from atsg.cli import app
+from atsg.errors import BatchError
+from tests.batch import runners
+
+FAST = Settings(timeout=20.0)
+
+
+def manuals(root: Path, *names: str) -> Path:
+    """Return a folder of manual folders named ``names``, each with a one-page 'manual.pdf' of its own bytes."""
+    src = root / "sources"
+    for n in names:
+        (src / n).mkdir(parents=True)
+        (src / n / "manual.pdf").write_bytes(f"%PDF-1.4 {n}".encode())
+    return src
+
+
+def statuses(result: object) -> dict[str, str]:
+    return {o.name: o.status for o in result.outcomes}  # type: ignore[attr-defined]
+
+
+def folder_bytes(root: Path) -> dict[str, bytes]:
+    return {p.relative_to(root).as_posix(): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+# --- sources --------------------------------------------------------------------------------------
+
+def test_a_folder_of_manual_folders_names_each_by_its_folder(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "b", "a")
+    (src / "a" / "catalog.yaml").write_text("x")
+    (src / "empty").mkdir()
+    got = read_sources(src)
+    assert got == (Source("a", src / "a" / "manual.pdf", src / "a" / "catalog.yaml"),
+                   Source("b", src / "b" / "manual.pdf", None))
+
+
+def test_a_yaml_and_a_csv_list_give_the_same_sources(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "a", "b")
+    (tmp_path / "list.yaml").write_text("- {name: one, manual: sources/a/manual.pdf, cell: single-arm}\n"
+                                        "- {name: two, manual: sources/b}\n")
+    (tmp_path / "list.csv").write_text("name,manual,catalog,cell\none,sources/a/manual.pdf,,single-arm\n"
+                                       "two,sources/b,,\n")
+    want = (Source("one", src / "a" / "manual.pdf", None, "single-arm"), Source("two", src / "b", None, None))
+    assert read_sources(tmp_path / "list.yaml") == want
+    assert read_sources(tmp_path / "list.csv") == want
+
+
+@pytest.mark.parametrize(("text", "fault"), [
+    ("- {name: x, manual: nowhere.pdf}\n", "entry 1 (x): no such manual 'nowhere.pdf'"),
+    ("- {name: x, manual: m.pdf}\n- {name: x, manual: m.pdf}\n", "the name 'x' is given to two manuals"),
+    ("- {name: ../up, manual: m.pdf}\n", "'../up' cannot name an output folder"),
+    ("- {name: x, manual: m.pdf, colour: red}\n", "entry 1: unknown key 'colour'"),
+    ("- {name: x}\n", "entry 1: 'manual' must be a non-empty string"),
+    ("[]\n", "names no manual"),
+])
+def test_a_bad_list_is_refused_with_its_fault(tmp_path: Path, text: str, fault: str) -> None:
+    (tmp_path / "m.pdf").write_bytes(b"%PDF")
+    (tmp_path / "list.yaml").write_text(text)
+    with pytest.raises(BatchError, match="^" + str(tmp_path / "list.yaml") + ": ") as got:
+        read_sources(tmp_path / "list.yaml")
+    assert fault in str(got.value)
+
+
+def test_an_out_among_the_inputs_is_refused(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "a")
+    found = read_sources(src)
+    for bad in (src, src / "out", src / "a", tmp_path):
+        with pytest.raises(BatchError, match="--out"):
+            check_out(bad, found, src)
+    check_out(tmp_path / "out", found, src)
+
+
+# --- the local engine -----------------------------------------------------------------------------
+
+def test_each_manual_ends_with_its_own_status_and_the_batch_goes_on(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "bad-1", "crash-1", "good-1", "odd-1", "segv-1", "slow-1")
+    out = tmp_path / "out"
+    result = run_batch(read_sources(src), out, Settings(timeout=3.0), jobs=2, runner=runners.behaving)
+    assert statuses(result) == {"bad-1": "bad_input", "crash-1": "crashed", "good-1": "consistent",
+                                "odd-1": "inconsistent", "segv-1": "crashed", "slow-1": "timeout"}
+    why = {o.name: o.reason for o in result.outcomes}
+    assert why["bad-1"] == f"{src / 'bad-1' / 'manual.pdf'}: a fault the manual has"
+    assert why["crash-1"] == "RuntimeError: a bug"
+    assert why["segv-1"] == "the worker was killed by SIGKILL"
+    assert why["slow-1"] == "stopped after 3 s"
+    # Finished runs are in place; the crashed and stopped ones left nothing, not even a staging folder.
+    assert sorted(p.name for p in out.iterdir()) == [".lock", BATCH_CSV, BATCH_JSON, "good-1", INDEX_HTML, "odd-1"]
+    assert sorted(p.name for p in (out / "good-1").iterdir()) == ["atsg.json", "detections.json"]
+
+
+def test_a_resumed_batch_skips_what_is_done_and_unchanged(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "a", "b", "c")
+    out = tmp_path / "out"
+    run_batch(read_sources(src), out, FAST, runner=runners.behaving)
+    (src / "b" / "manual.pdf").write_bytes(b"%PDF-1.4 b, revised")
+    shutil.rmtree(out / "c")
+    calls = src / "calls.log"
+    calls.unlink()
+    again = run_batch(read_sources(src), out, FAST, runner=runners.behaving)
+    assert statuses(again) == {"a": "skipped", "b": "consistent", "c": "consistent"}
+    assert sorted(calls.read_text().split()) == ["b", "c"]
+    # Other settings are other outputs: nothing is skipped; --force redoes everything too.
+    calls.unlink()
+    assert set(statuses(run_batch(read_sources(src), out, Settings(timeout=20.0, dpi=200.0),
+                                  runner=runners.behaving)).values()) == {"consistent"}
+    assert set(statuses(run_batch(read_sources(src), out, Settings(timeout=20.0, dpi=200.0), force=True,
+                                  runner=runners.behaving)).values()) == {"consistent"}
+    assert sorted(calls.read_text().split()) == ["a", "a", "b", "b", "c", "c"]
+
+
+def test_the_summary_lists_every_manual_with_its_figures(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "bad-1", "good-1")
+    out = tmp_path / "out"
+    run_batch(read_sources(src), out, FAST, runner=runners.behaving)
+    doc = json.loads((out / BATCH_JSON).read_text())
+    assert doc["schema"] == "atsg-batch/1"
+    assert [(m["name"], m["status"], m["images"], m["detections"], m["units"]) for m in doc["manuals"]] == [
+        ("bad-1", "bad_input", None, None, None), ("good-1", "consistent", 1, 3, 1)]
+    lines = (out / BATCH_CSV).read_text().splitlines()
+    assert lines[0] == "name,status,exit_code,images,detections,units,corrections,makespan,seconds,reason"
+    assert lines[2].startswith("good-1,consistent,0,1,3,1,0,,")
+    page = (out / INDEX_HTML).read_text()
+    assert page.count('<tr data-name="') == 2 and 'data-status="bad_input"' in page
+
+
+# --- a real Ray ------------------------------------------------------------------------------------
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+# Ray binds to this machine's outward address even when told 127.0.0.1, unless it believes it is on a
+# single-machine platform: the tests' cluster must stay on loopback. Ray 2.61 requires a token for
+# every cluster; the tests make their own.
+LOOPBACK_RAY = {"RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_AUTH_MODE": "token",
+                "RAY_AUTH_TOKEN": secrets.token_hex(32), "RAY_USAGE_STATS_ENABLED": "0"}
+
+
+@pytest.fixture(scope="session")
+def ray_address() -> Iterator[str]:
+    """A Ray head on loopback for the whole session (starting one takes seconds)."""
+    saved = {k: os.environ.get(k) for k in LOOPBACK_RAY}
+    os.environ.update(LOOPBACK_RAY)  # before Ray is imported: it reads them once
+    pytest.importorskip("ray")
+    ray_bin = Path(sys.executable).with_name("ray")
+    port = _free_port()
+    started = subprocess.run([str(ray_bin), "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}",
+                              "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats"],
+                             capture_output=True, text=True, timeout=120)
+    assert started.returncode == 0, started.stderr[-2000:]
+    try:
+        yield f"127.0.0.1:{port}"
+    finally:
+        subprocess.run([str(ray_bin), "stop", "--force"], capture_output=True, timeout=120)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+@pytest.fixture
+def by_value() -> Iterator[None]:
+    """Let Ray's workers, which cannot import the tests package, receive the stand-in runners by value."""
+    from ray import cloudpickle
+
+    cloudpickle.register_pickle_by_value(runners)
+    yield
+    cloudpickle.unregister_pickle_by_value(runners)
+
+
+@pytest.mark.slow
+def test_ray_gives_the_local_engine_s_folders_and_retries_a_killed_worker(tmp_path: Path, ray_address: str,
+                                                                          by_value: None) -> None:
+    names = ("bad-1", "crash-1", "flaky-1", "good-1", "good-2", "odd-1")
+    local = run_batch(read_sources(manuals(tmp_path / "l", *names)), tmp_path / "l" / "out", FAST, jobs=2,
+                      runner=runners.behaving)
+    on_ray = run_batch(read_sources(manuals(tmp_path / "r", *names)), tmp_path / "r" / "out", FAST, engine="ray",
+                       address=ray_address, runner=runners.behaving)
+    # A killed worker is a crash locally; Ray runs the task again and it ends as it should.
+    assert statuses(local)["flaky-1"] == "crashed" and statuses(on_ray)["flaky-1"] == "consistent"
+    assert {**statuses(local), "flaky-1": "consistent"} == statuses(on_ray)
+    assert (tmp_path / "r" / "sources" / "flaky-1" / "manual.pdf.tried").exists()
+    for n in ("good-1", "good-2", "odd-1"):
+        assert folder_bytes(tmp_path / "l" / "out" / n) == folder_bytes(tmp_path / "r" / "out" / n)
+
+
+@pytest.mark.slow
+def test_ray_stops_a_manual_past_its_timeout_and_resumes_like_local(tmp_path: Path, ray_address: str,
+                                                                     by_value: None) -> None:
+    src = manuals(tmp_path, "good-1", "slow-1")
+    out = tmp_path / "out"
+    first = run_batch(read_sources(src), out, Settings(timeout=5.0), engine="ray", address=ray_address,
+                      runner=runners.behaving)
+    assert statuses(first) == {"good-1": "consistent", "slow-1": "timeout"}
+    again = run_batch(read_sources(src), out, Settings(timeout=5.0), engine="ray", address=ray_address,
+                      runner=runners.behaving)
+    assert statuses(again) == {"good-1": "skipped", "slow-1": "timeout"}
+
+
+def test_a_ray_address_that_does_not_answer_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    src = manuals(tmp_path, "a")
+    got = subprocess.run([str(Path(sys.executable).with_name("atsg")), "batch", str(src), "--out", str(tmp_path / "out"),
+                          "--engine", "ray", "--address", f"127.0.0.1:{_free_port()}"],
+                         capture_output=True, text=True, timeout=180, env={**os.environ, **LOOPBACK_RAY})
+    assert got.returncode == 2
+    assert got.stderr.count("\n") == 1 and got.stderr.startswith("atsg: error: --address 127.0.0.1:")
+
+
+def test_the_cli_refuses_an_unknown_engine_and_an_out_inside_the_sources(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "a")
+    r = CliRunner().invoke(app, ["batch", str(src), "--out", str(tmp_path / "o"), "--engine", "spark"])
+    assert (r.exit_code, r.output) == (2, "atsg: error: --engine: unknown engine 'spark'; choose from local, ray\n")
+    r = CliRunner().invoke(app, ["batch", str(src), "--out", str(src / "out")])
+    assert r.exit_code == 2
+    assert r.output == f"atsg: error: --out {src / 'out'} lies inside the input folder {src}: choose a folder outside it\n"

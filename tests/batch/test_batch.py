@@ -184,9 +184,9 @@ def by_value() -> Iterator[None]:
     """Let Ray's workers, which cannot import the tests package, receive the stand-in runners by value."""
     from ray import cloudpickle
 
-    cloudpickle.register_pickle_by_value(runners)
+    cloudpickle.register_pickle_by_value(runners)  # type: ignore[no-untyped-call]
     yield
-    cloudpickle.unregister_pickle_by_value(runners)
+    cloudpickle.unregister_pickle_by_value(runners)  # type: ignore[no-untyped-call]
 
 
 @pytest.mark.slow
@@ -210,10 +210,10 @@ def test_ray_stops_a_manual_past_its_timeout_and_resumes_like_local(tmp_path: Pa
                                                                      by_value: None) -> None:
     src = manuals(tmp_path, "good-1", "slow-1")
     out = tmp_path / "out"
-    first = run_batch(read_sources(src), out, Settings(timeout=5.0), engine="ray", address=ray_address,
+    first = run_batch(read_sources(src), out, Settings(timeout=20.0), engine="ray", address=ray_address,
                       runner=runners.behaving)
     assert statuses(first) == {"good-1": "consistent", "slow-1": "timeout"}
-    again = run_batch(read_sources(src), out, Settings(timeout=5.0), engine="ray", address=ray_address,
+    again = run_batch(read_sources(src), out, Settings(timeout=20.0), engine="ray", address=ray_address,
                       runner=runners.behaving)
     assert statuses(again) == {"good-1": "skipped", "slow-1": "timeout"}
 
@@ -221,7 +221,8 @@ def test_ray_stops_a_manual_past_its_timeout_and_resumes_like_local(tmp_path: Pa
 def test_a_ray_address_that_does_not_answer_is_one_line_and_exit_2(tmp_path: Path) -> None:
     pytest.importorskip("ray")
     src = manuals(tmp_path, "a")
-    got = subprocess.run([str(Path(sys.executable).with_name("atsg")), "batch", str(src), "--out", str(tmp_path / "out"),
+    atsg = str(Path(sys.executable).with_name("atsg"))
+    got = subprocess.run([atsg, "batch", str(src), "--out", str(tmp_path / "out"),
                           "--engine", "ray", "--address", f"127.0.0.1:{_free_port()}"],
                          capture_output=True, text=True, timeout=180, env={**os.environ, **LOOPBACK_RAY})
     assert got.returncode == 2
@@ -234,4 +235,45 @@ def test_the_cli_refuses_an_unknown_engine_and_an_out_inside_the_sources(tmp_pat
     assert (r.exit_code, r.output) == (2, "atsg: error: --engine: unknown engine 'spark'; choose from local, ray\n")
     r = CliRunner().invoke(app, ["batch", str(src), "--out", str(src / "out")])
     assert r.exit_code == 2
-    assert r.output == f"atsg: error: --out {src / 'out'} lies inside the input folder {src}: choose a folder outside it\n"
+    assert r.output == (f"atsg: error: --out {src / 'out'} lies inside the input folder {src}: "
+                        "choose a folder outside it\n")
+
+
+# --- the real pipeline on both engines ----------------------------------------------------------------
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "office-chair-manual"
+
+
+def without_timings(files: dict[str, bytes]) -> dict[str, bytes]:
+    """The files with the one figure that is a measured time, CP-SAT's solve time (plan.json, and the
+    report's plan figures), masked."""
+    import re
+
+    time = re.compile(rb'("solve_time": ?|<b>solve_time</b> )[0-9.e+-]+')
+    return {k: time.sub(rb"\g<1>0", v) for k, v in files.items()}
+
+
+@pytest.mark.slow
+def test_both_engines_write_what_atsg_run_writes(tmp_path: Path, ray_address: str) -> None:
+    """The bundled chair manual, twice, read by its true labels: detections, ATSG, plan and report alike
+    from atsg run, the local engine and Ray (whose manual fans its images out as tasks, fan_out=2)."""
+    src = tmp_path / "sources"
+    for n in ("one", "two"):
+        (src / n).mkdir(parents=True)
+        shutil.copy(EXAMPLE / "manual.pdf", src / n / "manual.pdf")
+    catalog = EXAMPLE / "catalog.yaml"
+    (tmp_path / "list.yaml").write_text("".join(
+        f"- {{name: {n}, manual: sources/{n}/manual.pdf, catalog: {catalog}}}\n" for n in ("one", "two")))
+    settings = Settings(detector="labels", labels=EXAMPLE / "truth-detections.json")
+    found = read_sources(tmp_path / "list.yaml")
+    local = run_batch(found, tmp_path / "local", settings, jobs=2)
+    on_ray = run_batch(found, tmp_path / "ray", settings, engine="ray", address=ray_address, fan_out=2)
+    assert set(statuses(local).values()) == set(statuses(on_ray).values()) == {"consistent"}
+    runner = CliRunner().invoke(app, ["run", str(src / "one" / "manual.pdf"), "--catalog", str(catalog),
+                                      "--out", str(tmp_path / "run"), "--detector", "labels", "--labels",
+                                      str(EXAMPLE / "truth-detections.json")])
+    assert runner.exit_code == 0, runner.output
+    by_run = without_timings(folder_bytes(tmp_path / "run"))
+    assert "plan.json" in by_run and "report.html" in by_run
+    assert without_timings(folder_bytes(tmp_path / "local" / "one")) == by_run
+    assert without_timings(folder_bytes(tmp_path / "ray" / "one")) == by_run

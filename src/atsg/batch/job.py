@@ -15,10 +15,15 @@ import uuid
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import AtsgError
 from .settings import Settings
 from .sources import Source
+
+if TYPE_CHECKING:
+    from ..detect.base import Detector
+    from ..pipeline import DetectAll, RunOptions
 
 STAGING = ".staging"
 
@@ -44,22 +49,30 @@ class Outcome:
 Runner = Callable[[Source, Path, Settings], int]
 
 
-def run_pipeline(source: Source, out: Path, settings: Settings) -> int:
-    """Run ``source`` through the pipeline into ``out``; return ``atsg run``'s exit code (0, 1).
+def run_pipeline(source: Source, out: Path, settings: Settings, *, detector: Detector | None = None,
+                 detect: DetectAll | None = None) -> int:
+    """Run ``source`` through :func:`atsg.pipeline.run_manual` into ``out``, as ``atsg run`` would;
+    return its exit code (0 consistent, 1 not). Raises the pipeline's :class:`AtsgError` for bad input,
+    after the stages it finished were written. ``detector`` and ``detect`` are run_manual's: an engine's
+    shared detector and its way of running it."""
+    from ..errors import BatchError
+    from ..pipeline import run_manual
 
-    Raises the pipeline's :class:`AtsgError` for bad input, after the stages it finished were written.
-    """
-    import typer
+    if source.catalog is None:
+        raise BatchError("no catalog.yaml beside the manual, and the list names none", source.manual)
+    cell = source.cell or settings.cell
+    result = run_manual(source.manual, source.catalog, out, options(settings, cell), detector=detector,
+                        detect=detect)
+    return 0 if result.graph.consistent else 1
 
-    from ..cli import run_cmd  # TEMPORARY: until atsg.pipeline.run_manual lands
 
-    try:
-        run_cmd.run.__wrapped__(source.manual, source.catalog, out, detector=settings.detector,  # type: ignore[attr-defined]
-                                model=settings.model, labels=settings.labels, dpi=settings.dpi,
-                                cell=source.cell or settings.cell)
-    except typer.Exit as exc:
-        return int(exc.exit_code)
-    return 0
+def options(settings: Settings, cell: str | None = None) -> RunOptions:
+    """Return the pipeline's options for ``settings`` (and a manual's own ``cell``, else the settings')."""
+    from ..pipeline import RunOptions
+
+    cell = cell or settings.cell
+    return RunOptions(detector=settings.detector, model=settings.model, labels=settings.labels, dpi=settings.dpi,
+                      cell=None if cell == "none" else cell)
 
 
 def run_source(source: Source, root: Path, settings: Settings, fingerprint: str,
@@ -79,7 +92,7 @@ def run_source(source: Source, root: Path, settings: Settings, fingerprint: str,
                           reason="" if code == 0 else "the ATSG is not consistent (see warnings in atsg.json)")
     except AtsgError as exc:
         outcome = replace(outcome, status=BAD_INPUT, exit_code=2, reason=str(exc).replace("\n", " "))
-    except Exception as exc:  # noqa: BLE001 - isolation: one manual's bug must not stop the batch
+    except Exception as exc:
         outcome = replace(outcome, reason=f"{type(exc).__name__}: {exc}".replace("\n", " ")[:500])
     if outcome.status != CRASHED and (stage / "out").is_dir():
         swap_in(stage / "out", root / source.name)

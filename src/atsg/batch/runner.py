@@ -51,22 +51,24 @@ def check_out(out: Path, sources: tuple[Source, ...], listing: Path) -> None:
 
 
 def run_batch(sources: tuple[Source, ...], out: Path, settings: Settings, *, engine: str = "local",
-              jobs: int = 1, address: str | None = None, force: bool = False,
+              jobs: int = 1, address: str | None = None, fan_out: int | None = None, force: bool = False,
               runner: Runner = run_pipeline, progress: Callable[[Outcome], None] | None = None) -> BatchResult:
     """Run every manual of ``sources`` into ``out/<name>/`` on ``engine``; return every outcome.
 
     Skips (status ``skipped``) a manual whose recorded fingerprint matches and whose folder is complete,
-    unless ``force``. Writes ``batch.json``, ``batch.csv`` and ``index.html`` into ``out``.
+    unless ``force``. ``jobs`` manuals run at once locally (on Ray: at most one per cluster CPU);
+    ``fan_out`` (Ray) is the most instruction images a manual detects in its own task. Writes
+    ``batch.json``, ``batch.csv`` and ``index.html`` into ``out``.
     """
     if engine not in ENGINES:
         raise BatchError(f"--engine: unknown engine {engine!r}; choose from {', '.join(ENGINES)}")
     out.mkdir(parents=True, exist_ok=True)
     with _locked(out):
-        return _run(sources, out, settings, engine, jobs, address, force, runner, progress)
+        return _run(sources, out, settings, engine, jobs, address, fan_out, force, runner, progress)
 
 
 def _run(sources: tuple[Source, ...], out: Path, settings: Settings, engine: str, jobs: int,
-         address: str | None, force: bool, runner: Runner,
+         address: str | None, fan_out: int | None, force: bool, runner: Runner,
          progress: Callable[[Outcome], None] | None) -> BatchResult:
     clean_staging(out)
     known = {o.name: o for o in summary.read_outcomes(out)}
@@ -92,7 +94,7 @@ def _run(sources: tuple[Source, ...], out: Path, settings: Settings, engine: str
             progress(o)
 
     try:
-        ENGINES[engine](tasks, done, jobs=jobs, address=address)
+        ENGINES[engine](tasks, done, jobs=jobs, address=address, fan_out=fan_out)
     finally:
         clean_staging(out)
     final = tuple(outcomes[n] for n in order)

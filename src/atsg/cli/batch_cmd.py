@@ -23,6 +23,9 @@ def batch(
     jobs: Annotated[int, typer.Option(min=1, max=256, help="Manuals at once (local engine).")] = 1,
     address: Annotated[str | None, typer.Option(
         help="The Ray cluster (--engine ray): 'auto' or HOST:PORT; none starts a local Ray.")] = None,
+    fan_out: Annotated[int | None, typer.Option(
+        min=1, help="--engine ray: a manual with more instruction images detects each as a task of its own "
+                    "(default 8).")] = None,
     timeout: Annotated[float, typer.Option(min=1.0, help="Stop a manual that runs longer, in seconds.")] = 1800.0,
     force: Annotated[bool, typer.Option("--force", help="Run manuals again even when unchanged and done.")] = False,
     detector: Annotated[str, typer.Option(help="As for atsg run.")] = "template",
@@ -62,7 +65,8 @@ def batch(
             bar.update(task, advance=1, description=f"{counts['done']} done, {counts['failed']} failed, "
                                                     f"{counts['skipped']} skipped, {rate:.1f}/min")
 
-        result = run_batch(found, out, settings, engine=engine, jobs=jobs, address=address, force=force,
+        result = run_batch(found, out, settings, engine=engine, jobs=jobs, address=address, fan_out=fan_out,
+                           force=force,
                            progress=progress)
     by = {s: sum(o.status == s for o in result.outcomes) for s in dict.fromkeys(o.status for o in result.outcomes)}
     typer.echo(f"{len(result.outcomes)} manuals: " + ", ".join(f"{n} {s}" for s, n in by.items())

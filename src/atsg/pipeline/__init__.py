@@ -16,7 +16,7 @@ This is what ``atsg run`` calls; a batch runner calls it the same way.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -40,7 +40,14 @@ from .write import (
 )
 
 if TYPE_CHECKING:  # the planner, the detectors and the ingest (numpy, OpenCV, pdfium) load where used
+    from ..detect.base import Detector
+    from ..ingest.model import InstructionImage
+    from ..model import Detection
     from ..plan import Plan
+
+    # How a caller may run the detector over a manual's images: detections per image, in order, calling
+    # its last argument with each image's index as it is done.
+    DetectAll = Callable[[Detector, Sequence[InstructionImage], Callable[[int], None]], list[tuple[Detection, ...]]]
 
 __all__ = ["Hooks", "RunOptions", "RunResult", "png", "report_page", "run_manual", "write_atsg", "write_plan",
            "write_report"]
@@ -165,7 +172,8 @@ class _Folder:
 
 
 def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = RunOptions(),
-               hooks: Hooks = Hooks()) -> RunResult:
+               hooks: Hooks = Hooks(), *, detector: Detector | None = None, detect: DetectAll | None = None
+               ) -> RunResult:
     """Read the manual at ``manual`` (a PDF, a folder of page images or a YAML manifest), detect the parts
     of ``catalog`` in it, build the ATSG and plan it, writing each stage into ``out`` as it completes.
 
@@ -173,6 +181,10 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
     input it cannot use: before anything is written for a bad catalog, cell, option or manual, or a cell
     that lacks a motion or a tool the catalog's actions or hands name; after the stages before it were
     written for a stage that cannot run.
+
+    ``detector`` is one already made from this catalog and options (a batch makes it once for all the
+    manuals of a catalog); ``detect`` runs it over the images (default: ``detect_all`` in ``jobs``
+    processes; a Ray batch fans the images of a large manual out as tasks of their own).
     """
     from ..plan.cell import read_cell
     from ..plan.needs import lacks
@@ -190,7 +202,8 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         raise CellError(f"cell {the_cell[0].name!r} lacks {'; '.join(missing)}, which {catalog} needs to plan "
                         "(add them to the cell, or run with no plan: --cell none)", the_cell[1])
     spec = DETECTORS[options.detector]
-    det = spec.create(DetectorInput(cat, catalog, options.model, options.labels, options.classes, options.threshold))
+    det = detector if detector is not None else spec.create(
+        DetectorInput(cat, catalog, options.model, options.labels, options.classes, options.threshold))
     warnings: list[str] = []
 
     def warn(text: str) -> None:
@@ -204,7 +217,8 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
     images = instruction_images(manual, options.dpi, options.gutter, hooks.counter("pages", None))
     for w in det.check(images):
         warn(w)
-    found = detect_all(det, images, options.jobs, _each(hooks.counter("images", len(images))))
+    each = _each(hooks.counter("images", len(images)))
+    found = detect(det, images, each) if detect else detect_all(det, images, options.jobs, each)
     images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
     the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
                         str(manual))

@@ -8,28 +8,30 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Protocol
 
 from .base import Done, Task
 
 
 class Engine(Protocol):
-    def __call__(self, tasks: list[Task], done: Done, *, jobs: int, address: str | None) -> None: ...
+    """Run every task, calling ``done`` with each outcome as it ends (in any order)."""
+
+    def __call__(self, tasks: list[Task], done: Done, *, jobs: int, address: str | None,
+                 fan_out: int | None) -> None: ...
 
 
-def _local(tasks: list[Task], done: Done, *, jobs: int, address: str | None) -> None:
+def _local(tasks: list[Task], done: Done, *, jobs: int, address: str | None, fan_out: int | None) -> None:
     from . import local
 
     local.run(tasks, done, jobs=jobs)
 
 
-def _ray(tasks: list[Task], done: Done, *, jobs: int, address: str | None) -> None:
+def _ray(tasks: list[Task], done: Done, *, jobs: int, address: str | None, fan_out: int | None) -> None:
     from . import ray_engine
 
-    ray_engine.run(tasks, done, jobs=jobs, address=address)
+    ray_engine.run(tasks, done, jobs=jobs, address=address, fan_out=ray_engine.FAN_OUT if fan_out is None else fan_out)
 
 
-ENGINES: dict[str, Callable[..., None]] = {"local": _local, "ray": _ray}
+ENGINES: dict[str, Engine] = {"local": _local, "ray": _ray}
 
 __all__ = ["ENGINES", "Done", "Engine", "Task"]

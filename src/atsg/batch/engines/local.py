@@ -7,6 +7,7 @@ with it. The parent waits on the workers' pipes and sentinels, so a dead worker 
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import signal
@@ -37,6 +38,7 @@ def run(tasks: list[Task], done: Done, *, jobs: int) -> None:
     ctx.set_forkserver_preload(["atsg.batch.job", "atsg.pipeline"])
     pending = list(reversed(tasks))
     running: dict[int, tuple[Task, BaseProcess, Connection, float]] = {}
+    proc: BaseProcess
     while pending or running:
         while pending and len(running) < jobs:
             task = pending.pop()
@@ -82,10 +84,8 @@ def _result(task: Task, proc: BaseProcess, conn: Connection, seconds: float) -> 
 def _stop(proc: BaseProcess) -> None:
     for sig in (signal.SIGTERM, signal.SIGKILL):
         if proc.pid is not None:
-            try:
+            with contextlib.suppress(ProcessLookupError, PermissionError):
                 os.killpg(proc.pid, sig)
-            except (ProcessLookupError, PermissionError):
-                pass
         proc.join(_KILL_GRACE)
         if not proc.is_alive():
             return

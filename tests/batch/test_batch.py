@@ -277,3 +277,39 @@ def test_both_engines_write_what_atsg_run_writes(tmp_path: Path, ray_address: st
     assert "plan.json" in by_run and "report.html" in by_run
     assert without_timings(folder_bytes(tmp_path / "local" / "one")) == by_run
     assert without_timings(folder_bytes(tmp_path / "ray" / "one")) == by_run
+
+
+def test_the_index_sorts_and_filters_in_a_browser(tmp_path: Path) -> None:
+    from tests.test_report_browser import ARGS, CHROMIUM, _unavailable
+
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        _unavailable("playwright is not installed (pip install -e '.[dev]')")
+    if not Path(CHROMIUM).exists():
+        _unavailable(f"{CHROMIUM} is missing (apt-get install -y chromium)")
+    src = manuals(tmp_path, "bad-1", "good-2", "good-1", "odd-1")
+    run_batch(read_sources(src), tmp_path / "out", FAST, runner=runners.behaving)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        page = browser.new_page()
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto((tmp_path / "out" / INDEX_HTML).as_uri())
+
+        def names() -> list[str]:
+            got: list[str] = page.evaluate(
+                "[...document.querySelectorAll('tbody tr')].filter(r => !r.hidden).map(r => r.dataset.name)")
+            return got
+
+        assert names() == ["bad-1", "good-1", "good-2", "odd-1"]
+        page.click("th:nth-child(2)")  # status, ascending
+        assert names() == ["bad-1", "good-1", "good-2", "odd-1"]
+        page.click("th:nth-child(2)")  # descending
+        assert names()[0] == "odd-1"
+        page.select_option("#status", "consistent")
+        assert sorted(names()) == ["good-1", "good-2"] and page.inner_text("#shown") == "2"
+        page.fill("#q", "2")
+        assert names() == ["good-2"]
+        assert errors == []
+        browser.close()

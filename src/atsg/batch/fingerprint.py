@@ -33,7 +33,7 @@ def fingerprint(source: Source, settings: Settings) -> str:
     cell = Path(source.cell or settings.cell)
     if cell.suffix in (".yaml", ".yml") and cell.is_file():
         _tree(h, "cell", cell)
-    for extra in (settings.model, settings.labels):
+    for extra in (settings.model, source.labels or settings.labels):
         if extra is not None and extra.exists():
             _tree(h, "extra", extra)
     return h.hexdigest()

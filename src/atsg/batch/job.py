@@ -60,19 +60,19 @@ def run_pipeline(source: Source, out: Path, settings: Settings, *, detector: Det
 
     if source.catalog is None:
         raise BatchError("no catalog.yaml beside the manual, and the list names none", source.manual)
-    cell = source.cell or settings.cell
-    result = run_manual(source.manual, source.catalog, out, options(settings, cell), detector=detector,
+    result = run_manual(source.manual, source.catalog, out, options(settings, source), detector=detector,
                         detect=detect)
     return 0 if result.graph.consistent else 1
 
 
-def options(settings: Settings, cell: str | None = None) -> RunOptions:
-    """Return the pipeline's options for ``settings`` (and a manual's own ``cell``, else the settings')."""
+def options(settings: Settings, source: Source) -> RunOptions:
+    """Return the pipeline's options for ``source``: ``settings``, with the manual's own cell and label
+    file where its entry gives them."""
     from ..pipeline import RunOptions
 
-    cell = cell or settings.cell
-    return RunOptions(detector=settings.detector, model=settings.model, labels=settings.labels, dpi=settings.dpi,
-                      cell=None if cell == "none" else cell)
+    cell = source.cell or settings.cell
+    return RunOptions(detector=settings.detector, model=settings.model, labels=source.labels or settings.labels,
+                      dpi=settings.dpi, cell=None if cell == "none" else cell)
 
 
 def run_source(source: Source, root: Path, settings: Settings, fingerprint: str,

@@ -5,9 +5,11 @@ after the sub-folder, with ``catalog.yaml`` beside it when there is one (as ``at
 A list::
 
     - {name: chair, manual: chairs/chair.pdf, catalog: chairs/catalog.yaml, cell: single-arm}
-    - {name: rack, manual: racks/rack-3/}
+    - {name: rack, manual: racks/rack-3/, labels: racks/rack-3.json}
 
-(or a CSV file with the header ``name,manual,catalog,cell``); paths are relative to the list's folder.
+(or a CSV file with the header ``name,manual,catalog,cell,labels``); paths are relative to the list's
+folder. ``labels`` is the manual's own label file for ``--detector labels`` (detections someone already
+has are per manual).
 """
 
 from __future__ import annotations
@@ -27,17 +29,19 @@ PAGE_SUFFIXES = frozenset({".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp"})
 # outside it or collide with the batch's own files.
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 _RESERVED = frozenset({"batch.json", "batch.csv", "index.html"})
-_KEYS = ("name", "manual", "catalog", "cell")
+_KEYS = ("name", "manual", "catalog", "cell", "labels")
 
 
 @dataclass(frozen=True, slots=True)
 class Source:
-    """One manual of a batch: its name (the output folder's), the manual, its catalog and cell if given."""
+    """One manual of a batch: its name (the output folder's), the manual, and its catalog, cell and label
+    file where given."""
 
     name: str
     manual: Path
     catalog: Path | None = None
     cell: str | None = None
+    labels: Path | None = None
 
 
 def read_sources(path: Path) -> tuple[Source, ...]:
@@ -109,7 +113,7 @@ def _from_rows(rows: list[dict[str, object]], path: Path) -> list[Source]:
         for key in ("name", "manual"):
             if not isinstance(row.get(key), str) or not row[key]:
                 raise BatchError(f"entry {i}: {key!r} must be a non-empty string", path)
-        for key in ("catalog", "cell"):
+        for key in ("catalog", "cell", "labels"):
             if key in row and not isinstance(row[key], str):
                 raise BatchError(f"entry {i}: {key!r} must be a string", path)
         manual = base / str(row["manual"])
@@ -118,8 +122,12 @@ def _from_rows(rows: list[dict[str, object]], path: Path) -> list[Source]:
         catalog = base / str(row["catalog"]) if "catalog" in row else None
         if catalog is not None and not catalog.is_file():
             raise BatchError(f"entry {i} ({row['name']}): no such catalog {str(row['catalog'])!r}", path)
+        labels = base / str(row["labels"]) if "labels" in row else None
+        if labels is not None and not labels.exists():
+            raise BatchError(f"entry {i} ({row['name']}): no such label file {str(row['labels'])!r}", path)
         cell = row.get("cell")
-        out.append(Source(_name(str(row["name"]), path), manual, catalog, cell if isinstance(cell, str) else None))
+        out.append(Source(_name(str(row["name"]), path), manual, catalog, cell if isinstance(cell, str) else None,
+                          labels))
     return out
 
 

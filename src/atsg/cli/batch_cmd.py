@@ -74,5 +74,5 @@ def batch(
     for o in result.outcomes:
         if o.status in ("bad_input", "crashed", "timeout"):
             typer.echo(f"{o.name}: {o.status}: {o.reason}", err=True)
-    if any(o.status not in ("consistent", "skipped") for o in result.outcomes):
+    if any(o.exit_code != 0 for o in result.outcomes):  # a skipped manual keeps the code it ended with
         raise typer.Exit(EXIT_INCONSISTENT)

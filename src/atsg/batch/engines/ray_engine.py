@@ -92,8 +92,8 @@ class _Shared:
         """Return ``task`` running the pipeline with its catalog's shared detector (a task whose runner is
         not the pipeline, or whose detector cannot be made here, is left as it is: it fails in its run,
         where the failure is recorded as that manual's)."""
-        if task.runner is not run_pipeline or task.source.catalog is None:
-            return task
+        if task.runner is not run_pipeline or task.source.catalog is None or task.source.labels is not None:
+            return task  # (a manual's own label file makes a detector of its own)
         key = (task.source.catalog, task.settings)
         if key not in self.refs:
             try:

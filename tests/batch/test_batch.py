@@ -9,6 +9,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -313,3 +314,32 @@ def test_the_index_sorts_and_filters_in_a_browser(tmp_path: Path) -> None:
         assert names() == ["good-2"]
         assert errors == []
         browser.close()
+
+
+@pytest.mark.slow
+def test_a_killed_batch_leaves_no_half_written_manual_and_resumes(tmp_path: Path) -> None:
+    """The batch process killed while a manual runs: its folder never appears, its worker dies with the
+    batch, and the next batch cleans the staging folder up and runs it."""
+    src = manuals(tmp_path, "good-1", "slow-1")
+    out = tmp_path / "out"
+    script = ("import sys; from pathlib import Path; from atsg.batch import Settings, read_sources, run_batch; "
+              "from tests.batch import runners; "
+              "run_batch(read_sources(Path(sys.argv[1])), Path(sys.argv[2]), Settings(timeout=300), jobs=2, "
+              "runner=runners.behaving)")
+    root = Path(__file__).resolve().parents[2]
+    proc = subprocess.Popen([sys.executable, "-c", script, str(src), str(out)], cwd=root)
+    deadline = time.monotonic() + 120
+    while not (out / "good-1").exists() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert (out / "good-1").exists()
+    staged = list((out / ".staging").glob("slow-1.*"))
+    assert staged, "the slow manual should be running in its staging folder"
+    proc.kill()
+    proc.wait()
+    time.sleep(3)  # the worker dies with its forkserver; it must not swap anything in later
+    assert not (out / "slow-1").exists()
+    assert json.loads((out / BATCH_JSON).read_text())["manuals"][0]["name"] == "good-1"
+    (src / "slow-1").rename(src / "fast-1")
+    again = run_batch(read_sources(src), out, FAST, runner=runners.behaving)
+    assert statuses(again) == {"fast-1": "consistent", "good-1": "skipped"}
+    assert not (out / ".staging").exists()

@@ -84,7 +84,7 @@ def run_source(source: Source, root: Path, settings: Settings, fingerprint: str,
     """
     start = time.monotonic()
     stage = root / STAGING / f"{source.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}"
-    stage.parent.mkdir(parents=True, exist_ok=True)
+    stage.mkdir(parents=True)
     outcome = Outcome(source.name, CRASHED, None, "", 0.0, fingerprint)
     try:
         code = runner(source, stage / "out", settings)

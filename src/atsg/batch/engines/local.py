@@ -8,6 +8,7 @@ with it. The parent waits on the workers' pipes and sentinels, so a dead worker 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import multiprocessing as mp
 import os
 import signal
@@ -18,18 +19,27 @@ from multiprocessing.process import BaseProcess
 from ..job import CRASHED, TIMEOUT, Outcome
 from .base import Done, Task
 
+_PR_SET_PDEATHSIG = 1  # prctl(2)
 _KILL_GRACE = 2.0  # seconds between asking a timed-out worker to stop and killing it
 
 
 def _work(task: Task, conn: Connection) -> None:
     # Its own process group, so that a timed-out manual is stopped with any process it started.
     os.setpgid(0, 0)
+    _die_with_parent()
     # A worker's own prints (warnings, progress) would garble the batch's progress bar.
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.dup2(devnull, 2)
     conn.send(task())
     conn.close()
+
+
+def _die_with_parent() -> None:
+    """End this worker when its parent, the forkserver, ends, as it does when the batch dies (Linux): an
+    orphan would go on to swap its manual's folder in under a batch resumed meanwhile."""
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
 def run(tasks: list[Task], done: Done, *, jobs: int) -> None:

@@ -150,14 +150,17 @@ def _connect(ray: Any, address: str | None) -> None:
     and the attempt is bounded, since Ray retries a silent address for long, printing as it goes."""
     import threading
 
-    if address not in (None, "auto"):
+    kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
+    if address is None:  # a private Ray, started from the main thread (started from another, it loses its GCS)
+        ray.init(**kwargs)
+        return
+    if address != "auto":
         _probe(address)
     failure: list[BaseException] = []
 
     def connect() -> None:
-        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
         try:
-            ray.init(**kwargs) if address is None else ray.init(address=address, **kwargs)
+            ray.init(address=address, **kwargs)
         except Exception as exc:
             failure.append(exc)
 

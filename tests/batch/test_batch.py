@@ -125,6 +125,24 @@ def test_a_resumed_batch_skips_what_is_done_and_unchanged(tmp_path: Path) -> Non
     assert set(statuses(run_batch(read_sources(src), out, Settings(timeout=20.0, dpi=200.0), force=True,
                                   runner=runners.behaving)).values()) == {"consistent"}
     assert sorted(calls.read_text().split()) == ["a", "a", "b", "b", "c", "c"]
+    # Skipped again and again: a skipped manual keeps the status its run ended with.
+    calls.unlink()
+    for _ in range(2):
+        again = run_batch(read_sources(src), out, Settings(timeout=20.0, dpi=200.0), runner=runners.behaving)
+        assert {(o.name, o.status, o.ended, o.exit_code) for o in again.outcomes} == {
+            ("a", "skipped", "consistent", 0), ("b", "skipped", "consistent", 0), ("c", "skipped", "consistent", 0)}
+    assert not calls.exists()
+
+
+def test_bad_input_is_not_run_again_unchanged_but_a_crash_is(tmp_path: Path) -> None:
+    src = manuals(tmp_path, "bad-1", "crash-1", "odd-1")
+    out = tmp_path / "out"
+    run_batch(read_sources(src), out, FAST, runner=runners.behaving)
+    (src / "calls.log").unlink()
+    again = run_batch(read_sources(src), out, FAST, runner=runners.behaving)
+    assert {(o.name, o.status, o.ended) for o in again.outcomes} == {
+        ("bad-1", "skipped", "bad_input"), ("crash-1", "crashed", None), ("odd-1", "skipped", "inconsistent")}
+    assert not (src / "calls.log").exists()  # odd-1 did not run again (crash-1 did, and raised before logging)
 
 
 def test_the_summary_lists_every_manual_with_its_figures(tmp_path: Path) -> None:

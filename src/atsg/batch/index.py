@@ -64,6 +64,8 @@ def _row(out: Path, r: Row) -> str:
     for col, numeric in _COLUMNS:
         value = getattr(r, col)
         text = "" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+        if col == "status" and r.ended:
+            text = f"{value} ({r.ended})"
         if col == "name" and r.report:
             text_html = f'<a href="{html.escape(r.report)}">{html.escape(text)}</a>'
         else:

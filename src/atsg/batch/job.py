@@ -36,7 +36,8 @@ STATUSES = (CONSISTENT, INCONSISTENT, BAD_INPUT, CRASHED, TIMEOUT, SKIPPED)
 @dataclass(frozen=True, slots=True)
 class Outcome:
     """How one manual ended: its status, the exit code ``atsg run`` would have given, a one-line reason
-    when it did not end consistent, its wall time, and the fingerprint of its inputs and settings."""
+    when it did not end consistent, its wall time, and the fingerprint of its inputs and settings; a
+    skipped manual keeps the exit code and reason of its last run, whose status is ``ended``."""
 
     name: str
     status: str
@@ -44,6 +45,12 @@ class Outcome:
     reason: str
     seconds: float
     fingerprint: str
+    ended: str | None = None  # for a skipped manual: the status its last run ended with
+
+    @property
+    def last_run(self) -> str:
+        """The status the manual's last run ended with (its own, unless it was skipped this time)."""
+        return self.ended if self.status == SKIPPED and self.ended else self.status
 
 
 Runner = Callable[[Source, Path, Settings], int]

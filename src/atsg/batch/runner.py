@@ -19,7 +19,7 @@ from . import summary
 from .engines import ENGINES
 from .engines.base import Task
 from .fingerprint import fingerprint
-from .job import SKIPPED, STAGING, Outcome, Runner, run_pipeline
+from .job import BAD_INPUT, CONSISTENT, INCONSISTENT, SKIPPED, STAGING, Outcome, Runner, run_pipeline
 from .settings import Settings
 from .sources import Source
 
@@ -77,9 +77,8 @@ def _run(sources: tuple[Source, ...], out: Path, settings: Settings, engine: str
     for s in sources:
         fp = fingerprint(s, settings)
         old = known.get(s.name)
-        if not force and old is not None and old.fingerprint == fp and _complete(out / s.name):
-            outcomes[s.name] = replace(old, status=SKIPPED, reason=f"unchanged since it ended {old.status}"
-                                       if old.status != SKIPPED else old.reason, seconds=0.0)
+        if not force and old is not None and old.fingerprint == fp and _done(old, out / s.name):
+            outcomes[s.name] = replace(old, status=SKIPPED, ended=old.last_run, seconds=0.0)
             if progress:
                 progress(outcomes[s.name])
         else:
@@ -103,8 +102,13 @@ def _run(sources: tuple[Source, ...], out: Path, settings: Settings, engine: str
     return BatchResult(final, rows)
 
 
-def _complete(folder: Path) -> bool:
-    return all((folder / f).is_file() for f in COMPLETE)
+def _done(old: Outcome, folder: Path) -> bool:
+    """Whether ``old``'s run need not be done again with the same inputs: it built its ATSG and the folder
+    still holds it, or it was bad input (the same bytes give the same fault). A crash or a timeout may
+    not come again, so those manuals run again."""
+    if old.last_run == BAD_INPUT:
+        return True
+    return old.last_run in (CONSISTENT, INCONSISTENT) and all((folder / f).is_file() for f in COMPLETE)
 
 
 @contextlib.contextmanager

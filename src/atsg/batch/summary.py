@@ -37,6 +37,7 @@ class Row:
     makespan: float | None
     report: str | None
     fingerprint: str
+    ended: str | None
 
 
 def row(out: Path, o: Outcome) -> Row:
@@ -56,7 +57,7 @@ def row(out: Path, o: Outcome) -> Row:
         makespan = plan.get("metrics", {}).get("makespan")
     report = f"{o.name}/report.html" if (folder / "report.html").is_file() else None
     return Row(o.name, o.status, o.exit_code, o.reason, o.seconds, images, detections, units, corrections,
-               makespan, report, o.fingerprint)
+               makespan, report, o.fingerprint, o.ended)
 
 
 def _json(path: Path) -> Any:
@@ -81,10 +82,10 @@ def read_outcomes(out: Path) -> list[Outcome]:
         raise FileFormatError(f"not a batch summary of schema {SCHEMA} (delete it, or use --force elsewhere)", path)
     keys = {f.name for f in fields(Outcome)}
     try:
-        got = [Outcome(**{k: m[k] for k in keys}) for m in data["manuals"]]
+        got = [Outcome(**{k: m[k] for k in keys if k in m or k != "ended"}) for m in data["manuals"]]
     except (KeyError, TypeError):
         raise FileFormatError("a manual's entry lacks a field of its outcome", path) from None
-    if any(o.status not in STATUSES for o in got):
+    if any(o.status not in STATUSES or o.ended not in (None, *STATUSES) for o in got):
         raise FileFormatError("a manual's status is not one of " + ", ".join(STATUSES), path)
     return got
 

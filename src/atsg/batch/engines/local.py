@@ -20,6 +20,12 @@ from ..job import CRASHED, TIMEOUT, Outcome
 from .base import Done, Task
 
 _PR_SET_PDEATHSIG = 1  # prctl(2)
+# Imported once by the forkserver, so that each manual's fresh process starts with them (importing them
+# again per manual cost ~1-3 s, more than a small manual's own work). Importing starts no thread, so the
+# forks are safe; the forkserver itself never runs a detector.
+PRELOAD = ["atsg.batch.job", "atsg.pipeline", "atsg.pipeline.write", "atsg.detect", "atsg.ingest", "atsg.plan",
+           "atsg.report", "atsg.render.overlay", "atsg.render.graphviz", "numpy", "cv2", "PIL.Image", "pypdfium2",
+           "ortools.sat.python.cp_model", "atsg.render.gantt"]
 _KILL_GRACE = 2.0  # seconds between asking a timed-out worker to stop and killing it
 
 
@@ -45,7 +51,7 @@ def _die_with_parent() -> None:
 def run(tasks: list[Task], done: Done, *, jobs: int) -> None:
     """Run ``tasks``, at most ``jobs`` at once, calling ``done`` with each outcome as it ends."""
     ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload(["atsg.batch.job", "atsg.pipeline"])
+    ctx.set_forkserver_preload(PRELOAD)
     pending = list(reversed(tasks))
     running: dict[int, tuple[Task, BaseProcess, Connection, float]] = {}
     proc: BaseProcess

@@ -82,7 +82,7 @@ def catalog_files(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualTe
     from ..io.proposal import catalog_yaml, reading_json
     from ..render.catalog_html import catalog_html
     from ..render.reading import reading_overlay
-    from .run_cmd import png
+    from ..pipeline import png
 
     files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(proposal.catalog, manual.name),
                                      "reading.json": reading_json(read, str(manual))}
@@ -219,7 +219,7 @@ def apply_file(manual: Path, out: Path, edits_path: Path, dpi: float) -> None:
     from ..io.files import AtomicDir, read_yaml, write_files
     from ..io.proposal import catalog_yaml
     from ..read.edits import apply_edits
-    from .run_cmd import png
+    from ..pipeline import png
 
     current = read_yaml(out / "catalog.yaml")
     edits = read_yaml(edits_path)

@@ -26,6 +26,19 @@ if TYPE_CHECKING:
     from rich.progress import Progress
 
     from ..io.run_folder import StageRecord
+    from ..model import Atsg
+
+
+def unit_origins(graph: Atsg) -> str:
+    """Return how many units came from detections and how many from the corrections, for the summary:
+    "consistent" says nothing of how much the count check had to add."""
+    from collections import Counter
+
+    from ..model import UnitOrigin
+
+    by = Counter(u.origin for u in graph.units)
+    detected = by[UnitOrigin.DETECTED] + by[UnitOrigin.REGROUPED] + by[UnitOrigin.REPEATED]
+    return f"{detected} from detections, {by[UnitOrigin.COUNT_ADDED]} added by the count check"
 
 
 def _progress(console: Console) -> Progress:
@@ -38,8 +51,10 @@ def _progress(console: Console) -> Progress:
 @handled
 def run(
     manual: Annotated[Path, typer.Argument(help="The manual: a PDF, a folder of page images, or a YAML manifest.")],
-    catalog: Annotated[Path, typer.Option("--catalog", "-c", help="The product's catalog (YAML).")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write images, detections, overlays, ATSG.")],
+    catalog: Annotated[Path | None, typer.Option(
+        "--catalog", "-c", help="The product's catalog (YAML); without it, atsg catalog reads one from the "
+                                "manual first and writes it into OUT/catalog/ for review.")] = None,
     detector: Annotated[str, typer.Option(help=f"One of: {', '.join(DETECTOR_NAMES)}.")] = "template",
     model: Annotated[Path | None, typer.Option(help="The ONNX model (--detector onnx).")] = None,
     labels: Annotated[Path | None, typer.Option(help="The label file or folder (--detector labels).")] = None,
@@ -66,9 +81,16 @@ def run(
 
     from ..io.inputs import allow_outside as allow_outside_inputs
     from ..pipeline import Hooks, RunOptions, run_manual
+    from ..plan.summary import summary
 
     allow_outside_inputs(allow_outside)
-    from ..plan.summary import summary
+
+    reading = None
+    if catalog is None:
+        from .catalog_cmd import read_catalog_first
+
+        reading = read_catalog_first(manual, dpi)
+        catalog = reading.catalog_path
 
     options = RunOptions(detector=detector, model=model, labels=labels, classes=classes, threshold=threshold,
                          dpi=dpi, gutter=gutter, parts_pages=parts_pages, jobs=jobs, min_score=min_score,
@@ -83,11 +105,14 @@ def run(
             typer.echo(f"warning: {text}", err=True)
 
         try:
-            result = run_manual(manual, catalog, out, options, Hooks(counter, warn, written.append))
+            result = run_manual(manual, catalog, out, options, Hooks(counter, warn, written.append), reading=reading)
         except AtsgError:
             if written:  # the stages before the one that stopped the run keep their files: say where
                 typer.echo(f"kept {', '.join(dict.fromkeys(f for s in written for f in s.files))} in {out}")
             raise
+        finally:
+            if reading is not None:
+                reading.close()
     graph = result.graph
     keep_until_exit(result)
     if render is None and not should_render(graph, None):
@@ -95,8 +120,11 @@ def run(
     verdict = "consistent" if graph.consistent else "NOT consistent"
     atsg_files = [f for s in result.stages if s.stage == "build" for f in s.files if f != "overlays/"]
     typer.echo(f"{graph.product}: {len(result.manual.images)} images ({result.parts_lists} parts list), "
-               f"{result.detections} detections, {len(graph.units)} units, {verdict}; wrote images/, overlays/, "
-               f"detections.json, {', '.join(atsg_files)} to {out}")
+               f"{result.detections} detections, {len(graph.units)} units ({unit_origins(graph)}), {verdict}; "
+               f"wrote images/, overlays/, detections.json, {', '.join(atsg_files)} to {out}")
+    if reading is not None:
+        typer.echo(f"catalog read from the manual: review {out / 'catalog' / 'catalog.yaml'} (what was read is "
+                   f"drawn on {out / 'catalog' / 'pages'}/), then rerun with --catalog")
     for w in graph.warnings:
         typer.echo(f"warning: {w}", err=True)
     if not graph.consistent:

@@ -20,7 +20,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from itertools import chain
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 from ..errors import AtsgError, CellError, EmptyManualError, InputError, MissingActionError
 from ..io import run_folder as rf
@@ -180,9 +180,24 @@ class _Folder:
         write_atomically(self.out, {rf.RUN: rf.dump_run(self.record)})
 
 
+class ManualReading(Protocol):
+    """What :mod:`atsg.read` read of a manual's print before detection, when the catalog came from the
+    manual itself (``atsg run`` without ``--catalog``): :func:`run_manual` uses it as below."""
+
+    @property
+    def files(self) -> Mapping[str, bytes | str]: ...  # the proposed catalog's files, for OUT/catalog/
+
+    def images(self) -> list[InstructionImage]: ...  # one per printed step, cut by the step numbers
+
+    def step_page(self, image: InstructionImage) -> tuple[int | None, int | None]: ...
+
+    def with_callouts(self, images: list[InstructionImage], found: list[tuple[Detection, ...]],
+                      types: frozenset[str]) -> list[tuple[Detection, ...]]: ...
+
+
 def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = RunOptions(),
-               hooks: Hooks = Hooks(), *, detector: Detector | None = None, detect: DetectAll | None = None
-               ) -> RunResult:
+               hooks: Hooks = Hooks(), *, detector: Detector | None = None, detect: DetectAll | None = None,
+               reading: ManualReading | None = None) -> RunResult:
     """Read the manual at ``manual`` (a PDF, a folder of page images or a YAML manifest), detect the parts
     of ``catalog`` in it, build the ATSG and plan it, writing each stage into ``out`` as it completes.
 
@@ -193,7 +208,10 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
 
     ``detector`` is one already made from this catalog and options (a batch makes it once for all the
     manuals of a catalog); ``detect`` runs it over the images (default: ``detect_all`` in ``jobs``
-    processes; a Ray batch fans the images of a large manual out as tasks of their own).
+    processes; a Ray batch fans the images of a large manual out as tasks of their own). ``reading`` is
+    what :mod:`atsg.read` read of the print: its step images replace the gutter split, each image carries
+    its printed step and page, its callouts add evidence of the hardware a step uses, and the proposed
+    catalog is written into ``out/catalog/`` with the detection stage.
     """
     from ..plan.cell import read_cell
     from ..plan.needs import lacks
@@ -223,17 +241,24 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         for part in cat.parts:
             if not part.templates:
                 warn(f"{part.name} has no template image: the {options.detector} detector cannot see it")
-    images = instruction_images(manual, options.dpi, options.gutter, hooks.counter("pages", None))
+    if reading is None:
+        images = instruction_images(manual, options.dpi, options.gutter, hooks.counter("pages", None))
+    else:
+        images = reading.images()
     for w in det.check(images):
         warn(w)
     each = _each(hooks.counter("images", len(images)))
     found = detect(det, images, each) if detect else detect_all(det, images, options.jobs, each)
     images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
-    the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
-                        str(manual))
+    if reading is not None:  # the print's callouts (see atsg.read.evidence)
+        found = reading.with_callouts(images, found, frozenset(cat.names))
+    the_manual = Manual(tuple(Image(im.name, dets, kind, 1, *(reading.step_page(im) if reading else (None, None)))
+                              for im, dets, kind in zip(images, found, kinds, strict=True)), str(manual))
 
     folder = _Folder(out, rf.RunRecord(str(manual), str(catalog), options.record()), hooks)
     detected = detection_files(the_manual, images, manual, options.dpi)
+    if reading is not None:
+        detected.update({f"catalog/{name}": data for name, data in reading.files.items()})
     stages = [folder.publish("detect", [detected])]
 
     try:

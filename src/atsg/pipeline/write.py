@@ -22,7 +22,7 @@ from ..io import atsg_json
 from ..io import run_folder as rf
 from ..io.detections import dump_detections
 from ..io.files import AtomicDir, Content, write_as_made, write_atomically
-from ..model import Atsg, ImageKind, Manual
+from ..model import Atsg, Image, ImageKind, Manual
 from ..outputs import EXPORTERS, RENDERERS, should_render
 
 if TYPE_CHECKING:  # the planner, the renderers and the ingest's arrays are imported where used
@@ -56,8 +56,13 @@ def detection_files(manual: Manual, images: Sequence[InstructionImage], source: 
     for im, page in zip(manual.images, images, strict=True):
         files[rf.image_file(im.name)] = png(page.pixels)
     for im, page in zip(manual.images, images, strict=True):
-        files[rf.overlay_file(im.name)] = overlay(page.pixels, im.detections)
+        files[rf.overlay_file(im.name)] = overlay(page.pixels, im.detections, lines=printed(im))
     return files
+
+
+def printed(im: Image) -> list[str]:
+    """The overlay's line naming the image's printed step and page, when the print was read for them."""
+    return [f"printed step {im.step}, page {im.page}"] if im.step is not None else []
 
 
 def corrected_overlays(graph: Atsg, manual: Manual, images: Sequence[InstructionImage],
@@ -76,7 +81,7 @@ def corrected_overlays(graph: Atsg, manual: Manual, images: Sequence[Instruction
             step += 1
             marks, lines = marks_for(graph, step, im.detections)
             if lines or any(m != Mark(DETECTED) for m in marks):
-                out[name] = overlay(page.pixels, im.detections, marks, lines)
+                out[name] = overlay(page.pixels, im.detections, marks, printed(im) + lines)
     return out
 
 

@@ -80,9 +80,9 @@ def catalog_files(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualTe
                   proposal: Proposal) -> dict[str, bytes | str]:
     """Return the files ``atsg catalog`` writes, by path inside ``--out``."""
     from ..io.proposal import catalog_yaml, reading_json
+    from ..pipeline import png
     from ..render.catalog_html import catalog_html
     from ..render.reading import reading_overlay
-    from ..pipeline import png
 
     files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(proposal.catalog, manual.name),
                                      "reading.json": reading_json(read, str(manual))}
@@ -218,8 +218,8 @@ def apply_file(manual: Path, out: Path, edits_path: Path, dpi: float) -> None:
     from ..ingest import open_manual
     from ..io.files import AtomicDir, read_yaml, write_files
     from ..io.proposal import catalog_yaml
-    from ..read.edits import apply_edits
     from ..pipeline import png
+    from ..read.edits import apply_edits
 
     current = read_yaml(out / "catalog.yaml")
     edits = read_yaml(edits_path)

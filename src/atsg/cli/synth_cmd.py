@@ -24,13 +24,15 @@ def synth(
     dpi: Annotated[int, typer.Option(min=50, max=600, help="Resolution of the pages.")] = 150,
     seed: Annotated[int, typer.Option(help="Picks the view angles, scales and jitter; same seed, same manual.")] = 0,
 ) -> None:
-    """Draw a synthetic assembly manual (PDF, pages, catalog with templates, ground truth)."""
+    """Draw a synthetic assembly manual (PDF, pages, catalog with templates, ground truth, 3D geometry)."""
+    from ..sim.from_product import geometry_files
     from ..synth.manual import synthesize
     from ..synth.writer import read_product, write_manual
 
     prod = read_product(product)
     manual = synthesize(prod, seed=seed, dpi=dpi)
-    written = write_manual(manual, out)
+    geometry = {name: text.encode() for name, text in geometry_files(prod).items()}
+    written = write_manual(manual, out, geometry)
     steps = sum(1 for im in manual.images if im.kind == "step")
     typer.echo(f"{manual.product}: {len(manual.pages)} pages, {steps} steps, {len(manual.units)} units; "
                f"wrote {len(written)} files to {out}")

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -134,6 +134,7 @@ class _Cell(BaseModel):
     arms: list[_Arm] = Field(min_length=1)
     durations: _Durations
     motions: dict[str, Seconds | _Motion] = Field(min_length=1)
+    scene: dict[str, Any] | None = None  # the cell in 3D, for atsg sim (atsg.sim.scene reads it)
 
 
 def _where(loc: tuple[int | str, ...]) -> str:

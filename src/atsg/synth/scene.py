@@ -108,7 +108,7 @@ def part_mesh(spec: PartSpec, inserted: bool) -> Mesh:
     return Mesh(out.vertices * spec.scale, out.faces, out.groups, out.tones)
 
 
-def _places(item: Item) -> list[Array]:
+def places(item: Item) -> list[Array]:
     """Return the pose (in the main frame) of each instance an ``add`` entry brings."""
     base = pose((0.0, 0.0, 0.0), item.rot)
     if item.ring is None:
@@ -174,7 +174,7 @@ def play(product: Product) -> Play:
                 other = next((a for a in reversed(live) if a.type == item.assembly and a is not main), None)
                 if other is None:
                     raise ProductError(f"{loc}.assembly: no live {item.assembly!r} assembly to join here")
-                place = _places(item)[0]
+                place = places(item)[0]
                 members = [_Member(m.instance, m.type, place @ m.pose) for m in other.members]
                 for m in members:
                     shown.append(Shown(m.instance, m.type, world @ explode @ m.pose, m is not members[0]))
@@ -190,7 +190,7 @@ def play(product: Product) -> Play:
             ids: list[int] = []
             paths: list[tuple[Array, Array]] = []
             targets: list[Array] = []
-            for place in _places(item):
+            for place in places(item):
                 inst = new(item.part)
                 ids.append(inst)
                 loose = world @ explode @ place @ translation((0.0, 0.0, item.backoff))

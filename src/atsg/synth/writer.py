@@ -6,6 +6,7 @@
     DIR/templates/<type>.png        each part's drawing cut from the parts-list page
     DIR/truth.json                  the ground truth (see :mod:`atsg.synth.truth`)
     DIR/truth-detections.json       what a perfect detector reports, in the detections format
+    DIR/geometry.yaml, DIR/meshes/  the product's 3D description for ``atsg sim`` (the caller's ``extra``)
 
 Everything is staged and moved into place at the end (:class:`~atsg.io.files.AtomicDir`), so a
 failure leaves ``DIR`` as it was.
@@ -72,9 +73,9 @@ def manual_files(m: SynthManual) -> dict[str, bytes]:
     return files
 
 
-def write_manual(m: SynthManual, out: str | Path) -> list[str]:
-    """Write the manual's folder ``out`` atomically; return the relative paths written."""
-    files = manual_files(m)
+def write_manual(m: SynthManual, out: str | Path, extra: dict[str, bytes] | None = None) -> list[str]:
+    """Write the manual's folder ``out`` atomically, with the ``extra`` files; return the relative paths written."""
+    files = {**manual_files(m), **(extra or {})}
     with AtomicDir(out) as stage:
         for name, data in files.items():
             dest = stage / name

@@ -1,0 +1,159 @@
+# The product's 3D description for `atsg sim` (written by `atsg synth`): shapes in metres, each
+# mesh collided as its convex hull; slots are the instances' poses in the finished product.
+schema: atsg-geometry/1
+product: office-chair
+scale: 0.28
+parts:
+  base:
+  - {mesh: meshes/base-0.obj}
+  seat:
+  - {mesh: meshes/seat-0.obj}
+  - {mesh: meshes/seat-1.obj}
+  back_rest:
+  - {mesh: meshes/back_rest-0.obj}
+  - {mesh: meshes/back_rest-1.obj}
+  - {mesh: meshes/back_rest-2.obj}
+  seat_plate:
+  - {mesh: meshes/seat_plate-0.obj}
+  - {mesh: meshes/seat_plate-1.obj}
+  - {mesh: meshes/seat_plate-2.obj}
+  - {mesh: meshes/seat_plate-3.obj}
+  - {mesh: meshes/seat_plate-4.obj}
+  cylinder:
+  - {mesh: meshes/cylinder-0.obj}
+  caster:
+  - {mesh: meshes/caster-0.obj}
+  screw:
+  - {mesh: meshes/screw-0.obj}
+slots:
+- id: base.0
+  type: base
+  pos: [0.0, 0.0, 0.0]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, 1.0]
+  parent: null
+  build: [0.978148, 0.0, 0.0, -0.207912]
+- id: caster.0
+  type: caster
+  pos: [1.114286, 0.0, 0.0]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: base.0
+- id: caster.1
+  type: caster
+  pos: [0.344333, 1.059749, 0.0]
+  quat: [0.809017, 0.0, 0.0, 0.587785]
+  axis: [0.0, 0.0, -1.0]
+  parent: base.0
+- id: caster.2
+  type: caster
+  pos: [-0.901476, -0.654961, 0.0]
+  quat: [0.309017, -0.0, -0.0, -0.951057]
+  axis: [0.0, 0.0, -1.0]
+  parent: base.0
+- id: caster.3
+  type: caster
+  pos: [0.344333, -1.059749, 0.0]
+  quat: [0.809017, 0.0, 0.0, -0.587785]
+  axis: [0.0, 0.0, -1.0]
+  parent: base.0
+- id: caster.4
+  type: caster
+  pos: [-0.901476, 0.654961, 0.0]
+  quat: [0.309017, 0.0, 0.0, 0.951057]
+  axis: [0.0, 0.0, -1.0]
+  parent: base.0
+- id: cylinder.0
+  type: cylinder
+  pos: [0.0, 0.0, 0.142857]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, 1.0]
+  parent: base.0
+- id: seat.0
+  type: seat
+  pos: [0.0, 0.0, 1.464286]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, 1.0]
+  parent: base.0
+  build: [0.0, 1.0, 0.0, 0.0]
+- id: seat_plate.0
+  type: seat_plate
+  pos: [0.0, 0.0, 1.464286]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.0
+  type: screw
+  pos: [-0.357143, -0.142857, 1.407143]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.1
+  type: screw
+  pos: [0.357143, -0.142857, 1.407143]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.2
+  type: screw
+  pos: [-0.357143, 0.428571, 1.407143]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.3
+  type: screw
+  pos: [0.357143, 0.428571, 1.407143]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: back_rest.0
+  type: back_rest
+  pos: [0.0, 0.0, 1.464286]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, -1.0, 0.0]
+  parent: seat.0
+- id: screw.4
+  type: screw
+  pos: [-0.071429, -0.535714, 1.4]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.5
+  type: screw
+  pos: [0.071429, -0.535714, 1.4]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.6
+  type: screw
+  pos: [-0.071429, -0.928571, 1.4]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+- id: screw.7
+  type: screw
+  pos: [0.071429, -0.928571, 1.4]
+  quat: [0.0, 1.0, 0.0, 0.0]
+  axis: [0.0, 0.0, -1.0]
+  parent: seat.0
+mates:
+- [back_rest.0, screw.4]
+- [back_rest.0, screw.5]
+- [back_rest.0, screw.6]
+- [back_rest.0, screw.7]
+- [base.0, caster.0]
+- [base.0, caster.1]
+- [base.0, caster.2]
+- [base.0, caster.3]
+- [base.0, caster.4]
+- [base.0, cylinder.0]
+- [screw.0, seat.0]
+- [screw.0, seat_plate.0]
+- [screw.1, seat.0]
+- [screw.1, seat_plate.0]
+- [screw.2, seat.0]
+- [screw.2, seat_plate.0]
+- [screw.3, seat.0]
+- [screw.3, seat_plate.0]
+- [screw.4, seat.0]
+- [screw.5, seat.0]

@@ -1,0 +1,78 @@
+"""ATSG instances -> geometry slots, consistently with the joins.
+
+Units are taken in the ATSG's order. A unit joins the assembly rooted at ``part_root`` onto the one rooted
+at ``main_root``: the main's root gets a free slot of its type that roots an assembly (one other slots name
+as ``parent``), and the part's root a free slot of its type whose ``parent`` is the main's slot (a screw
+joined onto the seat takes a screw slot of the seat), else, when the geometry's joins differ from the
+ATSG's, any free slot of its type (counted in ``mismatched``). Every part instance the ATSG's product holds
+gets a slot; a geometry missing a type or with too few slots of one is refused, naming it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from ..model import Atsg
+from .geometry import Geometry, GeometryError
+
+
+@dataclass(frozen=True, slots=True)
+class Assignment:
+    slots: Mapping[int, str]  # ATSG instance -> slot id
+    mismatched: tuple[int, ...]  # instances whose slot's parent is not their join's main
+
+    def instance(self, slot: str) -> int:
+        return next(i for i, s in self.slots.items() if s == slot)
+
+
+def _instances(graph: Atsg) -> dict[str, int]:
+    """Return the number of part instances per type that the units join (every part of the product)."""
+    seen: dict[int, str] = {}
+    for u in graph.units:
+        seen[u.main_root] = u.main
+        seen[u.part_root] = u.part
+    out: dict[str, int] = {}
+    for kind in seen.values():
+        out[kind] = out.get(kind, 0) + 1
+    return out
+
+
+def check_counts(graph: Atsg, geometry: Geometry) -> None:
+    """Raise :class:`GeometryError` when a type of the ATSG's catalog has no shape or too few slots."""
+    have: dict[str, int] = {}
+    for s in geometry.slots:
+        have[s.type] = have.get(s.type, 0) + 1
+    for kind, count in sorted(_instances(graph).items()):
+        if kind not in geometry.parts:
+            raise GeometryError(f"parts: no shape for type {kind!r} of the catalog")
+        if have.get(kind, 0) < count:
+            raise GeometryError(f"slots: {have.get(kind, 0)} slots of type {kind!r}, the product has {count}")
+
+
+def assign(graph: Atsg, geometry: Geometry) -> Assignment:
+    """Return the slot of every part instance of ``graph``'s product (see the module's docstring)."""
+    check_counts(graph, geometry)
+    parents = {s.parent for s in geometry.slots}
+    free = list(geometry.slots)
+    out: dict[int, str] = {}
+    mismatched: list[int] = []
+
+    def take(instance: int, kind: str, parent: str | None, root: bool) -> None:
+        if instance in out:
+            return
+        pick = next((s for s in free if s.type == kind and (s.id in parents) == root and
+                     (parent is None or s.parent == parent)), None)
+        if pick is None:
+            pick = next((s for s in free if s.type == kind), None)
+            if pick is None:
+                raise GeometryError(f"slots: no free slot of type {kind!r} left for instance {instance}")
+            if parent is not None:
+                mismatched.append(instance)
+        free.remove(pick)
+        out[instance] = pick.id
+
+    for u in graph.units:
+        take(u.main_root, u.main, None, True)
+        take(u.part_root, u.part, out[u.main_root], False)
+    return Assignment(out, tuple(mismatched))

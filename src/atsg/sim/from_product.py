@@ -1,0 +1,159 @@
+"""A synth product's 3D description -> its ``geometry.yaml`` and meshes (what ``atsg synth`` writes).
+
+The steps are walked as :func:`atsg.synth.scene.play` walks them, but in each assembly's own frame: every
+instance ends with its pose in the finished product's root frame (its slot), the root of the assembly it
+was joined onto (``parent``), and the direction it came from (``axis``: its ``explode`` and ``backoff``).
+Each assembly that is a step's main is built in that step's ``pose`` (``build``: screws that the manual
+drives in from above with the seat upside down are driven so in the cell too). Every primitive of a part
+(but drawn holes) becomes one mesh, collided as its convex hull: a convex decomposition by construction.
+Products are in millimetres; lengths are written in metres, with ``scale`` chosen so that the product's
+largest extent is at most :data:`REACH_EXTENT` (a pseudo model a UR3e can handle, as the paper printed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..synth.geometry import merge, pose
+from ..synth.product import Item, Product
+from ..synth.scene import places
+from ..synth.shapes import BUILDERS
+from .geometry import Geometry, Shape, Slot, matrix_to_quat
+from .robot import Array
+
+MM = 0.001
+REACH_EXTENT = 0.3  # metres: a product scaled to this fits between two UR3e arms
+DECALS = frozenset({"hole"})  # drawn marks, not material
+
+
+@dataclass(slots=True)
+class _Member:
+    slot: str
+    type: str
+    pose: Array  # in its assembly root's frame, mm
+    axis: Array
+    parent: str | None
+
+
+def _axis(item: Item, place: Array) -> Array:
+    v = np.asarray(item.explode, dtype=float) + place[:3, :3] @ np.array([0.0, 0.0, item.backoff])
+    n = float(np.linalg.norm(v))
+    return v / n if n > 1e-9 else place[:3, :3] @ np.array([0.0, 0.0, 1.0])
+
+
+def _walk(product: Product) -> tuple[list[_Member], dict[str, Array]]:
+    live: list[list[_Member]] = []
+    counts: dict[str, int] = {}
+    builds: dict[str, Array] = {}
+
+    def new(kind: str, at: Array, axis: Array, parent: str | None) -> _Member:
+        counts[kind] = counts.get(kind, 0) + 1
+        return _Member(f"{kind}.{counts[kind] - 1}", kind, at, axis, parent)
+
+    for step in product.steps:
+        main = next((a for a in reversed(live) if a[0].type == step.main), None)
+        if main is None:
+            main = [new(step.main, np.eye(4), np.array([0.0, 0.0, 1.0]), None)]
+            live.append(main)
+        root = main[0].slot
+        builds.setdefault(root, pose(rot=step.pose)[:3, :3])
+        for item in step.add:
+            if item.assembly is not None:
+                other = next(a for a in reversed(live) if a[0].type == item.assembly and a is not main)
+                place = places(item)[0]
+                axis = _axis(item, place)
+                for m in other:
+                    m.pose = place @ m.pose
+                    m.axis = place[:3, :3] @ m.axis
+                other[0].axis, other[0].parent = axis, root
+                main.extend(other)
+                live.remove(other)
+                continue
+            assert item.part is not None
+            for place in places(item):
+                main.append(new(item.part, place, _axis(item, place), root))
+        live.remove(main)
+        live.append(main)
+    return live[-1], builds
+
+
+def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, str]]:
+    parts: dict[str, tuple[Shape, ...]] = {}
+    files: dict[str, str] = {}
+    for name, spec in product.parts.items():
+        shapes: list[Shape] = []
+        for k, prim in enumerate(spec.shape):
+            if prim.kind in DECALS:
+                continue
+            mesh = merge([m for m, _ in BUILDERS[prim.kind](**dict(prim.params))]).transformed(pose(prim.at, prim.rot))
+            verts = np.unique(np.round(mesh.vertices * MM, 6), axis=0)
+            path = f"meshes/{name}-{k}.obj"
+            files[path] = "".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in verts)
+            shapes.append(Shape("mesh", (), vertices=tuple(map(tuple, verts)), source=path))  # type: ignore[arg-type]
+        parts[name] = tuple(shapes)
+    return parts, files
+
+
+def _boxes(shapes: tuple[Shape, ...], at: Array) -> list[tuple[Array, Array]]:
+    out = []
+    for s in shapes:
+        pts = np.array(s.vertices) @ at[:3, :3].T + at[:3, 3]
+        out.append((pts.min(axis=0), pts.max(axis=0)))
+    return out
+
+
+def _mates(members: list[_Member], parts: dict[str, tuple[Shape, ...]], tol: float) -> frozenset[frozenset[str]]:
+    """Return the slot pairs whose pieces' boxes overlap by more than ``tol`` metres: a superset of the
+    pairs whose hulls overlap (a box holds its hull), so the designed product never reads as colliding."""
+    boxes = {}
+    for m in members:
+        at = m.pose.copy()
+        at[:3, 3] *= MM
+        boxes[m.slot] = _boxes(parts[m.type], at)
+    out: set[frozenset[str]] = set()
+    names = list(boxes)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if any(bool(np.all(np.minimum(ha, hb) - np.maximum(la, lb) > tol))
+                   for la, ha in boxes[a] for lb, hb in boxes[b]):
+                out.add(frozenset((a, b)))
+    return frozenset(out)
+
+
+def product_geometry(product: Product) -> tuple[Geometry, dict[str, str]]:
+    """Return the geometry of ``product`` (unscaled lengths in metres, ``scale`` set) and its mesh files
+    (relative path -> OBJ text)."""
+    members, builds = _walk(product)
+    parts, files = _meshes(product)
+    slots = []
+    for m in members:
+        pos = m.pose[:3, 3] * MM
+        build = builds.get(m.slot)
+        slots.append(Slot(m.slot, m.type, (float(pos[0]), float(pos[1]), float(pos[2])),
+                          matrix_to_quat(m.pose[:3, :3]), (float(m.axis[0]), float(m.axis[1]), float(m.axis[2])),
+                          m.parent, None if build is None else matrix_to_quat(build)))
+    corners = []
+    for m in members:
+        at = m.pose.copy()
+        at[:3, 3] *= MM
+        corners.extend(c for box in _boxes(parts[m.type], at) for c in box)
+    extent = float((np.max(corners, axis=0) - np.min(corners, axis=0)).max())
+    scale = 1.0 if extent <= REACH_EXTENT else float(np.floor(REACH_EXTENT / extent * 100) / 100)
+    mates = _mates(members, parts, tol=0.0005 / scale)
+    return Geometry(product.name, scale, parts, tuple(slots), mates), files
+
+
+def geometry_files(product: Product) -> dict[str, str]:
+    """Return ``geometry.yaml`` and its mesh files for ``product``, by relative path."""
+    import yaml
+
+    from .geometry import dump_geometry
+
+    geometry, files = product_geometry(product)
+    text = ("# The product's 3D description for `atsg sim` (written by `atsg synth`): shapes in metres, each\n"
+            "# mesh collided as its convex hull; slots are the instances' poses in the finished product.\n"
+            + yaml.safe_dump(dump_geometry(geometry), sort_keys=False, default_flow_style=None, width=120))
+    return {"geometry.yaml": text, **files}
+

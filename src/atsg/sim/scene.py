@@ -1,0 +1,219 @@
+"""The cell in 3D: the ``scene:`` block of a cell YAML, and where each part waits and each assembly is built.
+
+    scene:
+      robot: ur3e                   # a kinematic model of atsg.sim.robot.ROBOTS
+      arms:                         # per arm of the cell: its base (metres, world) and heading (degrees about z)
+        left:  {base: [0.0, 0.22, 0.0], yaw: 0, home: [0, -90, 90, -90, -90, 0]}   # home: joint degrees
+      tool_changer:                 # where each arm's tool rack stands (it changes tools there)
+        left: [-0.05, 0.42, 0.10]
+      tools:                        # each tool's length from the flange to its tool centre point (metres)
+        gripper: 0.10
+        wrench: 0.11
+      stations: [[0.30, -0.10], [0.30, 0.10]]  # fixture places on the table, the final assembly's first
+      fixture_height: 0.18          # a pedestal holds each assembly's root part this high
+      trays: {region: [[0.12, -0.32], [0.22, 0.32]], height: 0.04, gap: 0.012}
+
+:func:`parse_scene` validates it against the cell. :func:`layout` assigns every assembly a station and
+lays out the trays from the parts' sizes: each part waits in the orientation it is joined in, resting on a
+tray of its type, packed in rows along y inside ``region``; a region too small is an error naming the part.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from ..errors import CellError
+from ..plan.cell import Cell
+from ..validation import describe
+from .geometry import Geometry
+from .robot import ROBOTS, ArmModel, Array
+
+
+@dataclass(frozen=True, slots=True)
+class ArmPlace:
+    name: str
+    base: Array  # 4x4 world pose of the arm's base frame
+    home: tuple[float, ...]  # radians
+    changer: tuple[float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    robot: ArmModel
+    arms: tuple[ArmPlace, ...]
+    tools: Mapping[str, float]
+    stations: tuple[tuple[float, float], ...]
+    fixture_height: float
+    tray_region: tuple[tuple[float, float], tuple[float, float]]
+    tray_height: float
+    tray_gap: float
+
+    def arm(self, name: str) -> ArmPlace:
+        return next(a for a in self.arms if a.name == name)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class _ArmPlace(_Strict):
+    base: tuple[float, float, float]
+    yaw: float = 0.0
+    home: tuple[float, float, float, float, float, float] = (0.0, -90.0, 90.0, -90.0, -90.0, 0.0)
+
+
+class _Trays(_Strict):
+    region: tuple[tuple[float, float], tuple[float, float]]
+    height: float = Field(default=0.04, ge=0.0)
+    gap: float = Field(default=0.012, ge=0.0)
+
+
+class _Scene(_Strict):
+    robot: str = "ur3e"
+    arms: dict[str, _ArmPlace] = Field(min_length=1)
+    tool_changer: dict[str, tuple[float, float, float]]
+    tools: dict[str, float] = Field(min_length=1)
+    stations: list[tuple[float, float]] = Field(min_length=1)
+    fixture_height: float = Field(default=0.18, ge=0.0)
+    trays: _Trays
+
+
+def yaw_pose(at: Sequence[float], yaw_deg: float) -> Array:
+    c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+    m = np.eye(4)
+    m[:2, :2] = [[c, -s], [s, c]]
+    m[:3, 3] = at
+    return m
+
+
+def parse_scene(cell: Cell, data: Any) -> Scene:
+    """Validate the ``scene:`` mapping of ``cell``; raise :class:`CellError` naming the key at fault (an arm
+    of the cell without a place, a tool an arm carries without a length, an unknown robot)."""
+    if data is None:
+        raise CellError(f"scene: cell {cell.name!r} has no scene (the cell in 3D, which atsg sim needs)")
+    try:
+        raw = _Scene.model_validate(data)
+    except ValidationError as exc:
+        raise CellError(describe(exc, ("scene",))) from None
+    if raw.robot not in ROBOTS:
+        raise CellError(f"scene.robot: unknown robot {raw.robot!r} (known: {', '.join(ROBOTS)})")
+    places: list[ArmPlace] = []
+    for arm in cell.arms:
+        if arm.name not in raw.arms:
+            raise CellError(f"scene.arms: arm {arm.name!r} of the cell has no place")
+        if arm.name not in raw.tool_changer:
+            raise CellError(f"scene.tool_changer: arm {arm.name!r} has no tool rack")
+        for tool in arm.tools:
+            if tool not in raw.tools:
+                raise CellError(f"scene.tools: arm {arm.name!r} carries {tool!r}, which has no length")
+        p = raw.arms[arm.name]
+        places.append(ArmPlace(arm.name, yaw_pose(p.base, p.yaw), tuple(math.radians(x) for x in p.home),
+                               raw.tool_changer[arm.name]))
+    for name in raw.arms:
+        if name not in cell.arm_names:
+            raise CellError(f"scene.arms.{name}: not an arm of cell {cell.name!r}")
+    t = raw.trays
+    return Scene(ROBOTS[raw.robot], tuple(places), dict(raw.tools), tuple(raw.stations), raw.fixture_height,
+                 t.region, t.height, t.gap)
+
+
+@dataclass(frozen=True, slots=True)
+class Tray:
+    type: str
+    low: tuple[float, float, float]  # the tray box's corners, world
+    high: tuple[float, float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class Layout:
+    """Where things are: each assembly root slot's station pose (world), each part instance's start pose
+    (world, resting on its tray), and the trays."""
+
+    stations: Mapping[str, Array]
+    starts: Mapping[str, Array]  # by slot id of the instance that waits there
+    trays: tuple[Tray, ...]
+
+
+def station_poses(geometry: Geometry, scene: Scene) -> dict[str, Array]:
+    """Return a world pose for each slot that roots an assembly: its build orientation, its lowest point
+    on the fixture's pedestal, at a station of its own (the product's root at the first station)."""
+    from .geometry import quat_to_matrix
+
+    parents = {s.parent for s in geometry.slots}
+    roots = [s for s in geometry.slots if s.parent is None]
+    roots += [s for s in geometry.slots if s.parent is not None and s.id in parents]
+    if len(roots) > len(scene.stations):
+        raise CellError(f"scene.stations: {len(roots)} assemblies are built at once at most, the scene has "
+                        f"{len(scene.stations)} stations")
+    out: dict[str, Array] = {}
+    for slot, (x, y) in zip(roots, scene.stations, strict=False):
+        rot = quat_to_matrix(slot.build or (1.0, 0.0, 0.0, 0.0))
+        m = np.eye(4)
+        m[:3, :3] = rot
+        low = min(float((rot @ c)[2]) for c in _corners(geometry, slot.type))
+        m[:3, 3] = (x, y, scene.fixture_height - low)
+        out[slot.id] = m
+    return out
+
+
+def target_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[str, Array]:
+    """Return each slot's world pose once joined: in the station of the assembly it is joined onto (its
+    parent's), or its own station for the product's root."""
+    out: dict[str, Array] = {}
+    for s in geometry.slots:
+        if s.parent is None:
+            out[s.id] = stations[s.id]
+        else:
+            p = geometry.slot(s.parent)
+            out[s.id] = stations[p.id] @ np.linalg.inv(p.matrix) @ s.matrix
+    return out
+
+
+def _corners(geometry: Geometry, part: str) -> list[Array]:
+    lo, hi = geometry.extent(part)
+    return [np.array([a, b, c]) for a in (lo[0], hi[0]) for b in (lo[1], hi[1]) for c in (lo[2], hi[2])]
+
+
+def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targets: Mapping[str, Array],
+           waiting: Sequence[str]) -> Layout:
+    """Lay out the trays: each slot in ``waiting`` gets a start pose in the orientation of ``targets[slot]``
+    (its world pose once joined), resting on a tray of its type; rows along y, types in the given order.
+    Raises :class:`CellError` naming the part that does not fit in the region."""
+    (x0, y0), (x1, y1) = scene.tray_region
+    gap, top = scene.tray_gap, scene.tray_height
+    starts: dict[str, Array] = {}
+    trays: list[Tray] = []
+    x, y, row = x0, y0, 0.0
+    by_type: dict[str, list[str]] = {}
+    for sid in waiting:
+        by_type.setdefault(geometry.slot(sid).type, []).append(sid)
+    for kind, sids in by_type.items():
+        lo_t: list[float] = [math.inf, math.inf]
+        hi_t: list[float] = [-math.inf, -math.inf]
+        for sid in sids:
+            rot = targets[sid][:3, :3]
+            pts = np.array([rot @ c for c in _corners(geometry, kind)])
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            w, d = hi[0] - lo[0], hi[1] - lo[1]
+            if y + d > y1:  # next row
+                x, y, row = x + row + gap, y0, 0.0
+            if x + w > x1:
+                raise CellError(f"scene.trays.region: no room left for {sid} ({w:.3f} x {d:.3f} m) after "
+                                f"{len(starts)} parts; make the region larger")
+            m = np.eye(4)
+            m[:3, :3] = rot
+            m[:3, 3] = (x - lo[0], y - lo[1], top - lo[2])
+            starts[sid] = m
+            lo_t = [min(lo_t[0], x), min(lo_t[1], y)]
+            hi_t = [max(hi_t[0], x + w), max(hi_t[1], y + d)]
+            y += d + gap
+            row = max(row, w)
+        trays.append(Tray(kind, (lo_t[0] - gap / 3, lo_t[1] - gap / 3, 0.0), (hi_t[0] + gap / 3, hi_t[1] + gap / 3,
+                                                                              top)))
+    return Layout(dict(stations), starts, tuple(trays))

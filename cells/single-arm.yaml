@@ -22,8 +22,7 @@ scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres 
   robot: ur3e           # kinematically a UR3e (UR's DH table and limits), drawn as capsules
   arms:
     arm: {base: [0.0, 0.0, 0.0], yaw: 0, home: [0, -90, 90, -90, -90, 0]}
-  tool_changer: {arm: [-0.05, 0.30, 0.14]}
+  tool_changer: {arm: [-0.05, -0.25, 0.12]}
   tools: {gripper: 0.10, wrench: 0.11, driver: 0.12, mallet: 0.11, hammer: 0.11}
-  stations: [[0.30, -0.10], [0.30, 0.10]]
-  fixture_height: 0.16
-  trays: {region: [[0.10, -0.36], [0.20, 0.36]], height: 0.03, gap: 0.012}
+  stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]   # x, y, pedestal height; the product's root first
+  trays: {regions: [[[0.12, 0.165], [0.33, 0.27]], [[0.12, -0.27], [0.33, -0.175]]], height: 0.03, gap: 0.025}

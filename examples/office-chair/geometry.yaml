@@ -2,7 +2,7 @@
 # mesh collided as its convex hull; slots are the instances' poses in the finished product.
 schema: atsg-geometry/1
 product: office-chair
-scale: 0.28
+scale: 0.21
 parts:
   base:
   - {mesh: meshes/base-0.obj}
@@ -35,104 +35,104 @@ slots:
   build: [0.978148, 0.0, 0.0, -0.207912]
 - id: caster.0
   type: caster
-  pos: [1.114286, 0.0, 0.0]
+  pos: [1.485714, 0.0, 0.0]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.1
   type: caster
-  pos: [0.344333, 1.059749, 0.0]
+  pos: [0.459111, 1.412998, 0.0]
   quat: [0.809017, 0.0, 0.0, 0.587785]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.2
   type: caster
-  pos: [-0.901476, -0.654961, 0.0]
+  pos: [-1.201968, -0.873281, 0.0]
   quat: [0.309017, -0.0, -0.0, -0.951057]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.3
   type: caster
-  pos: [0.344333, -1.059749, 0.0]
+  pos: [0.459111, -1.412998, 0.0]
   quat: [0.809017, 0.0, 0.0, -0.587785]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.4
   type: caster
-  pos: [-0.901476, 0.654961, 0.0]
+  pos: [-1.201968, 0.873281, 0.0]
   quat: [0.309017, 0.0, 0.0, 0.951057]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: cylinder.0
   type: cylinder
-  pos: [0.0, 0.0, 0.142857]
+  pos: [0.0, 0.0, 0.190476]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: base.0
 - id: seat.0
   type: seat
-  pos: [0.0, 0.0, 1.464286]
+  pos: [0.0, 0.0, 1.952381]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: base.0
   build: [0.0, 1.0, 0.0, 0.0]
 - id: seat_plate.0
   type: seat_plate
-  pos: [0.0, 0.0, 1.464286]
+  pos: [0.0, 0.0, 1.952381]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.0
   type: screw
-  pos: [-0.357143, -0.142857, 1.407143]
+  pos: [-0.47619, -0.190476, 1.87619]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.1
   type: screw
-  pos: [0.357143, -0.142857, 1.407143]
+  pos: [0.47619, -0.190476, 1.87619]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.2
   type: screw
-  pos: [-0.357143, 0.428571, 1.407143]
+  pos: [-0.47619, 0.571429, 1.87619]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.3
   type: screw
-  pos: [0.357143, 0.428571, 1.407143]
+  pos: [0.47619, 0.571429, 1.87619]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: back_rest.0
   type: back_rest
-  pos: [0.0, 0.0, 1.464286]
+  pos: [0.0, 0.0, 1.952381]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, -1.0, 0.0]
   parent: seat.0
 - id: screw.4
   type: screw
-  pos: [-0.071429, -0.535714, 1.4]
+  pos: [-0.095238, -0.714286, 1.866667]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.5
   type: screw
-  pos: [0.071429, -0.535714, 1.4]
+  pos: [0.095238, -0.714286, 1.866667]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.6
   type: screw
-  pos: [-0.071429, -0.928571, 1.4]
+  pos: [-0.095238, -1.238095, 1.866667]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.7
   type: screw
-  pos: [0.071429, -0.928571, 1.4]
+  pos: [0.095238, -1.238095, 1.866667]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0

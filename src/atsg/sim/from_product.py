@@ -24,7 +24,7 @@ from .geometry import Geometry, Shape, Slot, matrix_to_quat
 from .robot import Array
 
 MM = 0.001
-REACH_EXTENT = 0.3  # metres: a product scaled to this fits between two UR3e arms
+REACH_EXTENT = 0.22  # metres: a product scaled to this sits between two UR3e arms with room for trays
 DECALS = frozenset({"hole"})  # drawn marks, not material
 
 

@@ -104,13 +104,13 @@ def build_mjcf(scene: Scene, tools: Mapping[str, Sequence[str]], geometry: Geome
             if s.kind == "mesh":
                 assets.append(f'<mesh name="{kind}-{k}" vertex="{_v(np.array(s.vertices).ravel())}"/>')
     world: list[str] = ['<geom name="table" type="box" size="1 1 0.02" pos="0 0 -0.02" rgba="0.85 0.82 0.75 1"/>']
-    for tray in layout.trays:
+    for k, tray in enumerate(layout.trays):
         lo, hi = np.array(tray.low), np.array(tray.high)
-        world.append(f'<geom name="tray/{tray.type}" type="box" size="{_v((hi - lo) / 2)}" pos="{_v((hi + lo) / 2)}" '
+        world.append(f'<geom name="tray/{tray.type}/{k}" type="box" size="{_v((hi - lo) / 2)}" pos="{_v((hi + lo) / 2)}" '
                      f'rgba="0.35 0.55 0.4 1"/>')
     for sid, st in layout.stations.items():
         x, y = st[0, 3], st[1, 3]
-        h = scene.fixture_height
+        h = next(z for sx, sy, z in scene.stations if abs(sx - x) < 1e-9 and abs(sy - y) < 1e-9)
         world.append(f'<geom name="pedestal/{sid}" type="cylinder" size="0.008 {h / 2:.4f}" pos="{x:.4f} {y:.4f} '
                      f'{h / 2:.4f}" rgba="0.4 0.4 0.45 1"/>')
     for place in scene.arms:

@@ -9,13 +9,16 @@
       tools:                        # each tool's length from the flange to its tool centre point (metres)
         gripper: 0.10
         wrench: 0.11
-      stations: [[0.30, -0.10], [0.30, 0.10]]  # fixture places on the table, the final assembly's first
-      fixture_height: 0.18          # a pedestal holds each assembly's root part this high
-      trays: {region: [[0.12, -0.32], [0.22, 0.32]], height: 0.04, gap: 0.012}
+      stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]  # fixture places: x, y and the height of the
+                                    # pedestal holding the root part (fixture_height if not given); the
+                                    # finished product's root at the first
+      fixture_height: 0.12
+      trays: {regions: [[[0.17, 0.16], [0.33, 0.26]]], height: 0.03, gap: 0.012}   # filled in turn
 
 :func:`parse_scene` validates it against the cell. :func:`layout` assigns every assembly a station and
 lays out the trays from the parts' sizes: each part waits in the orientation it is joined in, resting on a
-tray of its type, packed in rows along y inside ``region``; a region too small is an error naming the part.
+pad of the tray, packed by type (the largest first) in rows along y inside the regions in turn; a region too small is an error naming
+the part.
 """
 
 from __future__ import annotations
@@ -48,9 +51,8 @@ class Scene:
     robot: ArmModel
     arms: tuple[ArmPlace, ...]
     tools: Mapping[str, float]
-    stations: tuple[tuple[float, float], ...]
-    fixture_height: float
-    tray_region: tuple[tuple[float, float], tuple[float, float]]
+    stations: tuple[tuple[float, float, float], ...]
+    tray_regions: tuple[tuple[tuple[float, float], tuple[float, float]], ...]
     tray_height: float
     tray_gap: float
 
@@ -69,7 +71,7 @@ class _ArmPlace(_Strict):
 
 
 class _Trays(_Strict):
-    region: tuple[tuple[float, float], tuple[float, float]]
+    regions: list[tuple[tuple[float, float], tuple[float, float]]] = Field(min_length=1)
     height: float = Field(default=0.04, ge=0.0)
     gap: float = Field(default=0.012, ge=0.0)
 
@@ -79,8 +81,8 @@ class _Scene(_Strict):
     arms: dict[str, _ArmPlace] = Field(min_length=1)
     tool_changer: dict[str, tuple[float, float, float]]
     tools: dict[str, float] = Field(min_length=1)
-    stations: list[tuple[float, float]] = Field(min_length=1)
-    fixture_height: float = Field(default=0.18, ge=0.0)
+    stations: list[tuple[float, float] | tuple[float, float, float]] = Field(min_length=1)
+    fixture_height: float = Field(default=0.12, ge=0.0)
     trays: _Trays
 
 
@@ -119,8 +121,8 @@ def parse_scene(cell: Cell, data: Any) -> Scene:
         if name not in cell.arm_names:
             raise CellError(f"scene.arms.{name}: not an arm of cell {cell.name!r}")
     t = raw.trays
-    return Scene(ROBOTS[raw.robot], tuple(places), dict(raw.tools), tuple(raw.stations), raw.fixture_height,
-                 t.region, t.height, t.gap)
+    stations = tuple((s[0], s[1], s[2] if len(s) == 3 else raw.fixture_height) for s in raw.stations)
+    return Scene(ROBOTS[raw.robot], tuple(places), dict(raw.tools), stations, tuple(t.regions), t.height, t.gap)
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,12 +154,12 @@ def station_poses(geometry: Geometry, scene: Scene) -> dict[str, Array]:
         raise CellError(f"scene.stations: {len(roots)} assemblies are built at once at most, the scene has "
                         f"{len(scene.stations)} stations")
     out: dict[str, Array] = {}
-    for slot, (x, y) in zip(roots, scene.stations, strict=False):
+    for slot, (x, y, h) in zip(roots, scene.stations, strict=False):
         rot = quat_to_matrix(slot.build or (1.0, 0.0, 0.0, 0.0))
         m = np.eye(4)
         m[:3, :3] = rot
         low = min(float((rot @ c)[2]) for c in _corners(geometry, slot.type))
-        m[:3, 3] = (x, y, scene.fixture_height - low)
+        m[:3, 3] = (x, y, h - low)
         out[slot.id] = m
     return out
 
@@ -185,7 +187,8 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
     """Lay out the trays: each slot in ``waiting`` gets a start pose in the orientation of ``targets[slot]``
     (its world pose once joined), resting on a tray of its type; rows along y, types in the given order.
     Raises :class:`CellError` naming the part that does not fit in the region."""
-    (x0, y0), (x1, y1) = scene.tray_region
+    regions = list(scene.tray_regions)
+    (x0, y0), (x1, y1) = regions.pop(0)
     gap, top = scene.tray_gap, scene.tray_height
     starts: dict[str, Array] = {}
     trays: list[Tray] = []
@@ -193,27 +196,30 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
     by_type: dict[str, list[str]] = {}
     for sid in waiting:
         by_type.setdefault(geometry.slot(sid).type, []).append(sid)
-    for kind, sids in by_type.items():
-        lo_t: list[float] = [math.inf, math.inf]
-        hi_t: list[float] = [-math.inf, -math.inf]
-        for sid in sids:
+    def footprint(kind: str) -> float:
+        lo, hi = geometry.extent(kind)
+        return -float((hi[0] - lo[0]) * (hi[1] - lo[1]))
+
+    for kind in sorted(by_type, key=footprint):  # the largest first, while the rows are empty
+        for sid in by_type[kind]:
             rot = targets[sid][:3, :3]
             pts = np.array([rot @ c for c in _corners(geometry, kind)])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
             w, d = hi[0] - lo[0], hi[1] - lo[1]
             if y + d > y1:  # next row
                 x, y, row = x + row + gap, y0, 0.0
-            if x + w > x1:
-                raise CellError(f"scene.trays.region: no room left for {sid} ({w:.3f} x {d:.3f} m) after "
+            while x + w > x1 and regions:
+                (x0, y0), (x1, y1) = regions.pop(0)
+                x, y, row = x0, y0, 0.0
+            if x + w > x1 or y + d > y1:
+                raise CellError(f"scene.trays.regions: no room left for {sid} ({w:.3f} x {d:.3f} m) after "
                                 f"{len(starts)} parts; make the region larger")
             m = np.eye(4)
             m[:3, :3] = rot
             m[:3, 3] = (x - lo[0], y - lo[1], top - lo[2])
             starts[sid] = m
-            lo_t = [min(lo_t[0], x), min(lo_t[1], y)]
-            hi_t = [max(hi_t[0], x + w), max(hi_t[1], y + d)]
+            rim = gap / 3  # each part rests on a pad of its own, a little larger than it
+            trays.append(Tray(kind, (x - rim, y - rim, 0.0), (x + w + rim, y + d + rim, top)))
             y += d + gap
             row = max(row, w)
-        trays.append(Tray(kind, (lo_t[0] - gap / 3, lo_t[1] - gap / 3, 0.0), (hi_t[0] + gap / 3, hi_t[1] + gap / 3,
-                                                                              top)))
     return Layout(dict(stations), starts, tuple(trays))

@@ -22,11 +22,10 @@ motions:                # the motion itself; a mapping gives per-part-type overr
   tap: 2.0
 scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres and degrees, world z up
   robot: ur3e           # kinematically a UR3e (UR's DH table and limits), drawn as capsules
-  arms:
-    left:  {base: [0.0, 0.24, 0.0], yaw: 0, home: [90, -90, 90, -90, -90, 0]}
-    right: {base: [0.0, -0.24, 0.0], yaw: 0, home: [-90, -90, 90, -90, -90, 0]}
-  tool_changer: {left: [0.02, 0.46, 0.14], right: [0.02, -0.46, 0.14]}
+  arms:                 # facing each other across the table
+    left:  {base: [0.0, 0.0, 0.0], yaw: 0, home: [0, -90, 90, -90, -90, 0]}
+    right: {base: [0.5, 0.0, 0.0], yaw: 180, home: [0, -90, 90, -90, -90, 0]}
+  tool_changer: {left: [-0.05, -0.25, 0.12], right: [0.55, 0.25, 0.12]}
   tools: {gripper: 0.10, wrench: 0.11, driver: 0.12, mallet: 0.11, hammer: 0.11}
-  stations: [[0.31, -0.10], [0.31, 0.10]]
-  fixture_height: 0.16
-  trays: {region: [[0.12, -0.34], [0.24, 0.34]], height: 0.03, gap: 0.012}
+  stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]   # x, y, pedestal height; the product's root first
+  trays: {regions: [[[0.15, 0.165], [0.35, 0.28]], [[0.15, -0.28], [0.35, -0.175]]], height: 0.03, gap: 0.025}

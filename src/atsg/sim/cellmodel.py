@@ -1,0 +1,71 @@
+"""Everything the simulation derives before it moves: slots, stations, trays, targets and the MJCF text.
+
+:func:`prepare` checks that the geometry fits the ATSG (every type shaped, enough slots), assigns the
+instances to slots, gives each assembly a station and each waiting part a tray place, and checks that
+the finished product is consistent: no two parts collide in their own slots unless the geometry lists
+them as mates (else :class:`GeometryError`, exit 2).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model import Atsg
+from ..plan.cell import Cell
+from .assign import Assignment, assign
+from .geometry import Geometry, GeometryError
+from .mjcf import build_mjcf
+from .robot import Array
+from .scene import Layout, Scene, layout, station_poses, target_poses
+from .world import State, World
+
+
+@dataclass(frozen=True, slots=True)
+class Prepared:
+    cell: Cell
+    scene: Scene
+    geometry: Geometry
+    assignment: Assignment
+    layout: Layout
+    targets: Mapping[str, Array]  # slot -> world pose once joined (in its parent's station)
+    finals: Mapping[str, Array]  # slot -> world pose in the finished product (at the product root's station)
+    xml: str
+
+    @property
+    def starts(self) -> dict[str, Array]:
+        return {**self.layout.starts, **self.layout.stations}
+
+
+def finished_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[str, Array]:
+    """Return each slot's world pose in the finished product, which stands at its root's station."""
+    root = next(s for s in geometry.slots if s.parent is None)
+    at = stations[root.id] @ np.linalg.inv(root.matrix)
+    return {s.id: at @ s.matrix for s in geometry.slots}
+
+
+def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry) -> Prepared:
+    """Return what :mod:`atsg.sim.execute` needs; raise :class:`GeometryError` or ``CellError`` (exit 2)."""
+    assignment = assign(graph, geometry)
+    used = set(assignment.slots.values())
+    geometry = Geometry(geometry.product, geometry.scale, geometry.parts,
+                        tuple(s for s in geometry.slots if s.id in used), geometry.mates)
+    stations = station_poses(geometry, scene)
+    targets = target_poses(geometry, stations)
+    waiting = [s.id for s in geometry.slots if s.id not in stations]
+    lay = layout(geometry, scene, stations, targets, waiting)
+    tools = {a.name: a.tools for a in cell.arms}
+    xml = build_mjcf(scene, tools, geometry, lay)
+    finals = finished_poses(geometry, stations)
+    world = World(xml, geometry, cell.arm_names)
+    far = {a.name: np.array(a.home) for a in scene.arms}
+    state = State(far, {a.name: a.start_tool for a in cell.arms}, finals)
+    hits = world.collisions(state, moving=world.mask(["part/"]), placed=used)
+    hits = [c for c in hits if c.a.startswith("part/") and c.b.startswith("part/")]
+    if hits:
+        c = hits[0]
+        raise GeometryError(f"slots: {c.a[5:]} and {c.b[5:]} collide in their own slots ({c.depth * 1000:.1f} mm "
+                            "deep) and are not listed as mates: the geometry is inconsistent")
+    return Prepared(cell, scene, geometry, assignment, lay, targets, finals, xml)

@@ -35,104 +35,104 @@ slots:
   build: [0.978148, 0.0, 0.0, -0.207912]
 - id: caster.0
   type: caster
-  pos: [1.485714, 0.0, 0.0]
+  pos: [0.312, 0.0, 0.0]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.1
   type: caster
-  pos: [0.459111, 1.412998, 0.0]
+  pos: [0.096413, 0.29673, 0.0]
   quat: [0.809017, 0.0, 0.0, 0.587785]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.2
   type: caster
-  pos: [-1.201968, -0.873281, 0.0]
+  pos: [-0.252413, -0.183389, 0.0]
   quat: [0.309017, -0.0, -0.0, -0.951057]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.3
   type: caster
-  pos: [0.459111, -1.412998, 0.0]
+  pos: [0.096413, -0.29673, 0.0]
   quat: [0.809017, 0.0, 0.0, -0.587785]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: caster.4
   type: caster
-  pos: [-1.201968, 0.873281, 0.0]
+  pos: [-0.252413, 0.183389, 0.0]
   quat: [0.309017, 0.0, 0.0, 0.951057]
   axis: [0.0, 0.0, -1.0]
   parent: base.0
 - id: cylinder.0
   type: cylinder
-  pos: [0.0, 0.0, 0.190476]
+  pos: [0.0, 0.0, 0.04]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: base.0
 - id: seat.0
   type: seat
-  pos: [0.0, 0.0, 1.952381]
+  pos: [0.0, 0.0, 0.41]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: base.0
   build: [0.0, 1.0, 0.0, 0.0]
 - id: seat_plate.0
   type: seat_plate
-  pos: [0.0, 0.0, 1.952381]
+  pos: [0.0, 0.0, 0.41]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.0
   type: screw
-  pos: [-0.47619, -0.190476, 1.87619]
+  pos: [-0.1, -0.04, 0.394]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.1
   type: screw
-  pos: [0.47619, -0.190476, 1.87619]
+  pos: [0.1, -0.04, 0.394]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.2
   type: screw
-  pos: [-0.47619, 0.571429, 1.87619]
+  pos: [-0.1, 0.12, 0.394]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.3
   type: screw
-  pos: [0.47619, 0.571429, 1.87619]
+  pos: [0.1, 0.12, 0.394]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: back_rest.0
   type: back_rest
-  pos: [0.0, 0.0, 1.952381]
+  pos: [0.0, 0.0, 0.41]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, -1.0, 0.0]
   parent: seat.0
 - id: screw.4
   type: screw
-  pos: [-0.095238, -0.714286, 1.866667]
+  pos: [-0.02, -0.15, 0.392]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.5
   type: screw
-  pos: [0.095238, -0.714286, 1.866667]
+  pos: [0.02, -0.15, 0.392]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.6
   type: screw
-  pos: [-0.095238, -1.238095, 1.866667]
+  pos: [-0.02, -0.26, 0.392]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0
 - id: screw.7
   type: screw
-  pos: [0.095238, -1.238095, 1.866667]
+  pos: [0.02, -0.26, 0.392]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: seat.0

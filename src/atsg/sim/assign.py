@@ -10,11 +10,14 @@ gets a slot; a geometry missing a type or with too few slots of one is refused, 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..model import Atsg
 from .geometry import Geometry, GeometryError
+from .robot import Array
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,3 +79,28 @@ def assign(graph: Atsg, geometry: Geometry) -> Assignment:
         take(u.main_root, u.main, None, True)
         take(u.part_root, u.part, out[u.main_root], False)
     return Assignment(out, tuple(mismatched))
+
+
+def by_arm(assignment: Assignment, geometry: Geometry, worker: Mapping[int, Array], targets: Mapping[str, Array],
+           order: Sequence[int]) -> Assignment:
+    """Return ``assignment`` with interchangeable slots (one type, one parent, neither roots an assembly)
+    dealt again: taking the instances in ``order`` (of their picks), each gets the free slot of its group
+    nearest the base of the arm that picks it (``worker``: the arm base's position). The joins stay as
+    they were; the arms stop reaching across each other for identical parts."""
+    parents = {s.parent for s in geometry.slots}
+    group = {s.id: (s.type, s.parent) for s in geometry.slots if s.id not in parents}
+    free: dict[tuple[str, str | None], list[str]] = {}
+    for inst in order:
+        sid = assignment.slots[inst]
+        if sid in group:
+            free.setdefault(group[sid], []).append(sid)
+    out = dict(assignment.slots)
+    for inst in order:
+        sid = assignment.slots[inst]
+        if sid not in group or inst not in worker:
+            continue
+        pool = free[group[sid]]
+        best = min(pool, key=lambda x: float(np.linalg.norm(targets[x][:2, 3] - worker[inst][:2])))
+        pool.remove(best)
+        out[inst] = best
+    return Assignment(out, assignment.mismatched)

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..model import Atsg
 from ..plan.cell import Cell
-from .assign import Assignment, assign
+from ..plan.timeline import Kind, Plan
+from .assign import Assignment, assign, by_arm
 from .geometry import Geometry, GeometryError
 from .mjcf import build_mjcf
 from .robot import Array
@@ -46,14 +47,27 @@ def finished_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[st
     return {s.id: at @ s.matrix for s in geometry.slots}
 
 
-def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry) -> Prepared:
-    """Return what :mod:`atsg.sim.execute` needs; raise :class:`GeometryError` or ``CellError`` (exit 2)."""
+def _pickers(plan: Plan, scene: Scene) -> tuple[dict[int, Array], list[int]]:
+    """Return the base position of the arm that picks each part instance, and the instances in pick order."""
+    picks = sorted((p.start, lane.arm, p.part_instance) for lane in plan.lanes for p in lane.primitives
+                   if p.kind is Kind.PICK and p.part_instance is not None)
+    return {i: scene.arm(arm).base[:3, 3] for _, arm, i in picks}, [i for _, _, i in picks]
+
+
+def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Plan | None = None) -> Prepared:
+    """Return what :mod:`atsg.sim.execute` needs; raise :class:`GeometryError` or ``CellError`` (exit 2).
+
+    With ``plan``, identical parts go to the slots nearest the arm that picks them (:func:`assign.by_arm`).
+    """
     assignment = assign(graph, geometry)
     used = set(assignment.slots.values())
     geometry = Geometry(geometry.product, geometry.scale, geometry.parts,
                         tuple(s for s in geometry.slots if s.id in used), geometry.mates)
     stations = station_poses(geometry, scene)
     targets = target_poses(geometry, stations)
+    if plan is not None:
+        worker, order = _pickers(plan, scene)
+        assignment = by_arm(assignment, geometry, worker, targets, order)
     waiting = [s.id for s in geometry.slots if s.id not in stations]
     lay = layout(geometry, scene, stations, targets, waiting)
     tools = {a.name: a.tools for a in cell.arms}

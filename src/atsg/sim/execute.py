@@ -1,6 +1,7 @@
 """A plan's timelines -> timed joint trajectories for every arm, each motion planned and checked.
 
-The primitives of all arms are taken in the order of their scheduled start. Each becomes motions:
+The tasks of all arms (a task's pick, move, motion and release together; a tool change alone) are taken in
+the order of their scheduled start. Each primitive becomes motions:
 
 - ``change_tool``: a free motion to the arm's tool rack, then the new tool is mounted;
 - ``pick``: a free motion to 4 cm before the grasp, a straight approach, the grasp (the part, or the whole
@@ -23,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,17 +37,18 @@ from ..plan.timeline import Kind, Plan, Primitive
 from .cellmodel import Prepared
 from .motion import PLANNERS, search_box, solve, straight, timed, tool_pose
 from .robot import Array
-from .world import State, World
+from .world import Contact, State, World
 
 DT = 0.02  # seconds between the recorded samples of a trajectory
-APPROACH = 0.04  # metres before a grasp, and of a retreat
+APPROACH = 0.03  # metres before a grasp, and of a retreat
 CLEARANCE = 0.035  # metres out of the slot where an insertion starts
-LIFT = 0.04
-CART_SPEED = 0.12  # m/s for straight segments
+LIFT = 0.03
+CART_SPEED = 0.25  # m/s for straight segments (accelerating at 8x that per second)
 SPEED = 0.9  # fraction of the joint velocity and acceleration limits used
 WAIT = 0.2
 WAITS = 25
-PLAN_TIME = 2.0  # seconds a free motion may search, per try
+PLAN_TIME = 0.5  # seconds a free motion may search, per try
+MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by try
 
 
 class UnreachableError(AtsgError):
@@ -74,6 +76,7 @@ class _Arm:
     times: list[float] = field(default_factory=list)
     qs: list[Array] = field(default_factory=list)
     held: str | None = None  # the root slot of the group carried
+    busy: float = 0.0  # the end of its last motion (it stands still from then until ``t``)
 
     def at(self, t: float) -> Array:
         if not self.times or t >= self.times[-1]:
@@ -107,7 +110,11 @@ class Runner:
         self.prep, self.plan = prep, plan
         self.robot = prep.scene.robot
         self.world = World(prep.xml, prep.geometry, prep.cell.arm_names)
-        self.planner = PLANNERS[planner]
+        self.planner, self.planner_name = PLANNERS[planner], planner
+        self.waits: list[dict[str, Any]] = []
+        self.insertion: dict[str, tuple[Array, ...]] = {}  # per arm: the straight path into the slot, from MOVE
+        self.motion_of = {u.id: u.motion for u in graph.units}
+        self.parks = 0  # straight segments that waited for the other arm
         self.vmax = np.array(self.robot.max_velocity) * SPEED
         self.amax = np.array(self.robot.max_acceleration) * SPEED
         self.arms = {a.name: _Arm(a.name, np.array(p.home), a.start_tool)
@@ -186,80 +193,141 @@ class Runner:
 
     def _clear(self, arm: str, t: float, q: Array, touching: set[str], alone: bool = False) -> bool:
         """Whether ``q`` is collision-free at ``t``; ``alone``: leaving the other arms out (they move on)."""
-        ignore = self.world.mask([f"{k}/{o}/" for o in self.arms if o != arm for k in ("arm", "tool")]) \
-            if alone else None
-        hits = self.world.collisions(self.state(t, {arm: q}), self._moving(arm), self._allowed(arm, touching),
-                                     self.placed, ignore=ignore)
-        return not hits
+        hits = self._checker(arm, t, touching)(q)
+        return not (self._others_out(arm, hits) if alone else hits)
 
-    def _conflict(self, arm: str, t0: float, samples: list[tuple[float, Array]], touching: set[str]) -> float | None:
+    def _conflict(self, arm: str, t0: float, samples: list[tuple[float, Array]],
+                  touching: set[str]) -> tuple[float, list[Contact]] | None:
         """Return the first time (relative) at which ``samples`` started at ``t0`` collide with the cell as
-        it moves then (the other arms on their trajectories), or None."""
+        it moves then (the other arms on their trajectories), and the contacts; or None."""
         for t, q in samples[:: max(1, int(0.04 / DT))] + samples[-1:]:
             hits = self.world.collisions(self.state(t0 + t, {arm: q}), self._moving(arm),
                                          self._allowed(arm, touching), self.placed)
             if hits:
-                return t
+                return t, hits
         return None
 
     # --- motions ------------------------------------------------------------------------------------
 
     def _free(self, arm: str, t0: float, goal: Array, what: str, touching: set[str]) -> float:
-        """Plan a free motion to ``goal`` from ``t0`` (waiting first while the other arm stands in the way
-        of the start or the goal), time it and record it; return its end."""
+        """Plan, time and record a free motion to ``goal`` from ``t0``; return its end.
+
+        While the other arm stands in the way of the start or the goal, or its trajectory crosses the
+        timed path, the arm waits (0.2 s at a time; an idle other arm is sent home); a crossing also makes
+        the next try plan against every pose the other arm takes during the motion (a re-plan).
+        """
         a = self.arms[arm]
         start = a.q
-        waited = 0
-        while not (self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching)):
-            if waited == WAITS * 4:
-                raise UnreachableError(f"arm {arm}: {what}: the other arm stays in the way "
-                                       f"({self._why(arm, t0, goal, touching)})")
+        waited, retries, fails, t_plan = 0.0, 0, 0, 0.0
+        for _ in range(WAITS * 3):
+            window = 0.0
+            while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
+                planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)])
+                t_plan += took
+                if planned is None and window > 0:
+                    break  # no way round the other arm's sweep: wait instead
+                if planned is None:
+                    retries, fails = retries + 1, fails + 1
+                    if fails >= len(MARGINS):
+                        raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+                    continue
+                samples = timed(planned, self.vmax, self.amax, False, dt=DT)
+                hit = self._conflict(arm, t0, samples, touching)
+                if hit is None:
+                    self.motions.append({"arm": arm, "what": what, "planner": self.planner_name,
+                                         "planning_time": round(t_plan, 4), "retries": retries,
+                                         "waited": round(waited, 3)})
+                    return self._append(arm, t0, samples)
+                self._static_conflict(arm, what, t0, hit)
+                retries += 1
+                if window > 0:
+                    break  # re-planned round the other arm and still crossing it: wait
+                window = samples[-1][0]  # re-plan against the other arm's poses over the motion's time
             self._park_idle(arm, t0)
-            waited += 1
             t0 += WAIT
+            waited += WAIT
             self._hold(arm, t0)
-        path = self._path(arm, t0, start, goal, what, touching)
-        if waited:
-            self.motions[-1]["waited"] = round(waited * WAIT, 3)
-        return self._go(arm, t0, path, False, touching)
+        raise UnreachableError(f"arm {arm}: {what}: the other arm stays in the way "
+                               f"({self._why(arm, t0, goal, touching)})")
+
+    def _static_conflict(self, arm: str, what: str, t0: float, hit: tuple[float, list[Contact]]) -> None:
+        """Raise when a conflict involves no other arm: waiting would not resolve it."""
+        others = [c for c in hit[1] if any(c.a.split("/")[1:2] == [o] or c.b.split("/")[1:2] == [o]
+                                           for o in self.arms if o != arm)]
+        if not others:
+            c = hit[1][0]
+            raise UnreachableError(f"arm {arm}: {what}: {c.a} would collide with {c.b} ({c.depth * 1000:.1f} mm) "
+                                   f"at {t0 + hit[0]:.2f} s")
 
     def _park_idle(self, arm: str, t: float) -> None:
-        """Send every other arm that is idle at ``t`` (done with its primitives so far) and away from its
-        home pose back home, so that ``arm`` can pass: the re-planning half of conflict resolution."""
+        """Send every other arm that stands idle at ``t`` (its last motion done, holding nothing) away from
+        its home pose back home, so that ``arm`` can pass: the re-planning half of conflict resolution."""
         for name, other in self.arms.items():
             home = np.array(self.prep.scene.arm(name).home)
-            if name == arm or other.t > t + 1e-9 or other.held or float(np.abs(other.q - home).max()) < 1e-3:
+            if name == arm or other.busy > t + 1e-9 or other.held or float(np.abs(other.q - home).max()) < 1e-3:
                 continue
+            while other.times[-1] > t:  # it only stands there until its next primitive: go home instead
+                other.times.pop()
+                other.qs.pop()
             self._hold(name, t)
             path = self._path(name, t, other.q, home, "park (out of the other arm's way)", set())
-            other.t = self._go(name, t, path, False, set())
+            other.t = max(other.t, self._go(name, t, path, False, set(), "park"))
+            self.parks += 1
             self._hold(name, other.t)
 
     def _path(self, arm: str, t0: float, start: Array, goal: Array, what: str, touching: set[str]) -> list[Array]:
-        lo, hi = search_box(self.robot, start, goal)
-        others = [a.at(t0) for a in self.arms.values() if a.name != arm]
-        frozen = [{x.name: x.at(t0) for x in self.arms.values() if x.name != arm}]
-        retries = 0
-        t_plan = 0.0
-        for attempt in range(3):
-            def valid(q: Array, frozen: list[dict[str, Array]] = frozen) -> bool:
-                return all(self._clear_with(arm, t0, q, touching, f) for f in frozen)
-            t = time.perf_counter()
-            planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME)
-            t_plan += time.perf_counter() - t
-            if planned is not None:
-                self.motions.append({"arm": arm, "what": what, "planner": "rrtconnect",
-                                     "planning_time": round(t_plan, 4), "retries": retries})
-                return list(planned.path)
-            retries += 1
-            if attempt == 1 and others:
-                frozen = [{x.name: x.at(t0 + k * 0.5) for x in self.arms.values() if x.name != arm} for k in range(6)]
-        raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+        """Return a free path (for parking an idle arm, which nothing waits for)."""
+        planned, took = self._plan(arm, t0, start, goal, touching, 0.0)
+        if planned is None:
+            raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+        self.motions.append({"arm": arm, "what": what, "planner": self.planner_name, "planning_time": round(took, 4),
+                             "retries": 0, "waited": 0.0})
+        return planned
 
-    def _clear_with(self, arm: str, t: float, q: Array, touching: set[str], others: dict[str, Array]) -> bool:
-        hits = self.world.collisions(self.state(t, {arm: q, **others}), self._moving(arm),
-                                     self._allowed(arm, touching), self.placed)
-        return not hits
+    def _plan(self, arm: str, t0: float, start: Array, goal: Array, touching: set[str],
+              window: float, margin: float = 1.6) -> tuple[list[Array] | None, float]:
+        """Return a planner's path against the other arms as they stand at ``t0`` (and, with ``window``,
+        at every quarter second of the ``window`` seconds after it where they leave start and goal free),
+        searching ``margin`` radians round start and goal; and the seconds it took."""
+        lo, hi = search_box(self.robot, start, goal, margin)
+        frozen = [{x.name: x.at(t0 + k * 0.25) for x in self.arms.values() if x.name != arm}
+                  for k in range(int(window / 0.25) + 1)]
+        checks = [self._checker(arm, t0, touching, f) for f in frozen]
+        checks = [c for c in checks if not c(start) and not c(goal)]
+
+        def valid(q: Array) -> bool:
+            return not any(c(q) for c in checks)
+
+        t = time.perf_counter()
+        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME)
+        return (None if planned is None else list(planned.path)), time.perf_counter() - t
+
+    def _checker(self, arm: str, t: float, touching: set[str],
+                 others: dict[str, Array] | None = None) -> Callable[[Array], list[Contact]]:
+        """Return the collision test of ``arm`` at joints ``q`` at time ``t`` (the other arms as they are
+        then, or at ``others``): what does not move with ``arm`` is posed once, here."""
+        base = self.state(t, others)
+        moving, allowed = self._moving(arm), self._allowed(arm, touching)
+        a = self.arms[arm]
+        carried = []
+        if a.held:
+            for sid in self.members[a.held]:
+                span = self.spans[sid][-1]
+                if span.arm == arm and span.rel is not None:
+                    carried.append((sid, span.rel))
+        tool = self.prep.scene.tools[base.tools[arm]]
+        place = self.prep.scene.arm(arm)
+        placed = frozenset(self.placed)
+
+        def check(q: Array) -> list[Contact]:
+            parts = dict(base.parts)
+            if carried:
+                tcp = tool_pose(self.robot, place.base, tool, q)
+                for sid, rel in carried:
+                    parts[sid] = tcp @ rel
+            return self.world.collisions(State({**base.q, arm: q}, base.tools, parts), moving, allowed, placed)
+
+        return check
 
     def _why(self, arm: str, t: float, q: Array, touching: set[str]) -> str:
         hits = self.world.collisions(self.state(t, {arm: q}), self._moving(arm), self._allowed(arm, touching),
@@ -283,20 +351,27 @@ class Runner:
                 a.times.append(t0 + t)
                 a.qs.append(q)
         a.q = samples[-1][1]
-        return t0 + samples[-1][0]
+        a.busy = t0 + samples[-1][0]
+        return a.busy
 
-    def _go(self, arm: str, t0: float, path: list[Array], dense: bool, touching: set[str]) -> float:
+    def _go(self, arm: str, t0: float, path: list[Array], dense: bool, touching: set[str], what: str) -> float:
         """Time ``path`` from ``t0``, wait while it conflicts with the other arms, record it; return its end."""
         samples = timed(path, self.vmax, self.amax, dense, CART_SPEED if dense else 0.0, 0.004 if dense else 0.0, DT)
+        return self._go_timed(arm, t0, samples, touching, what)
+
+    def _go_timed(self, arm: str, t0: float, samples: list[tuple[float, Array]], touching: set[str],
+                  what: str) -> float:
         for k in range(WAITS + 1):
-            hit = self._conflict(arm, t0, samples, touching) if len(self.arms) > 1 else None
+            hit = self._conflict(arm, t0, samples, touching)
             if hit is None:
                 if k:
-                    self.motions[-1]["waited"] = round(k * WAIT, 3) if self.motions else 0.0
+                    self.waits.append({"arm": arm, "what": what, "waited": round(k * WAIT, 3)})
                 break
+            self._static_conflict(arm, what, t0, hit)
             if k == WAITS:
-                raise UnreachableError(f"arm {arm}: still colliding with the other arm after waiting "
+                raise UnreachableError(f"arm {arm}: {what}: still colliding with the other arm after waiting "
                                        f"{WAITS * WAIT:.0f} s")
+            self._park_idle(arm, t0)
             self._hold(arm, t0 + WAIT)
             t0 += WAIT
         return self._append(arm, t0, samples)
@@ -354,6 +429,11 @@ class Runner:
             if q_pre is None:
                 reasons.append(self._unreached(arm, pre, q_grasp, t, group, "the approach to the grasp"))
                 continue
+            lift = grasp.copy()
+            lift[2, 3] += LIFT
+            if self._entry(arm, pre, grasp, t, group) is None or self._entry(arm, grasp, lift, t, group) is None:
+                reasons.append("the straight approach or lift collides")
+                continue
             place = target @ g
             out = place.copy()
             out[:3, 3] += axis * CLEARANCE
@@ -371,6 +451,26 @@ class Runner:
         raise UnreachableError(f"arm {arm} cannot reach part {root} (instance "
                                f"{self.prep.assignment.instance(root)}) at its tray and its slot: no grasp works "
                                f"(the best: {reasons[0] if reasons else 'the tool would point up from under it'})")
+
+    def _entry(self, arm: str, pre: Array, final: Array, t: float, touching: set[str], spin: float = 0.0,
+               near: Array | None = None) -> tuple[Array, tuple[Array, ...]] | None:
+        """Return joints at ``pre`` and the straight path from there to ``final`` (turning by ``spin``),
+        trying each IK branch at ``pre`` (nearest ``near`` first) until the whole path is collision-free
+        but for the other arms; None when no branch is."""
+        place = self.prep.scene.arm(arm)
+        length = self.prep.scene.tools[self.arms[arm].tool]
+        check = self._checker(arm, t, touching)
+        for q in solve(self.robot, place.base, length, pre, self.arms[arm].q if near is None else near):
+            path = straight(self.robot, place.base, length, q, final, spin=spin)
+            if path is None:
+                continue
+            if all(not self._others_out(arm, check(x)) for x in path[::3] + path[-1:]):
+                return q, path
+        return None
+
+    def _others_out(self, arm: str, hits: list[Contact]) -> list[Contact]:
+        return [c for c in hits if not any(x.split("/")[0] in ("arm", "tool") and x.split("/")[1] != arm
+                                           for x in (c.a, c.b))]
 
     def _unreached(self, arm: str, pose: Array, near: Array, t: float, touching: set[str], name: str) -> str:
         place = self.prep.scene.arm(arm)
@@ -423,44 +523,45 @@ class Runner:
             self.tools[arm].append((t, p.tool))
         elif p.kind is Kind.PICK:
             root = self.slot_of[p.part_instance] if p.part_instance is not None else ""
-            grasp, q_pre, q_grasp = self._choose_grasp(arm, root, t)
+            grasp, _, _ = self._choose_grasp(arm, root, t)
             group = self.members[root]
-            t = self._free(arm, t, q_pre, what, group)
-            path = straight(self.robot, self.prep.scene.arm(arm).base, self.prep.scene.tools[a.tool], a.q,
-                            self.part_poses(t)[root] @ grasp)
-            if path is None:
+            at = self.part_poses(t)[root] @ grasp
+            pre = at.copy()
+            pre[:3, 3] -= at[:3, 2] * APPROACH
+            entry = self._entry(arm, pre, at, t, group)
+            if entry is None:
                 raise UnreachableError(f"arm {arm} cannot approach part {root} in a straight line")
-            t = self._go(arm, t, list(path), True, group)
+            t = self._free(arm, t, entry[0], what, group)
+            t = self._go(arm, t, list(entry[1]), True, group, what)
             self._carry(arm, root, t, grasp)
             lift = self._tcp(arm, a.q)
             lift[2, 3] += LIFT
             path = straight(self.robot, self.prep.scene.arm(arm).base, self.prep.scene.tools[a.tool], a.q, lift)
             if path is None:
                 raise UnreachableError(f"arm {arm} cannot lift part {root}")
-            t = self._go(arm, t, list(path), True, group)
+            t = self._go(arm, t, list(path), True, group, what)
         elif p.kind is Kind.MOVE:
             root = a.held or ""
             parent = self.prep.geometry.slot(root).parent
             into = self.members.get(parent, set()) if parent else set()
-            out = self.prep.targets[root] @ self.grasp[arm]
+            place = self.prep.targets[root] @ self.grasp[arm]
+            out = place.copy()
             out[:3, 3] += self.approach[root] * CLEARANCE
-            goal = self._ik(arm, out, a.q, t, into)
-            if goal is None:
-                raise UnreachableError(f"arm {arm} cannot reach the slot of part {root}")
-            t = self._free(arm, t, goal, what, into)
+            found = None
+            for spin in ((2 * math.pi, -2 * math.pi) if p.unit and self.motion_of.get(p.unit) == "screw" else (0.0,)):
+                found = self._entry(arm, out, place, t, into, spin)
+                if found is not None:
+                    break
+            if found is None:
+                raise UnreachableError(f"arm {arm} cannot reach the slot of part {root} "
+                                       f"(instance {self.prep.assignment.instance(root)}) along its axis")
+            self.insertion[arm] = found[1]
+            t = self._free(arm, t, found[0], what, into)
         elif p.kind is Kind.MOTION:
             root = a.held or ""
             parent = self.prep.geometry.slot(root).parent
             into = self.members.get(parent, set()) if parent else set()
-            place = self.prep.targets[root] @ self.grasp[arm]
-            spin = 2 * math.pi if p.motion == "screw" else 0.0
-            if spin and a.q[5] + spin > self.robot.upper[5]:
-                spin = -spin
-            path = straight(self.robot, self.prep.scene.arm(arm).base, self.prep.scene.tools[a.tool], a.q, place,
-                            spin=spin)
-            if path is None:
-                raise UnreachableError(f"arm {arm} cannot {p.motion} part {root} along its slot's axis")
-            t = self._go(arm, t, list(path), True, into)
+            t = self._go(arm, t, list(self.insertion.pop(arm)), True, into, what)
             self._join(arm, root, t)
         elif p.kind is Kind.RELEASE:
             back = self._tcp(arm, a.q)
@@ -470,7 +571,7 @@ class Runner:
                 raise UnreachableError(f"arm {arm} cannot retreat from {p.part}")
             root = self.slot_of.get(p.part_instance) if p.part_instance is not None else None
             touching = set(self.placed) if root is None else self.members[root] | set(self.placed)
-            t = self._go(arm, t, list(path), True, touching)
+            t = self._go(arm, t, list(path), True, touching, what)
         else:
             raise AtsgError(f"{what}: atsg sim does not simulate {p.kind.value!r} primitives (holding: arm)")
         end = max(t, seconds(p.end) + self.delay)
@@ -484,10 +585,19 @@ class Runner:
                                    "end": round(a.t, 4), "busy_until": round(t, 4)})
 
     def run(self) -> Trajectories:
-        order = sorted(((p.start, i, lane.arm, p) for lane in self.plan.lanes for i, p in enumerate(lane.primitives)),
-                       key=lambda x: (x[0], x[1]))
-        for _, _, arm, p in order:
-            self.primitive(arm, p)
+        # A task's pick, move, motion and release are planned together: an arm is never left holding a
+        # part at the end of what is planned of it, so an arm in the way has always finished a task and
+        # can be sent home (a part held cannot be put down anywhere).
+        items: list[tuple[int, int, str, list[Primitive]]] = []
+        for lane in self.plan.lanes:
+            for i, p in enumerate(lane.primitives):
+                if p.kind in (Kind.MOVE, Kind.MOTION, Kind.RELEASE) and items and items[-1][2] == lane.arm:
+                    items[-1][3].append(p)
+                else:
+                    items.append((p.start, i, lane.arm, [p]))
+        for _, _, arm, prims in sorted(items, key=lambda x: (x[0], x[1])):
+            for p in prims:
+                self.primitive(arm, p)
         end = max(a.t for a in self.arms.values())
         for arm in self.arms:
             self._hold(arm, end)

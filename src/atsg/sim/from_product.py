@@ -12,7 +12,7 @@ largest extent is at most :data:`REACH_EXTENT` (a pseudo model a UR3e can handle
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -123,8 +123,8 @@ def _mates(members: list[_Member], parts: dict[str, tuple[Shape, ...]], tol: flo
 
 
 def product_geometry(product: Product) -> tuple[Geometry, dict[str, str]]:
-    """Return the geometry of ``product`` (unscaled lengths in metres, ``scale`` set) and its mesh files
-    (relative path -> OBJ text)."""
+    """Return the geometry of ``product`` (in metres, every length times its ``scale``, as read back) and
+    its mesh files (relative path -> OBJ text, full size: the scale is geometry.yaml's)."""
     members, builds = _walk(product)
     parts, files = _meshes(product)
     slots = []
@@ -142,7 +142,21 @@ def product_geometry(product: Product) -> tuple[Geometry, dict[str, str]]:
     extent = float((np.max(corners, axis=0) - np.min(corners, axis=0)).max())
     scale = 1.0 if extent <= REACH_EXTENT else float(np.floor(REACH_EXTENT / extent * 100) / 100)
     mates = _mates(members, parts, tol=0.0005 / scale)
-    return Geometry(product.name, scale, parts, tuple(slots), mates), files
+    return scaled(Geometry(product.name, scale, parts, tuple(slots), mates)), files
+
+
+def scaled(g: Geometry) -> Geometry:
+    """Return ``g`` (lengths at full size) with every length times its scale, as :func:`parse_geometry` gives."""
+    k = g.scale
+    parts = {name: tuple(replace(s, size=tuple(x * k for x in s.size), pos=_times(s.pos, k),
+                                 vertices=tuple(_times(v, k) for v in s.vertices)) for s in shapes)
+             for name, shapes in g.parts.items()}
+    slots = tuple(replace(s, pos=_times(s.pos, k)) for s in g.slots)
+    return replace(g, parts=parts, slots=slots)
+
+
+def _times(v: tuple[float, float, float], k: float) -> tuple[float, float, float]:
+    return (v[0] * k, v[1] * k, v[2] * k)
 
 
 def geometry_files(product: Product) -> dict[str, str]:

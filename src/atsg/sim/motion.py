@@ -30,7 +30,7 @@ class Planned:
 
 
 def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Array, time_limit: float,
-                resolution: float = 0.02) -> Planned | None:
+                resolution: float = 0.04) -> Planned | None:
     """Return OMPL RRT-Connect's simplified path from ``start`` to ``goal`` (joint vectors), or None.
 
     The space is the box of joint values within ``lower``..``upper``; edges are checked every
@@ -183,7 +183,7 @@ def timed(path: Sequence[Array], vmax: Array, amax: Array, dense: bool, cart_spe
         a = float(np.min(amax / np.maximum(deltas, 1e-12)))
         if cart_speed > 0 and step > 0:
             v = min(v, cart_speed / step)
-            a = min(a, 4 * cart_speed / step)
+            a = min(a, 8 * cart_speed / step)
         segments = [(0, len(pts) - 1, v, a)]
     else:
         segments = []

@@ -41,18 +41,17 @@ class ArmModel:
 _TAU = 2 * math.pi
 # UR3e (Universal Robots, "DH parameters for calculations of kinematics and dynamics"): metres and radians.
 # Limits: +-360 degrees on every joint (the datasheet's wrist 3 turns without end; we keep it to +-360
-# degrees too); 180 degrees/s on base, shoulder and elbow, 360 degrees/s on the wrists. UR publishes no
-# joint acceleration limit; 3 rad/s^2 is a conservative working value (the teach pendant's default is
-# lower than the controller's maximum).
+# degrees too) but the elbow, kept to +-180 degrees (past that the forearm folds into the upper arm); 180 degrees/s on base, shoulder and elbow, 360 degrees/s on the wrists. The datasheet
+# gives no joint acceleration limit; 8 rad/s^2 is our working value (an assumption, not UR's figure).
 UR3E = ArmModel(
     name="ur3e",
     d=(0.15185, 0.0, 0.0, 0.13105, 0.08535, 0.0921),
     a=(0.0, -0.24355, -0.2132, 0.0, 0.0, 0.0),
     alpha=(math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0),
-    lower=(-_TAU,) * 6,
-    upper=(_TAU,) * 6,
+    lower=(-_TAU, -_TAU, -math.pi, -_TAU, -_TAU, -_TAU),
+    upper=(_TAU, _TAU, math.pi, _TAU, _TAU, _TAU),
     max_velocity=(math.pi, math.pi, math.pi, _TAU, _TAU, _TAU),
-    max_acceleration=(3.0,) * 6,
+    max_acceleration=(8.0,) * 6,
     link_radius=(0.045, 0.040, 0.034, 0.032, 0.032, 0.032),
 )
 

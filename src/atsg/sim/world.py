@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from .geometry import Geometry, matrix_to_quat
+from .geometry import Geometry
 from .robot import Array
 
 TOLERANCE = 0.001  # metres of penetration below which shapes only touch (hull facets, resting parts)
@@ -77,6 +77,11 @@ class World:
         self.base = self._allowed(geometry)
         self.mates = geometry.mates
         self._tools: dict[str, str] = {}
+        self._posed: dict[str, Array] = {}
+        self._quat = np.zeros(4)
+        self._masks: dict[tuple[str, ...], np.ndarray] = {}
+        self._moving: np.ndarray | None = None
+        self.enabled = np.ones(m.ngeom, dtype=bool)
 
     def _allowed(self, geometry: Geometry) -> np.ndarray:
         n = len(self.owners)
@@ -108,6 +113,12 @@ class World:
 
     def mask(self, owners: Iterable[str]) -> np.ndarray:
         """Return the geoms of ``owners`` (a prefix such as ``arm/left/`` names all its owners)."""
+        key = tuple(owners)
+        if key not in self._masks:
+            self._masks[key] = self._mask(key)
+        return self._masks[key]
+
+    def _mask(self, owners: Iterable[str]) -> np.ndarray:
         out = np.zeros(len(self.owners), dtype=bool)
         for o in owners:
             if o.endswith("/"):
@@ -122,20 +133,35 @@ class World:
         for a, q in state.q.items():
             d.qpos[self.qadr[a]] = q
         for sid, mat in state.parts.items():
+            if self._posed.get(sid) is mat:  # the same array as last time: a part that did not move
+                continue
+            self._posed[sid] = mat
             adr = self.padr[sid]
             d.qpos[adr:adr + 3] = mat[:3, 3]
-            d.qpos[adr + 3:adr + 7] = matrix_to_quat(mat[:3, :3])
+            mujoco.mju_mat2Quat(self._quat, np.ascontiguousarray(mat[:3, :3]).ravel())
+            d.qpos[adr + 3:adr + 7] = self._quat
         for a, tool in state.tools.items():
             if self._tools.get(a) == tool:
                 continue
             for (b, t), geoms in self.tool_geoms.items():
                 if b == a and len(geoms):
                     on = t == tool
-                    m.geom_contype[geoms] = self.contype[geoms] if on else 0
-                    m.geom_conaffinity[geoms] = self.contype[geoms] if on else 0
+                    self.enabled[geoms] = on
                     m.geom_rgba[geoms, 3] = 1.0 if on else 0.0
             self._tools[a] = tool
+            self._moving = None  # recompute the collision masks
         mujoco.mj_kinematics(m, d)
+
+    def _filter(self, moving: np.ndarray | None) -> None:
+        """Let MuJoCo test only the pairs that can count: with ``moving``, those touching a moving geom
+        (contype 1 on moving geoms only, conaffinity 1 on all); never an unmounted tool's geoms."""
+        if self._moving is moving:
+            return
+        m = self.model
+        on = self.enabled.astype(np.int32)
+        m.geom_contype[:] = on if moving is None else on * moving.astype(np.int32)
+        m.geom_conaffinity[:] = on
+        self._moving = moving
 
     def collisions(self, state: State, moving: np.ndarray | None = None,
                    allowed: Sequence[tuple[np.ndarray, np.ndarray]] = (), placed: Iterable[str] = (),
@@ -148,6 +174,7 @@ class World:
         """
         self.pose(state)
         m, d = self.model, self.data
+        self._filter(moving)
         mujoco.mj_collision(m, d)
         n = d.ncon
         if n == 0:

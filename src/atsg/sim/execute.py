@@ -48,6 +48,7 @@ SPEED = 0.9  # fraction of the joint velocity and acceleration limits used
 WAIT = 0.2
 WAITS = 25
 PLAN_TIME = 0.5  # seconds a free motion may search, per try
+RESOLUTION = 0.04  # radians between the checks along a planned edge (halved when the timed path collides)
 MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by try
 
 
@@ -218,11 +219,12 @@ class Runner:
         """
         a = self.arms[arm]
         start = a.q
-        waited, retries, fails, t_plan = 0.0, 0, 0, 0.0
+        waited, retries, fails, t_plan, resolution = 0.0, 0, 0, 0.0, RESOLUTION
         for _ in range(WAITS * 3):
             window = 0.0
             while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
-                planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)])
+                planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)],
+                                           resolution)
                 t_plan += took
                 if planned is None and window > 0:
                     break  # no way round the other arm's sweep: wait instead
@@ -238,8 +240,12 @@ class Runner:
                                          "planning_time": round(t_plan, 4), "retries": retries,
                                          "waited": round(waited, 3)})
                     return self._append(arm, t0, samples)
-                self._static_conflict(arm, what, t0, hit)
                 retries += 1
+                if self._static(arm, hit):  # between the planner's checks: plan again, checking finer
+                    resolution /= 2
+                    if resolution < RESOLUTION / 8:
+                        self._static_conflict(arm, what, t0, hit)
+                    continue
                 if window > 0:
                     break  # re-planned round the other arm and still crossing it: wait
                 window = samples[-1][0]  # re-plan against the other arm's poses over the motion's time
@@ -250,11 +256,14 @@ class Runner:
         raise UnreachableError(f"arm {arm}: {what}: the other arm stays in the way "
                                f"({self._why(arm, t0, goal, touching)})")
 
+    def _static(self, arm: str, hit: tuple[float, list[Contact]]) -> bool:
+        """Whether a conflict involves no other arm (waiting would not resolve it)."""
+        return not any(c.a.split("/")[1:2] == [o] or c.b.split("/")[1:2] == [o] for c in hit[1]
+                       for o in self.arms if o != arm)
+
     def _static_conflict(self, arm: str, what: str, t0: float, hit: tuple[float, list[Contact]]) -> None:
         """Raise when a conflict involves no other arm: waiting would not resolve it."""
-        others = [c for c in hit[1] if any(c.a.split("/")[1:2] == [o] or c.b.split("/")[1:2] == [o]
-                                           for o in self.arms if o != arm)]
-        if not others:
+        if self._static(arm, hit):
             c = hit[1][0]
             raise UnreachableError(f"arm {arm}: {what}: {c.a} would collide with {c.b} ({c.depth * 1000:.1f} mm) "
                                    f"at {t0 + hit[0]:.2f} s")
@@ -285,7 +294,7 @@ class Runner:
         return planned
 
     def _plan(self, arm: str, t0: float, start: Array, goal: Array, touching: set[str],
-              window: float, margin: float = 1.6) -> tuple[list[Array] | None, float]:
+              window: float, margin: float = 1.6, resolution: float = 0.04) -> tuple[list[Array] | None, float]:
         """Return a planner's path against the other arms as they stand at ``t0`` (and, with ``window``,
         at every quarter second of the ``window`` seconds after it where they leave start and goal free),
         searching ``margin`` radians round start and goal; and the seconds it took."""
@@ -299,7 +308,7 @@ class Runner:
             return not any(c(q) for c in checks)
 
         t = time.perf_counter()
-        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME)
+        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME, resolution)
         return (None if planned is None else list(planned.path)), time.perf_counter() - t
 
     def _checker(self, arm: str, t: float, touching: set[str],

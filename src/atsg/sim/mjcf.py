@@ -135,7 +135,7 @@ def build_mjcf(scene: Scene, tools: Mapping[str, Sequence[str]], geometry: Geome
                  f'ctrlrange="{scene.robot.lower[j]:.5f} {scene.robot.upper[j]:.5f}"/>'
                  for p in scene.arms for j in range(6)]
     welds = [f'<weld name="w/{slot.id}/{other}" body1="part/{slot.id}" body2="{other}" active="false" '
-             f'solref="{2 * TIMESTEP} 1"/>'
+             f'solref="{2 * TIMESTEP} 1" solimp="0.999 0.9999 0.001"/>'
              for slot in geometry.slots for other in _weld_targets(scene, geometry, slot.id)]
     return "\n".join([
         '<mujoco model="atsg-cell">',

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .robot import Array, ArmModel, fk, ik
+from .robot import Array, ArmModel, fk, ik, rigid_inverse
 
 Valid = Callable[[Array], bool]
 
@@ -67,7 +67,7 @@ def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Ar
     return Planned(path, time.perf_counter() - t0)
 
 
-Planner = Callable[[Valid, Array, Array, Array, Array, float], "Planned | None"]
+Planner = Callable[[Valid, Array, Array, Array, Array, float, float], "Planned | None"]
 PLANNERS: dict[str, Planner] = {"rrtconnect": rrt_connect}
 
 
@@ -88,11 +88,12 @@ def tool_pose(arm: ArmModel, base: Array, tool_length: float, q: Array) -> Array
     return base @ fk(arm, q) @ tcp
 
 
-def solve(arm: ArmModel, base: Array, tool_length: float, target: Array, near: Array) -> list[Array]:
+def solve(arm: ArmModel, base: Array, tool_length: float, target: Array, near: Array,
+          first: bool = False) -> list[Array]:
     """Return the joint solutions putting the tool centre point at world pose ``target``, nearest first."""
     tcp = np.eye(4)
     tcp[2, 3] = -tool_length
-    return ik(arm, np.linalg.inv(base) @ target @ tcp, near)
+    return ik(arm, rigid_inverse(base) @ target @ tcp, near, first=first)
 
 
 def _slerp_matrix(r0: Array, r1: Array, s: float) -> Array:
@@ -130,7 +131,7 @@ def straight(arm: ArmModel, base: Array, tool_length: float, q0: Array, goal: Ar
         m = np.eye(4)
         m[:3, :3] = _slerp_matrix(start[:3, :3], goal[:3, :3], s) @ rotation(np.array([0.0, 0, 1]), spin * s)
         m[:3, 3] = start[:3, 3] + (goal[:3, 3] - start[:3, 3]) * s
-        sols = solve(arm, base, tool_length, m, q)
+        sols = solve(arm, base, tool_length, m, q, first=True)
         if not sols or float(np.abs(sols[0] - q).max()) > max_jump:
             return None
         q = sols[0]

@@ -80,6 +80,14 @@ def fk(arm: ArmModel, q: Array | tuple[float, ...]) -> Array:
     return frames(arm, q)[-1]
 
 
+def rigid_inverse(m: Array) -> Array:
+    """Return the inverse of the rigid transform ``m`` (rotation transposed)."""
+    out = np.eye(4)
+    out[:3, :3] = m[:3, :3].T
+    out[:3, 3] = -(m[:3, :3].T @ m[:3, 3])
+    return out
+
+
 def _wrap(x: float) -> float:
     return (x + math.pi) % _TAU - math.pi
 
@@ -107,13 +115,13 @@ def _branches(arm: ArmModel, t: Array) -> list[list[float]]:
             if abs(sn5) < 1e-9:
                 q6 = 0.0  # wrist singularity: q4 and q6 turn about one axis; any split is a solution
             else:
-                inv = np.linalg.inv(t)
+                inv = rigid_inverse(t)
                 x, y = inv[:3, 0], inv[:3, 1]
                 q6 = math.atan2((-x[1] * sn1 + y[1] * c1) / sn5, (x[0] * sn1 - y[0] * c1) / sn5)
             t01 = dh(q1, d1, 0.0, arm.alpha[0])
             t45 = dh(q5, d5, 0.0, arm.alpha[4])
             t56 = dh(q6, d6, 0.0, 0.0)
-            t14 = np.linalg.inv(t01) @ t @ np.linalg.inv(t45 @ t56)
+            t14 = rigid_inverse(t01) @ t @ rigid_inverse(t45 @ t56)
             px, py = t14[0, 3], t14[1, 3]  # frame 3's origin: frames 1-3 turn about parallel axes
             c3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2 * a2 * a3)
             if abs(c3) > 1.0 + 1e-9:
@@ -123,35 +131,41 @@ def _branches(arm: ArmModel, t: Array) -> list[list[float]]:
                 q3 = s3 * base3
                 q2 = math.atan2(py, px) - math.atan2(a3 * math.sin(q3), a2 + a3 * math.cos(q3))
                 t13 = dh(q2, 0.0, a2, 0.0) @ dh(q3, 0.0, a3, 0.0)
-                t34 = np.linalg.inv(t13) @ t14
+                t34 = rigid_inverse(t13) @ t14
                 q4 = math.atan2(t34[1, 0], t34[0, 0])
                 out.append([_wrap(q1), _wrap(q2), _wrap(q3), _wrap(q4), _wrap(q5), _wrap(q6)])
     return out
 
 
-def ik(arm: ArmModel, target: Array, near: Array | None = None, tol: float = 1e-6) -> list[Array]:
+def ik(arm: ArmModel, target: Array, near: Array | None = None, tol: float = 1e-6, first: bool = False) -> list[Array]:
     """Return the joint solutions reaching flange pose ``target`` (4x4, base frame), within the limits.
 
     Every branch found is checked by :func:`fk` (position within ``tol`` metres, orientation within
     ``tol`` radians) and dropped otherwise. With ``near``, each joint is shifted by whole turns to the
-    value nearest ``near`` that the limits allow, and the solutions come sorted by distance to ``near``.
+    value nearest ``near`` that the limits allow, and the solutions come sorted by distance to ``near``;
+    ``first`` returns only the nearest that passes the check (a straight segment needs no other).
     """
     lo, hi = np.array(arm.lower), np.array(arm.upper)
+    raw = np.array(_branches(arm, target))
+    if not len(raw):
+        return []
+    if near is not None:
+        raw = raw + _TAU * np.round((near - raw) / _TAU)
+        raw = np.where(raw > hi, raw - _TAU, np.where(raw < lo, raw + _TAU, raw))
+    keep = np.all((raw >= lo - 1e-9) & (raw <= hi + 1e-9), axis=1)
+    cands = raw[keep]
+    if near is not None and len(cands):
+        cands = cands[np.argsort(np.abs(cands - near).max(axis=1), kind="stable")]
     sols: list[Array] = []
-    for q in _branches(arm, target):
-        qa = np.array(q)
-        if near is not None:
-            qa = qa + _TAU * np.round((near - qa) / _TAU)
-            qa = np.where(qa > hi, qa - _TAU, np.where(qa < lo, qa + _TAU, qa))
-        if np.any(qa < lo - 1e-9) or np.any(qa > hi + 1e-9):
+    for qa in cands:
+        if any(float(np.abs(qa - s).max()) < 1e-7 for s in sols):
             continue
         got = fk(arm, qa)
         if np.linalg.norm(got[:3, 3] - target[:3, 3]) > tol or rotation_error(got, target) > tol:
             continue
-        if not any(np.allclose(qa, s, atol=1e-7) for s in sols):
-            sols.append(qa)
-    if near is not None:
-        sols.sort(key=lambda s: float(np.abs(s - near).max()))
+        sols.append(qa)
+        if first:
+            break
     return sols
 
 

@@ -179,9 +179,12 @@ class World:
         n = d.ncon
         if n == 0:
             return []
-        g1 = d.contact.geom1[:n] if hasattr(d.contact, "geom1") else d.contact.geom[:n, 0]
-        g2 = d.contact.geom2[:n] if hasattr(d.contact, "geom2") else d.contact.geom[:n, 1]
-        dist = d.contact.dist[:n]
+        contact = d.contact
+        dist = contact.dist
+        if float(dist.min()) >= -tol:
+            return []
+        geom = contact.geom
+        g1, g2 = geom[:, 0], geom[:, 1]
         bad = (dist < -tol) & ~self.base[g1, g2]
         if moving is not None:
             bad &= moving[g1] | moving[g2]

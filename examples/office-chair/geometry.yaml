@@ -5,26 +5,44 @@ product: office-chair
 scale: 0.21
 parts:
   base:
-  - {mesh: meshes/base-0.obj}
+  - {mesh: meshes/base-0-0.obj}
+  - {mesh: meshes/base-0-1.obj}
+  - {mesh: meshes/base-0-2.obj}
+  - {mesh: meshes/base-0-3.obj}
+  - {mesh: meshes/base-0-4.obj}
+  - {mesh: meshes/base-0-5.obj}
+  - {mesh: meshes/base-0-6.obj}
+  - {mesh: meshes/base-0-7.obj}
+  - {mesh: meshes/base-0-8.obj}
+  - {mesh: meshes/base-0-9.obj}
+  - {mesh: meshes/base-0-10.obj}
   seat:
-  - {mesh: meshes/seat-0.obj}
-  - {mesh: meshes/seat-1.obj}
+  - {mesh: meshes/seat-0-0.obj}
+  - {mesh: meshes/seat-1-0.obj}
   back_rest:
-  - {mesh: meshes/back_rest-0.obj}
-  - {mesh: meshes/back_rest-1.obj}
-  - {mesh: meshes/back_rest-2.obj}
+  - {mesh: meshes/back_rest-0-0.obj}
+  - {mesh: meshes/back_rest-1-0.obj}
+  - {mesh: meshes/back_rest-2-0.obj}
   seat_plate:
-  - {mesh: meshes/seat_plate-0.obj}
-  - {mesh: meshes/seat_plate-1.obj}
-  - {mesh: meshes/seat_plate-2.obj}
-  - {mesh: meshes/seat_plate-3.obj}
-  - {mesh: meshes/seat_plate-4.obj}
+  - {mesh: meshes/seat_plate-0-0.obj}
+  - {mesh: meshes/seat_plate-1-0.obj}
+  - {mesh: meshes/seat_plate-2-0.obj}
+  - {mesh: meshes/seat_plate-3-0.obj}
+  - {mesh: meshes/seat_plate-4-0.obj}
   cylinder:
-  - {mesh: meshes/cylinder-0.obj}
+  - {mesh: meshes/cylinder-0-0.obj}
   caster:
-  - {mesh: meshes/caster-0.obj}
+  - {mesh: meshes/caster-0-0.obj}
+  - {mesh: meshes/caster-0-1.obj}
+  - {mesh: meshes/caster-0-2.obj}
+  - {mesh: meshes/caster-0-3.obj}
+  - {mesh: meshes/caster-0-4.obj}
+  - {mesh: meshes/caster-0-5.obj}
+  - {mesh: meshes/caster-0-6.obj}
   screw:
-  - {mesh: meshes/screw-0.obj}
+  - {mesh: meshes/screw-0-0.obj}
+  - {mesh: meshes/screw-0-1.obj}
+  - {mesh: meshes/screw-0-2.obj}
 slots:
 - id: base.0
   type: base

@@ -13,7 +13,7 @@ from typing import Any
 
 import typer
 
-from . import build_cmd, common, eval_cmd, plan_cmd, report_cmd, run_cmd, synth_cmd, tables_cmd
+from . import build_cmd, common, eval_cmd, plan_cmd, report_cmd, run_cmd, sim_cmd, synth_cmd, tables_cmd
 
 app = typer.Typer(
     name="atsg",
@@ -33,6 +33,7 @@ COMMANDS: dict[str, Callable[..., Any]] = {
     "eval": eval_cmd.eval_run,
     "plan": plan_cmd.plan,
     "report": report_cmd.report,
+    "sim": sim_cmd.sim,
 }
 
 for _name, _fn in COMMANDS.items():

@@ -29,17 +29,21 @@ BUNDLED = ("dual-arm", "single-arm")
 SCHEDULER_NAMES = "sequential, list, cpsat"
 
 
-def read_cell(cell: str) -> tuple[Cell, str]:
-    """Return the cell at path ``cell``, or the bundled cell of that name, and where it was read from."""
-    from ..plan.cell import parse_cell
-
+def read_cell_data(cell: str) -> tuple[object, str]:
+    """Return the loaded YAML of the cell at path ``cell`` (or the bundled cell of that name) and where."""
     path = Path(cell)
     if not path.exists() and cell in BUNDLED:
         ref = resources.files("atsg.plan").joinpath("cells", f"{cell}.yaml")
         with resources.as_file(ref) as bundled:
-            data, where = read_yaml(bundled), f"{cell} (bundled)"
-    else:
-        data, where = read_yaml(path), str(path)
+            return read_yaml(bundled), f"{cell} (bundled)"
+    return read_yaml(path), str(path)
+
+
+def read_cell(cell: str) -> tuple[Cell, str]:
+    """Return the cell at path ``cell``, or the bundled cell of that name, and where it was read from."""
+    from ..plan.cell import parse_cell
+
+    data, where = read_cell_data(cell)
     try:
         return parse_cell(data), where
     except AtsgError as exc:

@@ -45,9 +45,10 @@ CLEARANCE = 0.035  # metres out of the slot where an insertion starts
 LIFT = 0.03
 CART_SPEED = 0.25  # m/s for straight segments (accelerating at 8x that per second)
 SPEED = 0.9  # fraction of the joint velocity and acceleration limits used
+PLAN_TOLERANCE = 0.0003  # metres of penetration the planner tolerates (the verifier: 1 mm)
 WAIT = 0.2
 WAITS = 25
-PLAN_TIME = 0.5  # seconds a free motion may search, per try
+PLAN_TIME = 0.5  # seconds a free motion may search at its first try (3 and 5 times that at the next)
 RESOLUTION = 0.04  # radians between the checks along a planned edge (halved when the timed path collides)
 MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by try
 
@@ -111,11 +112,13 @@ class Runner:
         self.prep, self.plan = prep, plan
         self.robot = prep.scene.robot
         self.world = World(prep.xml, prep.geometry, prep.cell.arm_names)
+        self.world.tolerance = PLAN_TOLERANCE
         self.planner, self.planner_name = PLANNERS[planner], planner
         self.waits: list[dict[str, Any]] = []
         self.insertion: dict[str, tuple[Array, ...]] = {}  # per arm: the straight path into the slot, from MOVE
         self.motion_of = {u.id: u.motion for u in graph.units}
-        self.parks = 0  # straight segments that waited for the other arm
+        self.parks = 0
+        self._parking = False  # straight segments that waited for the other arm
         self.vmax = np.array(self.robot.max_velocity) * SPEED
         self.amax = np.array(self.robot.max_acceleration) * SPEED
         self.arms = {a.name: _Arm(a.name, np.array(p.home), a.start_tool)
@@ -201,7 +204,7 @@ class Runner:
                   touching: set[str]) -> tuple[float, list[Contact]] | None:
         """Return the first time (relative) at which ``samples`` started at ``t0`` collide with the cell as
         it moves then (the other arms on their trajectories), and the contacts; or None."""
-        for t, q in samples[:: max(1, int(0.04 / DT))] + samples[-1:]:
+        for t, q in samples:
             hits = self.world.collisions(self.state(t0 + t, {arm: q}), self._moving(arm),
                                          self._allowed(arm, touching), self.placed)
             if hits:
@@ -231,7 +234,12 @@ class Runner:
                 if planned is None:
                     retries, fails = retries + 1, fails + 1
                     if fails >= len(MARGINS):
-                        raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+                        alone, took = self._plan(arm, t0, start, goal, touching, 0.0, MARGINS[-1], resolution, True)
+                        t_plan += took
+                        if alone is None:
+                            raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+                        fails = 1  # a way exists without the other arm: wait for it to move on
+                        break
                     continue
                 samples = timed(planned, self.vmax, self.amax, False, dt=DT)
                 hit = self._conflict(arm, t0, samples, touching)
@@ -241,7 +249,7 @@ class Runner:
                                          "waited": round(waited, 3)})
                     return self._append(arm, t0, samples)
                 retries += 1
-                if self._static(arm, hit):  # between the planner's checks: plan again, checking finer
+                if self._parking or self._static(arm, hit):  # between the planner's checks: check finer
                     resolution /= 2
                     if resolution < RESOLUTION / 8:
                         self._static_conflict(arm, what, t0, hit)
@@ -271,17 +279,26 @@ class Runner:
     def _park_idle(self, arm: str, t: float) -> None:
         """Send every other arm that stands idle at ``t`` (its last motion done, holding nothing) away from
         its home pose back home, so that ``arm`` can pass: the re-planning half of conflict resolution."""
+        if self._parking:
+            return
         for name, other in self.arms.items():
             home = np.array(self.prep.scene.arm(name).home)
             if name == arm or other.busy > t + 1e-9 or other.held or float(np.abs(other.q - home).max()) < 1e-3:
                 continue
+            saved = (list(other.times), list(other.qs), other.q, other.busy, len(self.motions))
             while other.times[-1] > t:  # it only stands there until its next primitive: go home instead
                 other.times.pop()
                 other.qs.pop()
             self._hold(name, t)
-            path = self._path(name, t, other.q, home, "park (out of the other arm's way)", set())
-            other.t = max(other.t, self._go(name, t, path, False, set(), "park"))
-            self.parks += 1
+            self._parking = True  # the arm it makes way for stands still: nothing to wait for
+            try:
+                other.t = max(other.t, self._free(name, t, home, "park (out of the other arm's way)", set()))
+                self.parks += 1
+            except UnreachableError:  # no way home from there: it stays, and the other arm waits on
+                other.times, other.qs, other.q, other.busy = saved[0], saved[1], saved[2], saved[3]
+                del self.motions[saved[4]:]
+            finally:
+                self._parking = False
             self._hold(name, other.t)
 
     def _path(self, arm: str, t0: float, start: Array, goal: Array, what: str, touching: set[str]) -> list[Array]:
@@ -294,7 +311,8 @@ class Runner:
         return planned
 
     def _plan(self, arm: str, t0: float, start: Array, goal: Array, touching: set[str],
-              window: float, margin: float = 1.6, resolution: float = 0.04) -> tuple[list[Array] | None, float]:
+              window: float, margin: float = 1.6, resolution: float = 0.04,
+              alone: bool = False) -> tuple[list[Array] | None, float]:
         """Return a planner's path against the other arms as they stand at ``t0`` (and, with ``window``,
         at every quarter second of the ``window`` seconds after it where they leave start and goal free),
         searching ``margin`` radians round start and goal; and the seconds it took."""
@@ -302,13 +320,15 @@ class Runner:
         frozen = [{x.name: x.at(t0 + k * 0.25) for x in self.arms.values() if x.name != arm}
                   for k in range(int(window / 0.25) + 1)]
         checks = [self._checker(arm, t0, touching, f) for f in frozen]
-        checks = [c for c in checks if not c(start) and not c(goal)]
+        checks = [c for c in checks if alone or (not c(start) and not c(goal))] or checks[:1]
 
         def valid(q: Array) -> bool:
+            if alone:
+                return not self._others_out(arm, checks[0](q))
             return not any(c(q) for c in checks)
 
         t = time.perf_counter()
-        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME, resolution)
+        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME * (1 + 2 * MARGINS.index(margin)), resolution)
         return (None if planned is None else list(planned.path)), time.perf_counter() - t
 
     def _checker(self, arm: str, t: float, touching: set[str],
@@ -370,16 +390,16 @@ class Runner:
 
     def _go_timed(self, arm: str, t0: float, samples: list[tuple[float, Array]], touching: set[str],
                   what: str) -> float:
-        for k in range(WAITS + 1):
+        for k in range(3 * WAITS + 1):
             hit = self._conflict(arm, t0, samples, touching)
             if hit is None:
                 if k:
                     self.waits.append({"arm": arm, "what": what, "waited": round(k * WAIT, 3)})
                 break
             self._static_conflict(arm, what, t0, hit)
-            if k == WAITS:
+            if k == 3 * WAITS:
                 raise UnreachableError(f"arm {arm}: {what}: still colliding with the other arm after waiting "
-                                       f"{WAITS * WAIT:.0f} s")
+                                       f"{3 * WAITS * WAIT:.0f} s")
             self._park_idle(arm, t0)
             self._hold(arm, t0 + WAIT)
             t0 += WAIT
@@ -450,9 +470,9 @@ class Runner:
             a.held = root
             self.grasp[arm] = g
             ok = True
-            for pose, name in ((out, "the approach to the slot"), (place, "the slot")):
-                if ok and self._ik(arm, pose, q_grasp, t, into) is None:
-                    reasons.append(self._unreached(arm, pose, q_grasp, t, into, name))
+            for pose, name, touch in ((out, "the approach to the slot", set()), (place, "the slot", into)):
+                if ok and self._ik(arm, pose, q_grasp, t, touch) is None:
+                    reasons.append(self._unreached(arm, pose, q_grasp, t, touch, name))
                     ok = False
             a.held = held_before
             if ok:
@@ -565,7 +585,7 @@ class Runner:
                 raise UnreachableError(f"arm {arm} cannot reach the slot of part {root} "
                                        f"(instance {self.prep.assignment.instance(root)}) along its axis")
             self.insertion[arm] = found[1]
-            t = self._free(arm, t, found[0], what, into)
+            t = self._free(arm, t, found[0], what, set())  # only the insertion may touch the assembly
         elif p.kind is Kind.MOTION:
             root = a.held or ""
             parent = self.prep.geometry.slot(root).parent
@@ -573,13 +593,18 @@ class Runner:
             t = self._go(arm, t, list(self.insertion.pop(arm)), True, into, what)
             self._join(arm, root, t)
         elif p.kind is Kind.RELEASE:
-            back = self._tcp(arm, a.q)
-            back[:3, 3] -= back[:3, 2] * APPROACH
-            path = straight(self.robot, self.prep.scene.arm(arm).base, self.prep.scene.tools[a.tool], a.q, back)
-            if path is None:
-                raise UnreachableError(f"arm {arm} cannot retreat from {p.part}")
             root = self.slot_of.get(p.part_instance) if p.part_instance is not None else None
             touching = set(self.placed) if root is None else self.members[root] | set(self.placed)
+            path = None
+            for k in (1, 2, 3):  # back out along the tool until it is clear of everything
+                back = self._tcp(arm, a.q)
+                back[:3, 3] -= back[:3, 2] * APPROACH * k
+                path = straight(self.robot, self.prep.scene.arm(arm).base, self.prep.scene.tools[a.tool], a.q, back)
+                if path is not None and self._clear(arm, t, path[-1], set(), alone=True):
+                    break
+                path = None
+            if path is None:
+                raise UnreachableError(f"arm {arm} cannot retreat clear of {p.part} ({root})")
             t = self._go(arm, t, list(path), True, touching, what)
         else:
             raise AtsgError(f"{what}: atsg sim does not simulate {p.kind.value!r} primitives (holding: arm)")
@@ -607,6 +632,10 @@ class Runner:
         for _, _, arm, prims in sorted(items, key=lambda x: (x[0], x[1])):
             for p in prims:
                 self.primitive(arm, p)
+        return self.partial()
+
+    def partial(self) -> Trajectories:
+        """Return what is planned so far (all of it once :meth:`run` returned; after an error, up to it)."""
         end = max(a.t for a in self.arms.values())
         for arm in self.arms:
             self._hold(arm, end)

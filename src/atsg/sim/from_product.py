@@ -4,8 +4,9 @@ The steps are walked as :func:`atsg.synth.scene.play` walks them, but in each as
 instance ends with its pose in the finished product's root frame (its slot), the root of the assembly it
 was joined onto (``parent``), and the direction it came from (``axis``: its ``explode`` and ``backoff``).
 Each assembly that is a step's main is built in that step's ``pose`` (``build``: screws that the manual
-drives in from above with the seat upside down are driven so in the cell too). Every primitive of a part
-(but drawn holes) becomes one mesh, collided as its convex hull: a convex decomposition by construction.
+drives in from above with the seat upside down are driven so in the cell too). Every connected piece of every primitive of
+a part (but drawn holes) becomes one mesh, collided as its convex hull: a convex decomposition by
+construction (a star base is its hub and five legs, not one disc).
 Products are in millimetres; lengths are written in metres, with ``scale`` chosen so that the product's
 largest extent is at most :data:`REACH_EXTENT` (a pseudo model a UR3e can handle, as the paper printed).
 """
@@ -16,7 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..synth.geometry import merge, pose
+from ..synth.geometry import Mesh, merge, pose
 from ..synth.product import Item, Product
 from ..synth.scene import places
 from ..synth.shapes import BUILDERS
@@ -79,6 +80,29 @@ def _walk(product: Product) -> tuple[list[_Member], dict[str, Array]]:
     return live[-1], builds
 
 
+def components(mesh: Mesh) -> list[Array]:
+    """Return the vertices of each connected piece of ``mesh`` (faces that share no vertex part them):
+    a star's hub and each of its legs, collided each as its own hull."""
+    parent = list(range(len(mesh.vertices)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for face in mesh.faces:
+        for a, b in zip(face, face[1:], strict=False):
+            ra, rb = find(a), find(b)
+            if ra != rb:
+                parent[ra] = rb
+    groups: dict[int, list[int]] = {}
+    used = {i for face in mesh.faces for i in face}
+    for i in sorted(used):
+        groups.setdefault(find(i), []).append(i)
+    return [mesh.vertices[idx] for idx in groups.values() if len(idx) >= 4]
+
+
 def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, str]]:
     parts: dict[str, tuple[Shape, ...]] = {}
     files: dict[str, str] = {}
@@ -88,10 +112,11 @@ def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, s
             if prim.kind in DECALS:
                 continue
             mesh = merge([m for m, _ in BUILDERS[prim.kind](**dict(prim.params))]).transformed(pose(prim.at, prim.rot))
-            verts = np.unique(np.round(mesh.vertices * MM, 6), axis=0)
-            path = f"meshes/{name}-{k}.obj"
-            files[path] = "".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in verts)
-            shapes.append(Shape("mesh", (), vertices=tuple(map(tuple, verts)), source=path))  # type: ignore[arg-type]
+            for c, piece in enumerate(components(mesh)):
+                verts = np.unique(np.round(piece * MM, 6), axis=0)
+                path = f"meshes/{name}-{k}-{c}.obj"
+                files[path] = "".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in verts)
+                shapes.append(Shape("mesh", (), vertices=tuple(map(tuple, verts)), source=path))  # type: ignore[arg-type]
         parts[name] = tuple(shapes)
     return parts, files
 

@@ -21,6 +21,8 @@ import numpy as np
 from .robot import Array, ArmModel, fk, ik, rigid_inverse
 
 Valid = Callable[[Array], bool]
+SEED = 1
+_seeded = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +43,10 @@ def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Ar
     from ompl import util as ou
 
     ou.setLogLevel(ou.LOG_ERROR)
+    global _seeded
+    if not _seeded:  # OMPL seeds every planner from one generator: the same seed, the same run
+        ou.RNG.setSeed(SEED)
+        _seeded = True
     n = len(start)
     space = ob.RealVectorStateSpace(n)
     bounds = ob.RealVectorBounds(n)

@@ -80,8 +80,9 @@ class World:
         self._posed: dict[str, Array] = {}
         self._quat = np.zeros(4)
         self._masks: dict[tuple[str, ...], np.ndarray] = {}
-        self._moving: np.ndarray | None = None
+        self._moving: np.ndarray | str | None = "unset"
         self.enabled = np.ones(m.ngeom, dtype=bool)
+        self.tolerance = TOLERANCE  # a planner sets less, to keep clear of what the verifier counts
 
     def _allowed(self, geometry: Geometry) -> np.ndarray:
         n = len(self.owners)
@@ -149,7 +150,7 @@ class World:
                     self.enabled[geoms] = on
                     m.geom_rgba[geoms, 3] = 1.0 if on else 0.0
             self._tools[a] = tool
-            self._moving = None  # recompute the collision masks
+            self._moving = "unset"  # recompute the collision masks
         mujoco.mj_kinematics(m, d)
 
     def _filter(self, moving: np.ndarray | None) -> None:
@@ -165,13 +166,14 @@ class World:
 
     def collisions(self, state: State, moving: np.ndarray | None = None,
                    allowed: Sequence[tuple[np.ndarray, np.ndarray]] = (), placed: Iterable[str] = (),
-                   tol: float = TOLERANCE, ignore: np.ndarray | None = None) -> list[Contact]:
-        """Return the forbidden contacts at ``state`` deeper than ``tol``.
+                   tol: float | None = None, ignore: np.ndarray | None = None) -> list[Contact]:
+        """Return the forbidden contacts at ``state`` deeper than ``tol`` (default: ``self.tolerance``).
 
         ``moving`` limits them to contacts touching those geoms (a planner checks only its own arm);
         ``allowed`` adds pairs of geom groups that may touch here; ``placed`` names the slots in their
         place, whose geometry mates may touch each other; contacts touching ``ignore`` do not count.
         """
+        tol = self.tolerance if tol is None else tol
         self.pose(state)
         m, d = self.model, self.data
         self._filter(moving)

@@ -1,0 +1,221 @@
+"""atsg sim: UR3e kinematics, the collision checker, a tiny product run in physics, the verifier, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("mujoco")
+pytest.importorskip("ompl")
+
+from atsg import build  # noqa: E402
+from atsg.catalog import parse_catalog  # noqa: E402
+from atsg.errors import CellError  # noqa: E402
+from atsg.plan import Options, problem, schedule  # noqa: E402
+from atsg.plan.cell import parse_cell  # noqa: E402
+from atsg.sim.cellmodel import prepare  # noqa: E402
+from atsg.sim.execute import Runner, UnreachableError  # noqa: E402
+from atsg.sim.geometry import GeometryError, parse_geometry  # noqa: E402
+from atsg.sim.physics import simulate  # noqa: E402
+from atsg.sim.robot import UR3E, fk, ik, rotation_error  # noqa: E402
+from atsg.sim.scene import parse_scene  # noqa: E402
+from atsg.sim.sim_json import record  # noqa: E402
+from atsg.sim.verify import verify  # noqa: E402
+from atsg.sim.world import State, World  # noqa: E402
+
+from .handmade import manual  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# --- kinematics ------------------------------------------------------------------------------------
+
+joint = st.floats(-math.pi, math.pi, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(joint, joint, st.floats(-3.0, 3.0), joint, joint, joint))
+def test_ik_round_trip(q: tuple[float, ...]) -> None:
+    """FK(IK(p)) = p for every solution, and IK finds the configuration the pose came from (poses away
+    from the singularities: the arm stretched (elbow at 0 or 180 degrees) or the wrist axes aligned)."""
+    assume(abs(math.sin(q[2])) > 0.02 and abs(math.sin(q[4])) > 0.02)
+    pose = fk(UR3E, np.array(q))
+    sols = ik(UR3E, pose)
+    assert sols, "a reachable pose has a solution"
+    for s in sols:
+        got = fk(UR3E, s)
+        assert np.linalg.norm(got[:3, 3] - pose[:3, 3]) < 1e-6
+        assert rotation_error(got, pose) < 1e-6
+    assert any(np.allclose(np.mod(s - np.array(q) + math.pi, 2 * math.pi) - math.pi, 0.0, atol=1e-5) for s in sols)
+
+
+def test_ik_finds_the_eight_branches_and_respects_limits() -> None:
+    pose = fk(UR3E, np.array([0.5, -1.0, 1.5, -1.0, 1.0, 0.5]))
+    sols = ik(UR3E, pose)
+    assert len(sols) == 8
+    assert all(-math.pi <= s[2] <= math.pi for s in sols)  # the elbow's limit
+    far = np.eye(4)
+    far[:3, 3] = (0.9, 0.0, 0.2)  # beyond the reach
+    assert ik(UR3E, far) == []
+
+
+# --- a tiny product on the single-arm cell ---------------------------------------------------------
+
+CATALOG: dict[str, Any] = {
+    "product": "tiny",
+    "parts": {"plate": {"role": "body", "rank": 2, "count": 1, "hand": "gripper"},
+              "block": {"role": "body", "rank": 1, "count": 1, "hand": "gripper"},
+              "screw": {"role": "fastener", "rank": 1, "count": 1, "hand": "wrench"}},
+    "actions": [{"main": "*", "part": "*", "motion": "place"}, {"main": "*", "part": "screw", "motion": "screw"}],
+}
+
+
+def geometry_data(**changes: Any) -> dict[str, Any]:
+    data: dict[str, Any] = {
+        "schema": "atsg-geometry/1", "product": "tiny", "scale": 1.0,
+        "parts": {"plate": [{"box": [0.03, 0.03, 0.005], "pos": [0, 0, 0.005]}],
+                  "block": [{"box": [0.012, 0.012, 0.012], "pos": [0, 0, 0.012]}],
+                  "screw": [{"cylinder": [0.003, 0.006], "pos": [0, 0, -0.006]},
+                            {"cylinder": [0.005, 0.002], "pos": [0, 0, 0.002]}]},
+        "slots": [{"id": "plate.0", "type": "plate", "pos": [0, 0, 0], "parent": None, "build": [1, 0, 0, 0]},
+                  {"id": "block.0", "type": "block", "pos": [-0.01, -0.01, 0.01], "axis": [0, 0, 1],
+                   "parent": "plate.0"},
+                  {"id": "screw.0", "type": "screw", "pos": [0.018, 0.018, 0.01], "axis": [0, 0, 1],
+                   "parent": "plate.0"}],
+        "mates": [["plate.0", "screw.0"]],
+    }
+    data.update(changes)
+    return data
+
+
+def cell_data() -> Any:
+    return yaml.safe_load((ROOT / "cells" / "single-arm.yaml").read_text())
+
+
+def tiny_inputs(geometry: dict[str, Any] | None = None, cell: Any = None) -> tuple[Any, ...]:
+    catalog = parse_catalog(CATALOG)
+    graph = build(catalog, manual("plate block screw"))
+    raw = cell_data() if cell is None else cell
+    the_cell = parse_cell(raw)
+    plan = schedule(problem(graph, the_cell), "sequential", Options())
+    geo = parse_geometry(geometry or geometry_data(), lambda name: ())
+    scene = parse_scene(the_cell, raw["scene"])
+    return graph, the_cell, scene, geo, plan
+
+
+@pytest.fixture(scope="module")
+def tiny_run() -> tuple[Any, Any, dict[str, Any]]:
+    graph, cell, scene, geo, plan = tiny_inputs()
+    prep = prepare(graph, cell, scene, geo, plan)
+    traj = Runner(graph, plan, prep).run()
+    executed = simulate(prep, traj)
+    value = json.loads(json.dumps(record(prep, plan, traj, executed, "rrtconnect")))
+    return prep, plan, value
+
+
+@pytest.mark.slow
+def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
+    prep, plan, value = tiny_run
+    verdict = verify(prep, plan, value)
+    assert verdict.ok, verdict.violations
+    assert verdict.max_position_error_mm < 1.0 and verdict.max_angle_error_deg < 1.0
+    kinds = [e["kind"] for e in value["executed"]["arm"]]
+    assert kinds == [p.kind.value for p in plan.lanes[0].primitives]
+    assert value["metrics"]["motions"] >= 3
+
+
+@pytest.mark.slow
+def test_verifier_catches_a_misplaced_part(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
+    prep, plan, value = tiny_run
+    moved = json.loads(json.dumps(value))
+    block = next(p for p in moved["parts"] if p["slot"] == "block.0")
+    block["final"][0] += 0.002  # 2 mm off its slot
+    verdict = verify(prep, plan, moved)
+    assert not verdict.ok
+    assert any("block.0" in v and "from its slot" in v for v in verdict.violations)
+
+
+@pytest.mark.slow
+def test_verifier_catches_a_colliding_trajectory(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
+    prep, plan, value = tiny_run
+    bad = json.loads(json.dumps(value))
+    q = bad["arms"][0]["q"]
+    mid = len(q) // 2
+    for k in range(mid, mid + 5):
+        q[k] = [0.0, 0.6, 0.0, 0.0, 0.0, 0.0]  # the upper arm swung down through the table
+    verdict = verify(prep, plan, bad)
+    assert not verdict.ok
+    assert any("collides" in v and "table" in v for v in verdict.violations)
+
+
+def test_collision_checker_sees_the_table_and_allows_what_it_is_told() -> None:
+    graph, cell, scene, geo, plan = tiny_inputs()
+    prep = prepare(graph, cell, scene, geo, plan)
+    world = World(prep.xml, prep.geometry, cell.arm_names)
+    home = np.array(scene.arms[0].home)
+    tools = {"arm": "gripper"}
+    assert world.collisions(State({"arm": home}, tools, prep.starts)) == []
+    down = np.array([0.0, 0.6, 0.0, 0.0, 0.0, 0.0])
+    hits = world.collisions(State({"arm": down}, tools, prep.starts))
+    assert any("table" in (c.a, c.b) for c in hits)
+    # A part moved into another collides, unless the pair is allowed.
+    parts = dict(prep.starts)
+    parts["block.0"] = prep.starts["plate.0"]
+    hits = world.collisions(State({"arm": home}, tools, parts))
+    assert any({c.a, c.b} == {"part/block.0", "part/plate.0"} for c in hits)
+    allowed = [(world.mask(["part/block.0"]), world.mask(["part/plate.0"]))]
+    assert not [c for c in world.collisions(State({"arm": home}, tools, parts), allowed=allowed)
+                if {c.a, c.b} == {"part/block.0", "part/plate.0"}]
+
+
+# --- bad input --------------------------------------------------------------------------------------
+
+def test_geometry_missing_a_type_is_refused() -> None:
+    data = geometry_data()
+    data["parts"] = {k: v for k, v in data["parts"].items() if k != "screw"}
+    data["slots"] = [s for s in data["slots"] if s["type"] != "screw"]
+    data["mates"] = []
+    graph, cell, scene, _, plan = tiny_inputs()
+    geo = parse_geometry(data, lambda name: ())
+    with pytest.raises(GeometryError, match="no shape for type 'screw'"):
+        prepare(graph, cell, scene, geo, plan)
+
+
+def test_geometry_with_too_few_slots_is_refused() -> None:
+    data = geometry_data()
+    data["slots"] = [s for s in data["slots"] if s["type"] != "block"]
+    graph, cell, scene, _, plan = tiny_inputs()
+    with pytest.raises(GeometryError, match="0 slots of type 'block'"):
+        prepare(graph, cell, scene, parse_geometry(data, lambda name: ()), plan)
+
+
+def test_parts_colliding_in_their_slots_are_refused() -> None:
+    data = geometry_data()
+    data["slots"][1] = {**data["slots"][1], "pos": [0, 0, 0.0]}  # the block sunk into the plate
+    graph, cell, scene, _, plan = tiny_inputs()
+    with pytest.raises(GeometryError, match="collide in their own slots"):
+        prepare(graph, cell, scene, parse_geometry(data, lambda name: ()), plan)
+
+
+def test_scene_without_an_arm_place_is_refused() -> None:
+    raw = cell_data()
+    raw["scene"]["arms"] = {"other": raw["scene"]["arms"]["arm"]}
+    with pytest.raises(CellError, match="arm 'arm' of the cell has no place"):
+        parse_scene(parse_cell(raw), raw["scene"])
+
+
+@pytest.mark.slow
+def test_an_unreachable_tray_names_the_arm_and_the_part() -> None:
+    raw = cell_data()
+    raw["scene"]["trays"]["regions"] = [[[0.9, 0.5], [1.2, 0.8]]]  # beyond the UR3e's reach
+    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
+    prep = prepare(graph, cell, scene, geo, plan)
+    with pytest.raises(UnreachableError, match=r"arm arm cannot reach part block\.0"):
+        Runner(graph, plan, prep).run()

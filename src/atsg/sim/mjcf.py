@@ -114,7 +114,8 @@ def build_mjcf(scene: Scene, tools: Mapping[str, Sequence[str]], geometry: Geome
         world.append(f'<geom name="pedestal/{sid}" type="cylinder" size="0.008 {h / 2:.4f}" pos="{x:.4f} {y:.4f} '
                      f'{h / 2:.4f}" rgba="0.4 0.4 0.45 1"/>')
     for place in scene.arms:
-        world.append(f'<geom name="rack/{place.name}" type="box" size="0.03 0.05 0.005" pos="{_v(place.changer)}" '
+        x, y, z = place.changer  # the tool centre point's place at a change: the rack stands below it
+        world.append(f'<geom name="rack/{place.name}" type="box" size="0.03 0.05 0.005" pos="{x} {y} {z - 0.03}" '
                      f'rgba="0.5 0.4 0.3 1"/>')
     for i in range(len(scene.arms)):
         world += _arm_xml(scene, i, tools[scene.arms[i].name])

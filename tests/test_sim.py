@@ -16,22 +16,22 @@ from hypothesis import strategies as st
 pytest.importorskip("mujoco")
 pytest.importorskip("ompl")
 
-from atsg import build  # noqa: E402
-from atsg.catalog import parse_catalog  # noqa: E402
-from atsg.errors import CellError  # noqa: E402
-from atsg.plan import Options, problem, schedule  # noqa: E402
-from atsg.plan.cell import parse_cell  # noqa: E402
-from atsg.sim.cellmodel import prepare  # noqa: E402
-from atsg.sim.execute import Runner, UnreachableError  # noqa: E402
-from atsg.sim.geometry import GeometryError, parse_geometry  # noqa: E402
-from atsg.sim.physics import simulate  # noqa: E402
-from atsg.sim.robot import UR3E, fk, ik, rotation_error  # noqa: E402
-from atsg.sim.scene import parse_scene  # noqa: E402
-from atsg.sim.sim_json import record  # noqa: E402
-from atsg.sim.verify import verify  # noqa: E402
-from atsg.sim.world import State, World  # noqa: E402
+from atsg import build
+from atsg.catalog import parse_catalog
+from atsg.errors import CellError
+from atsg.plan import Options, problem, schedule
+from atsg.plan.cell import parse_cell
+from atsg.sim.cellmodel import prepare
+from atsg.sim.execute import Runner, UnreachableError
+from atsg.sim.geometry import GeometryError, parse_geometry
+from atsg.sim.physics import simulate
+from atsg.sim.robot import UR3E, fk, ik, rotation_error
+from atsg.sim.scene import parse_scene
+from atsg.sim.sim_json import record
+from atsg.sim.verify import verify
+from atsg.sim.world import State, World
 
-from .handmade import manual  # noqa: E402
+from .handmade import manual
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -182,7 +182,8 @@ class Runner:
     # --- checks -------------------------------------------------------------------------------------
 
     def _moving(self, arm: str) -> np.ndarray:
-        held = self.members[self.arms[arm].held] if self.arms[arm].held else set()
+        root = self.arms[arm].held
+        held = self.members[root] if root else set()
         return self.world.mask([f"arm/{arm}/", f"tool/{arm}/", *(f"part/{s}" for s in held)])
 
     def _allowed(self, arm: str, touching: set[str]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -593,8 +594,8 @@ class Runner:
             t = self._go(arm, t, list(self.insertion.pop(arm)), True, into, what)
             self._join(arm, root, t)
         elif p.kind is Kind.RELEASE:
-            root = self.slot_of.get(p.part_instance) if p.part_instance is not None else None
-            touching = set(self.placed) if root is None else self.members[root] | set(self.placed)
+            done = self.slot_of.get(p.part_instance) if p.part_instance is not None else None
+            touching = set(self.placed) if done is None else self.members[done] | set(self.placed)
             path = None
             for k in (1, 2, 3):  # back out along the tool until it is clear of everything
                 back = self._tcp(arm, a.q)
@@ -604,7 +605,7 @@ class Runner:
                     break
                 path = None
             if path is None:
-                raise UnreachableError(f"arm {arm} cannot retreat clear of {p.part} ({root})")
+                raise UnreachableError(f"arm {arm} cannot retreat clear of {p.part} ({done})")
             t = self._go(arm, t, list(path), True, touching, what)
         else:
             raise AtsgError(f"{what}: atsg sim does not simulate {p.kind.value!r} primitives (holding: arm)")

@@ -4,15 +4,16 @@ The steps are walked as :func:`atsg.synth.scene.play` walks them, but in each as
 instance ends with its pose in the finished product's root frame (its slot), the root of the assembly it
 was joined onto (``parent``), and the direction it came from (``axis``: its ``explode`` and ``backoff``).
 Each assembly that is a step's main is built in that step's ``pose`` (``build``: screws that the manual
-drives in from above with the seat upside down are driven so in the cell too). Every connected piece of every primitive of
-a part (but drawn holes) becomes one mesh, collided as its convex hull: a convex decomposition by
-construction (a star base is its hub and five legs, not one disc).
+drives in from above with the seat upside down are driven so in the cell too). Every connected piece of
+every primitive of a part (but drawn holes) becomes one mesh, collided as its convex hull: a convex
+decomposition by construction (a star base is its hub and five legs, not one disc).
 Products are in millimetres; lengths are written in metres, with ``scale`` chosen so that the product's
 largest extent is at most :data:`REACH_EXTENT` (a pseudo model a UR3e can handle, as the paper printed).
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -41,7 +42,7 @@ class _Member:
 def _axis(item: Item, place: Array) -> Array:
     v = np.asarray(item.explode, dtype=float) + place[:3, :3] @ np.array([0.0, 0.0, item.backoff])
     n = float(np.linalg.norm(v))
-    return v / n if n > 1e-9 else place[:3, :3] @ np.array([0.0, 0.0, 1.0])
+    return np.asarray(v / n if n > 1e-9 else place[:3, :3] @ np.array([0.0, 0.0, 1.0]), dtype=float)
 
 
 def _walk(product: Product) -> tuple[list[_Member], dict[str, Array]]:
@@ -92,7 +93,7 @@ def components(mesh: Mesh) -> list[Array]:
         return i
 
     for face in mesh.faces:
-        for a, b in zip(face, face[1:], strict=False):
+        for a, b in itertools.pairwise(face):
             ra, rb = find(a), find(b)
             if ra != rb:
                 parent[ra] = rb
@@ -116,7 +117,8 @@ def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, s
                 verts = np.unique(np.round(piece * MM, 6), axis=0)
                 path = f"meshes/{name}-{k}-{c}.obj"
                 files[path] = "".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in verts)
-                shapes.append(Shape("mesh", (), vertices=tuple(map(tuple, verts)), source=path))  # type: ignore[arg-type]
+                points = tuple((float(x), float(y), float(z)) for x, y, z in verts)
+                shapes.append(Shape("mesh", (), vertices=points, source=path))
         parts[name] = tuple(shapes)
     return parts, files
 
@@ -159,7 +161,7 @@ def product_geometry(product: Product) -> tuple[Geometry, dict[str, str]]:
         slots.append(Slot(m.slot, m.type, (float(pos[0]), float(pos[1]), float(pos[2])),
                           matrix_to_quat(m.pose[:3, :3]), (float(m.axis[0]), float(m.axis[1]), float(m.axis[2])),
                           m.parent, None if build is None else matrix_to_quat(build)))
-    corners = []
+    corners: list[Array] = []
     for m in members:
         at = m.pose.copy()
         at[:3, 3] *= MM

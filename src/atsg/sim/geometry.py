@@ -195,6 +195,16 @@ def _unit(v: tuple[float, ...], where: str) -> tuple[float, ...]:
     return tuple(x / n for x in v)
 
 
+def _quat(v: tuple[float, float, float, float], where: str) -> Quat:
+    w, x, y, z = _unit(v, where)
+    return (w, x, y, z)
+
+
+def _vec(v: tuple[float, float, float], where: str) -> Vec3:
+    x, y, z = _unit(v, where)
+    return (x, y, z)
+
+
 def parse_geometry(data: object, mesh: Callable[[str], tuple[Vec3, ...]]) -> Geometry:
     """Validate a loaded geometry.yaml and return the :class:`Geometry`, every length times ``scale``.
 
@@ -219,36 +229,36 @@ def parse_geometry(data: object, mesh: Callable[[str], tuple[Vec3, ...]]) -> Geo
                 raise GeometryError(f"{where}: give exactly one of box, cylinder, capsule, sphere, mesh")
             kind = given[0]
             pos = (s.pos[0] * k, s.pos[1] * k, s.pos[2] * k)
-            quat = _unit(s.quat, f"{where}.quat")
+            quat = _quat(s.quat, f"{where}.quat")
             if kind == "mesh":
                 assert s.mesh is not None
                 verts = tuple((x * k, y * k, z * k) for x, y, z in mesh(s.mesh))
                 if len(verts) < 4:
                     raise GeometryError(f"{where}.mesh: {s.mesh} has {len(verts)} vertices; a hull needs 4")
-                out.append(Shape("mesh", (), pos, quat, verts, s.mesh))  # type: ignore[arg-type]
+                out.append(Shape("mesh", (), pos, quat, verts, s.mesh))
             else:
                 size = tuple(float(x) * k for x in getattr(s, kind))
                 if any(x <= 0 for x in size):
                     raise GeometryError(f"{where}.{kind}: sizes must be > 0")
-                out.append(Shape(kind, size, pos, quat))  # type: ignore[arg-type]
+                out.append(Shape(kind, size, pos, quat))
         if not out:
             raise GeometryError(f"parts.{name}: no shape")
         parts[name] = tuple(out)
     slots: list[Slot] = []
     ids: set[str] = set()
-    for i, s in enumerate(raw.slots):
+    for i, r in enumerate(raw.slots):
         where = f"slots.{i}"
-        if s.type not in parts:
-            raise GeometryError(f"{where}.type: {s.type!r} has no shape under parts")
-        if s.id in ids:
-            raise GeometryError(f"{where}.id: two slots are named {s.id!r}")
-        ids.add(s.id)
-        build = None if s.build is None else _unit(s.build, f"{where}.build")
-        slots.append(Slot(s.id, s.type, (s.pos[0] * k, s.pos[1] * k, s.pos[2] * k), _unit(s.quat, f"{where}.quat"),
-                          _unit(s.axis, f"{where}.axis"), s.parent, build))  # type: ignore[arg-type]
-    for i, s in enumerate(slots):
-        if s.parent is not None and s.parent not in ids:
-            raise GeometryError(f"slots.{i}.parent: no slot {s.parent!r}")
+        if r.type not in parts:
+            raise GeometryError(f"{where}.type: {r.type!r} has no shape under parts")
+        if r.id in ids:
+            raise GeometryError(f"{where}.id: two slots are named {r.id!r}")
+        ids.add(r.id)
+        build = None if r.build is None else _quat(r.build, f"{where}.build")
+        slots.append(Slot(r.id, r.type, (r.pos[0] * k, r.pos[1] * k, r.pos[2] * k), _quat(r.quat, f"{where}.quat"),
+                          _vec(r.axis, f"{where}.axis"), r.parent, build))
+    for i, slot in enumerate(slots):
+        if slot.parent is not None and slot.parent not in ids:
+            raise GeometryError(f"slots.{i}.parent: no slot {slot.parent!r}")
     for i, (a, b) in enumerate(raw.mates):
         for x in (a, b):
             if x not in ids:
@@ -276,11 +286,11 @@ def dump_geometry(geometry: Geometry) -> dict[str, Any]:
             rows.append(row)
         parts[name] = rows
     slots = []
-    for s in geometry.slots:
-        row = {"id": s.id, "type": s.type, "pos": _r(x / k for x in s.pos), "quat": _r(s.quat), "axis": _r(s.axis),
-               "parent": s.parent}
-        if s.build is not None:
-            row["build"] = _r(s.build)
+    for slot in geometry.slots:
+        row = {"id": slot.id, "type": slot.type, "pos": _r(x / k for x in slot.pos), "quat": _r(slot.quat),
+               "axis": _r(slot.axis), "parent": slot.parent}
+        if slot.build is not None:
+            row["build"] = _r(slot.build)
         slots.append(row)
     mates = sorted(sorted(m) for m in geometry.mates)
     return {"schema": SCHEMA, "product": geometry.product, "scale": k, "parts": parts, "slots": slots,

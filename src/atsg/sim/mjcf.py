@@ -106,8 +106,8 @@ def build_mjcf(scene: Scene, tools: Mapping[str, Sequence[str]], geometry: Geome
     world: list[str] = ['<geom name="table" type="box" size="1 1 0.02" pos="0 0 -0.02" rgba="0.85 0.82 0.75 1"/>']
     for k, tray in enumerate(layout.trays):
         lo, hi = np.array(tray.low), np.array(tray.high)
-        world.append(f'<geom name="tray/{tray.type}/{k}" type="box" size="{_v((hi - lo) / 2)}" pos="{_v((hi + lo) / 2)}" '
-                     f'rgba="0.35 0.55 0.4 1"/>')
+        world.append(f'<geom name="tray/{tray.type}/{k}" type="box" size="{_v((hi - lo) / 2)}" '
+                     f'pos="{_v((hi + lo) / 2)}" rgba="0.35 0.55 0.4 1"/>')
     for sid, st in layout.stations.items():
         x, y = st[0, 3], st[1, 3]
         h = next(z for sx, sy, z in scene.stations if abs(sx - x) < 1e-9 and abs(sy - y) < 1e-9)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .robot import Array, ArmModel, fk, ik, rigid_inverse
+from .robot import ArmModel, Array, fk, ik, rigid_inverse
 
 Valid = Callable[[Array], bool]
 SEED = 1
@@ -119,7 +119,7 @@ def _slerp_matrix(r0: Array, r1: Array, s: float) -> Array:
 
 def rotation(axis: Array, angle: float) -> Array:
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+    return np.asarray(np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k), dtype=float)
 
 
 def straight(arm: ArmModel, base: Array, tool_length: float, q0: Array, goal: Array, step: float = 0.004,

@@ -59,12 +59,12 @@ def simulate(prep: Prepared, traj: Trajectories, record: float = 0.02) -> Execut
     act = {a: np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{a}/a{j + 1}") for j in range(6)])
            for a in arms}
     end = traj.makespan + SETTLE
-    steps = int(math.ceil(end / dt))
+    steps = math.ceil(end / dt)
     grid = np.arange(steps + 1) * dt
     ref, vel = {}, {}
     for a in arms:
-        times, qs = np.array(traj.arms[a][0]), np.array(traj.arms[a][1])
-        ref[a] = np.stack([np.interp(grid, times, qs[:, j]) for j in range(6)], axis=1)
+        at, qs = np.array(traj.arms[a][0]), np.array(traj.arms[a][1])
+        ref[a] = np.stack([np.interp(grid, at, qs[:, j]) for j in range(6)], axis=1)
         vel[a] = np.gradient(ref[a], dt, axis=0)
         data.qpos[qadr[a]] = ref[a][0]
     mujoco.mj_forward(model, data)

@@ -41,8 +41,9 @@ class ArmModel:
 _TAU = 2 * math.pi
 # UR3e (Universal Robots, "DH parameters for calculations of kinematics and dynamics"): metres and radians.
 # Limits: +-360 degrees on every joint (the datasheet's wrist 3 turns without end; we keep it to +-360
-# degrees too) but the elbow, kept to +-180 degrees (past that the forearm folds into the upper arm); 180 degrees/s on base, shoulder and elbow, 360 degrees/s on the wrists. The datasheet
-# gives no joint acceleration limit; 8 rad/s^2 is our working value (an assumption, not UR's figure).
+# degrees too) but the elbow, kept to +-180 degrees (past that the forearm folds into the upper arm);
+# 180 degrees/s on base, shoulder and elbow, 360 degrees/s on the wrists. The datasheet gives no joint
+# acceleration limit; 8 rad/s^2 is our working value (an assumption, not UR's figure).
 UR3E = ArmModel(
     name="ur3e",
     d=(0.15185, 0.0, 0.0, 0.13105, 0.08535, 0.0921),

@@ -17,8 +17,8 @@
 
 :func:`parse_scene` validates it against the cell. :func:`layout` assigns every assembly a station and
 lays out the trays from the parts' sizes: each part waits in the orientation it is joined in, resting on a
-pad of the tray, packed by type (the largest first) in rows along y inside the regions in turn; a region too small is an error naming
-the part.
+pad of the tray, packed by type (the largest first) in rows along y inside the regions in turn; regions
+too small are an error naming the part.
 """
 
 from __future__ import annotations

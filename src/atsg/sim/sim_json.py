@@ -41,7 +41,7 @@ def record(prep: Prepared, plan: Plan, traj: Trajectories, run: Executed, planne
     """Return sim.json's value, metrics but ``verified`` filled (see :func:`with_verdict`)."""
     types = {s.id: s.type for s in prep.geometry.slots}
     inst = {v: k for k, v in prep.assignment.slots.items()}
-    parts = []
+    parts: list[dict[str, Any]] = []
     for sid, track in run.tracks.items():
         mm, deg = pose_error(run.final[sid], prep.finals[sid])
         parts.append({"slot": sid, "instance": inst.get(sid), "type": types[sid], "track": track,
@@ -51,8 +51,8 @@ def record(prep: Prepared, plan: Plan, traj: Trajectories, run: Executed, planne
     metrics = {
         "scheduled_makespan": seconds(plan.metrics.makespan),
         "executed_makespan": round(traj.makespan, 3),
-        "max_position_error_mm": round(max((p["error_mm"] for p in parts), default=0.0), 4),
-        "max_angle_error_deg": round(max((p["error_deg"] for p in parts), default=0.0), 4),
+        "max_position_error_mm": round(max((float(p["error_mm"]) for p in parts), default=0.0), 4),
+        "max_angle_error_deg": round(max((float(p["error_deg"]) for p in parts), default=0.0), 4),
         "motions": n,
         "motions_first_try": sum(1 for m in traj.motions if m["retries"] == 0),
         "planning_time_median": round(times[n // 2], 4) if n else 0.0,

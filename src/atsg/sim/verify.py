@@ -15,6 +15,7 @@ geometry), never the planner's own state. The checks, in the order their violati
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -66,7 +67,7 @@ def _order(plan: Plan, executed: Mapping[str, Sequence[Mapping[str, Any]]]) -> l
             g = got[k] if k < len(got) else "nothing"
             out.append(f"arm {lane.arm}: primitive {k + 1} of the plan is {w}, the run did {g}")
             continue
-        for a, b in zip(done, done[1:], strict=False):
+        for a, b in itertools.pairwise(done):
             if float(b["start"]) < float(a["end"]) - 1e-6 or float(a["end"]) < float(a["start"]):
                 out.append(f"arm {lane.arm}: {b['kind']} of {b['unit']} starts before {a['kind']} of {a['unit']} ends")
                 break
@@ -98,7 +99,7 @@ def _track_at(track: Sequence[Sequence[float]], t: float, cache: dict[str, Any],
         k += 1
     cache[sid] = k
     row = track[k]
-    return matrix(row[1:4], row[4:8])
+    return matrix(np.array(row[1:4], dtype=float), np.array(row[4:8], dtype=float))
 
 
 def verify(prep: Prepared, plan: Plan, record: Mapping[str, Any]) -> Verdict:
@@ -146,8 +147,8 @@ def verify(prep: Prepared, plan: Plan, record: Mapping[str, Any]) -> Verdict:
             if kind == "held":
                 allowed.append((tool, group))
                 carried |= members[root]
-            elif parents[root] is not None:
-                target = world.mask([f"part/{s}" for s in members[parents[root]]])
+            elif (parent := parents[root]) is not None:
+                target = world.mask([f"part/{s}" for s in members[parent]])
                 allowed += [(group, target), (tool, target)]
         tool_now = {a: next((tool for t0, tool in reversed(v) if t0 <= t + 1e-9), v[0][1]) for a, v in tools.items()}
         parts = {sid: _track_at(tr, t, cache, sid) for sid, tr in tracks.items()}

@@ -12,6 +12,7 @@ or ATSG, parts colliding in their own slots), nothing written.
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -93,6 +94,18 @@ def _prepare(graph_path: Path, plan_path: Path, geometry_path: Path, cell: str, 
     return graph, plan, prep, files
 
 
+def _pictures(prep: Prepared, value: dict[str, Any]) -> dict[str, bytes]:
+    """Return sim.gif and sim.png, or nothing (with a warning) where MuJoCo cannot render off-screen."""
+    from ..sim import render
+
+    why = render.available()
+    if why is not None:
+        typer.echo(f"atsg: warning: no off-screen rendering here ({why}); simulated without the video", err=True)
+        return {}
+    images = render.frames(prep.xml, value)
+    return {"sim.gif": render.gif(images), "sim.png": render.png(images[-1])}
+
+
 def _summary(metrics: dict[str, Any]) -> str:
     return (f"{metrics['motions']} motions ({metrics['motions_first_try']} at the first try, median "
             f"{metrics['planning_time_median'] * 1000:.0f} ms); makespan {metrics['executed_makespan']:g} s "
@@ -111,8 +124,10 @@ def sim(
     = "",
     planner: Annotated[str, typer.Option(help=f"Free-motion planner: {PLANNER_NAMES}.")] = "rrtconnect",
     check: Annotated[Path | None, typer.Option("--verify", metavar="DIR", help="Re-check a written run.")] = None,
+    video: Annotated[bool, typer.Option(help="Render sim.gif and sim.png off-screen (MuJoCo, EGL).")] = True,
 ) -> None:
     """Execute a plan on simulated UR3e arms in MuJoCo: motions planned (OMPL RRT-Connect), run, verified."""
+    os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen rendering; read when mujoco is first imported
     from ..sim.execute import Runner, UnreachableError
     from ..sim.motion import PLANNERS
     from ..sim.physics import simulate
@@ -151,7 +166,8 @@ def sim(
     verdict = verify(prep, plan, json.loads(json.dumps(value)))
     value = with_verdict(value, verdict)
     value["metrics"]["wall_time"] = round(time.perf_counter() - started, 2)
-    written = write_atomically(out, {**files, "sim.json": json.dumps(value) + "\n"})
+    pictures = _pictures(prep, value) if video else {}
+    written = write_atomically(out, {**files, **pictures, "sim.json": json.dumps(value) + "\n"})
     keep_until_exit((graph, prep, traj, executed))
     typer.echo(f"{plan.product} on {plan.cell}: {_summary(value['metrics'])}")
     typer.echo(f"wrote {len(written)} files to {out}")

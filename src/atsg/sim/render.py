@@ -3,7 +3,7 @@
 The recorded states (joint angles, part tracks, tool timeline) are posed in the cell's model and drawn
 from one camera over the table. :func:`available` says whether an off-screen OpenGL context can be made
 here (``MUJOCO_GL=egl`` with Debian's ``libegl1`` and ``libegl-mesa0``); without one the caller simulates,
-skips the pictures and warns. ``speed`` plays the run that many times faster than real time.
+skips the pictures and warns.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import mujoco
 import numpy as np
 from PIL import Image
 
-WIDTH, HEIGHT = 480, 360
+WIDTH, HEIGHT = 400, 300
+FRAMES = 100  # at most: a README-sized animation
 
 
 def available() -> str | None:
@@ -33,15 +34,16 @@ def available() -> str | None:
 
 def _camera() -> mujoco.MjvCamera:
     cam = mujoco.MjvCamera()
-    cam.lookat[:] = (0.25, 0.0, 0.12)
-    cam.distance = 1.05
-    cam.azimuth = 145.0
-    cam.elevation = -32.0
+    cam.lookat[:] = (0.25, 0.0, 0.14)
+    cam.distance = 0.85
+    cam.azimuth = 150.0
+    cam.elevation = -30.0
     return cam
 
 
-def frames(xml: str, value: Mapping[str, Any], speed: float = 8.0, fps: float = 10.0) -> list[Image.Image]:
-    """Return the frames of a run (``value``: sim.json's), one every ``speed / fps`` seconds of it."""
+def frames(xml: str, value: Mapping[str, Any], fps: float = 8.0, most: int = FRAMES) -> list[Image.Image]:
+    """Return at most ``most`` frames of a run (``value``: sim.json's), evenly spaced over it, the last
+    one at its end (the finished product)."""
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     times = np.array(value["times"], dtype=float)
@@ -55,7 +57,7 @@ def frames(xml: str, value: Mapping[str, Any], speed: float = 8.0, fps: float = 
     out: list[Image.Image] = []
     cam = _camera()
     with mujoco.Renderer(model, HEIGHT, WIDTH) as renderer:
-        for t in np.arange(0.0, float(times[-1]) + 1e-9, speed / fps):
+        for t in np.linspace(0.0, float(times[-1]), most):
             k = min(int(np.searchsorted(times, t)), len(times) - 1)
             for a, q in arms.items():
                 data.qpos[qadr[a]] = q[k]

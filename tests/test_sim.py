@@ -219,3 +219,46 @@ def test_an_unreachable_tray_names_the_arm_and_the_part() -> None:
     prep = prepare(graph, cell, scene, geo, plan)
     with pytest.raises(UnreachableError, match=r"arm arm cannot reach part block\.0"):
         Runner(graph, plan, prep).run()
+
+
+# --- the command ------------------------------------------------------------------------------------
+
+def _plan_dir(tmp: Path, cell: str = "single-arm") -> Path:
+    tmp.mkdir(parents=True)
+    from atsg.io import atsg_json
+    from atsg.plan import plan_json
+
+    graph, the_cell, _, _, _ = tiny_inputs(cell=yaml.safe_load((ROOT / "cells" / f"{cell}.yaml").read_text()))
+    prob = problem(graph, the_cell)
+    plan = schedule(prob, "sequential", Options())
+    (tmp / "atsg.json").write_text(atsg_json.dumps(graph))
+    (tmp / "plan.json").write_text(plan_json.dumps(plan, prob))
+    (tmp / "geometry.yaml").write_text(yaml.safe_dump(geometry_data()))
+    return tmp
+
+
+def test_cli_refuses_a_plan_for_another_cell(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--cell", "dual-arm", "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert "not a plan of this ATSG on cell 'dual-arm'" in result.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_refuses_a_geometry_of_too_few_slots(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    data = geometry_data()
+    data["slots"] = [s for s in data["slots"] if s["type"] != "block"]
+    (plan_dir / "geometry.yaml").write_text(yaml.safe_dump(data))
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert "geometry.yaml: slots: 0 slots of type 'block'" in result.output
+    assert not (tmp_path / "out").exists()

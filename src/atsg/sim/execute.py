@@ -234,6 +234,16 @@ class Runner:
                     break  # no way round the other arm's sweep: wait instead
                 if planned is None:
                     retries, fails = retries + 1, fails + 1
+                    if fails == len(MARGINS):  # last resort: by way of the home pose, two easier motions
+                        planned, took = self._via_home(arm, t0, start, goal, touching, resolution)
+                        t_plan += took
+                        if planned is not None:
+                            samples = timed(planned, self.vmax, self.amax, False, dt=DT)
+                            if self._conflict(arm, t0, samples, touching) is None:
+                                self.motions.append({"arm": arm, "what": what, "planner": self.planner_name,
+                                                     "planning_time": round(t_plan, 4), "retries": retries,
+                                                     "waited": round(waited, 3), "via": "home"})
+                                return self._append(arm, t0, samples)
                     if fails >= len(MARGINS):
                         alone, took = self._plan(arm, t0, start, goal, touching, 0.0, MARGINS[-1], resolution, True)
                         t_plan += took
@@ -264,6 +274,16 @@ class Runner:
             self._hold(arm, t0)
         raise UnreachableError(f"arm {arm}: {what}: the other arm stays in the way "
                                f"({self._why(arm, t0, goal, touching)})")
+
+    def _via_home(self, arm: str, t0: float, start: Array, goal: Array, touching: set[str],
+                  resolution: float) -> tuple[list[Array] | None, float]:
+        """Return a free path from ``start`` to the arm's home pose and on to ``goal`` (two plans), or None."""
+        home = np.array(self.prep.scene.arm(arm).home)
+        first, took1 = self._plan(arm, t0, start, home, touching, 0.0, MARGINS[1], resolution)
+        if first is None:
+            return None, took1
+        second, took2 = self._plan(arm, t0, home, goal, touching, 0.0, MARGINS[1], resolution)
+        return (None if second is None else first + second[1:]), took1 + took2
 
     def _static(self, arm: str, hit: tuple[float, list[Contact]]) -> bool:
         """Whether a conflict involves no other arm (waiting would not resolve it)."""

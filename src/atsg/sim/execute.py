@@ -48,7 +48,8 @@ SPEED = 0.9  # fraction of the joint velocity and acceleration limits used
 PLAN_TOLERANCE = 0.0003  # metres of penetration the planner tolerates (the verifier: 1 mm)
 WAIT = 0.2
 WAITS = 25
-PLAN_TIME = 0.5  # seconds a free motion may search at its first try (3 and 5 times that at the next)
+PLAN_TIME = 0.5  # seconds a free motion may search at its first try (TRY_TIME times that at the next)
+TRY_TIME = (1, 4, 10)  # RRT-Connect stops on time, so a loaded machine needs the longer tries
 RESOLUTION = 0.04  # radians between the checks along a planned edge (halved when the timed path collides)
 MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by try
 
@@ -349,7 +350,7 @@ class Runner:
             return not any(c(q) for c in checks)
 
         t = time.perf_counter()
-        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME * (1 + 2 * MARGINS.index(margin)), resolution)
+        planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME * TRY_TIME[MARGINS.index(margin)], resolution)
         return (None if planned is None else list(planned.path)), time.perf_counter() - t
 
     def _checker(self, arm: str, t: float, touching: set[str],

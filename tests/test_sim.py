@@ -262,3 +262,34 @@ def test_cli_refuses_a_geometry_of_too_few_slots(tmp_path: Path) -> None:
     assert result.exit_code == 2
     assert "geometry.yaml: slots: 0 slots of type 'block'" in result.output
     assert not (tmp_path / "out").exists()
+
+
+# --- geometry from a product, and its file round trip ------------------------------------------------
+
+def test_product_geometry_round_trips_and_matches_the_example() -> None:
+    from atsg.sim.from_product import geometry_files, product_geometry
+    from atsg.synth import read_product
+
+    product = read_product("office-chair")
+    geometry, _ = product_geometry(product)
+    files = geometry_files(product)
+
+    def mesh(name: str) -> tuple[tuple[float, float, float], ...]:
+        rows = [line.split() for line in files[name].splitlines()]
+        return tuple((float(r[1]), float(r[2]), float(r[3])) for r in rows if r and r[0] == "v")
+
+    back = parse_geometry(yaml.safe_load(files["geometry.yaml"]), mesh)
+    assert [s.id for s in back.slots] == [s.id for s in geometry.slots]
+    for a, b in zip(back.slots, geometry.slots, strict=True):
+        assert np.allclose(a.pos, b.pos, atol=1e-6) and np.allclose(a.quat, b.quat, atol=1e-6)
+        assert a.parent == b.parent
+    assert back.mates == geometry.mates and back.scale == geometry.scale
+    for kind, shapes in geometry.parts.items():
+        assert len(back.parts[kind]) == len(shapes)
+        assert np.allclose(back.parts[kind][0].vertices, shapes[0].vertices, atol=1e-6)
+    # the bundled example is what atsg synth writes for the office-chair product
+    assert (ROOT / "examples" / "office-chair" / "geometry.yaml").read_text() == files["geometry.yaml"]
+    # a screw joined onto the seat sits in the seat's assembly, coming from above its head
+    screws = [s for s in geometry.slots if s.type == "screw"]
+    assert len(screws) == 8 and all(s.parent == "seat.0" for s in screws)
+    assert len([s for s in geometry.slots if s.type == "caster"]) == 5

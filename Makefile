@@ -19,10 +19,10 @@ demo: $(STAMP)
 	$(BIN)/atsg tables out/office-chair/atsg.json
 	$(BIN)/atsg plan out/office-chair/atsg.json --cell dual-arm --out out/office-chair
 	$(BIN)/atsg report out/office-chair
-	$(BIN)/atsg sim out/office-chair --geometry examples/office-chair/geometry.yaml --out out/office-chair/sim
 	$(BIN)/atsg run examples/office-chair-manual/manual.pdf --catalog examples/office-chair-manual/catalog.yaml \
 	    --out out/office-chair-manual
 	$(BIN)/atsg eval out/office-chair-manual --truth examples/office-chair-manual/truth.json
+	$(BIN)/atsg sim out/office-chair --geometry examples/office-chair/geometry.yaml --out out/office-chair/sim
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -120,7 +120,6 @@ def tiny_run() -> tuple[Any, Any, dict[str, Any]]:
     return prep, plan, value
 
 
-@pytest.mark.slow
 def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
     prep, plan, value = tiny_run
     verdict = verify(prep, plan, value)
@@ -131,7 +130,6 @@ def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]
     assert value["metrics"]["motions"] >= 3
 
 
-@pytest.mark.slow
 def test_verifier_catches_a_misplaced_part(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
     prep, plan, value = tiny_run
     moved = json.loads(json.dumps(value))
@@ -142,7 +140,6 @@ def test_verifier_catches_a_misplaced_part(tiny_run: tuple[Any, Any, dict[str, A
     assert any("block.0" in v and "from its slot" in v for v in verdict.violations)
 
 
-@pytest.mark.slow
 def test_verifier_catches_a_colliding_trajectory(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
     prep, plan, value = tiny_run
     bad = json.loads(json.dumps(value))
@@ -211,7 +208,6 @@ def test_scene_without_an_arm_place_is_refused() -> None:
         parse_scene(parse_cell(raw), raw["scene"])
 
 
-@pytest.mark.slow
 def test_an_unreachable_tray_names_the_arm_and_the_part() -> None:
     raw = cell_data()
     raw["scene"]["trays"]["regions"] = [[[0.9, 0.5], [1.2, 0.8]]]  # beyond the UR3e's reach
@@ -293,3 +289,43 @@ def test_product_geometry_round_trips_and_matches_the_example() -> None:
     screws = [s for s in geometry.slots if s.type == "screw"]
     assert len(screws) == 8 and all(s.parent == "seat.0" for s in screws)
     assert len([s for s in geometry.slots if s.type == "caster"]) == 5
+
+
+def test_cli_runs_verifies_and_reverifies_a_run(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--out", str(out), "--no-video"])
+    assert result.exit_code == 0, result.output
+    assert "verified: True" in result.output
+    value = json.loads((out / "sim.json").read_text())
+    assert value["metrics"]["verified"] is True
+    assert {"plan.json", "atsg.json", "geometry.yaml", "cell.yaml"} <= {p.name for p in out.iterdir()}
+    again = CliRunner().invoke(app, ["sim", "--verify", str(out)])
+    assert again.exit_code == 0 and "verified" in again.output
+    block = next(p for p in value["parts"] if p["slot"] == "block.0")
+    block["final"][2] += 0.003
+    (out / "sim.json").write_text(json.dumps(value))
+    bad = CliRunner().invoke(app, ["sim", "--verify", str(out)])
+    assert bad.exit_code == 1
+    assert "part block.0 ends" in bad.output and "from its slot" in bad.output
+
+
+def test_cli_unreachable_exits_1_with_what_was_done(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    raw = cell_data()
+    raw["scene"]["trays"]["regions"] = [[[0.9, 0.5], [1.2, 0.8]]]  # beyond the UR3e's reach
+    (tmp_path / "far.yaml").write_text(yaml.safe_dump(raw))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--cell", str(tmp_path / "far.yaml"), "--out", str(out)])
+    assert result.exit_code == 1
+    assert "arm arm cannot reach part block.0" in result.output
+    value = json.loads((out / "sim.json").read_text())
+    assert value["metrics"]["verified"] is False and "cannot reach" in value["error"]

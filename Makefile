@@ -25,6 +25,7 @@ demo: $(STAMP)
 	$(BIN)/atsg run examples/office-chair-manual/manual.pdf --catalog examples/office-chair-manual/catalog.yaml \
 	    --out out/office-chair-manual
 	$(BIN)/atsg eval out/office-chair-manual --truth examples/office-chair-manual/truth.json
+	$(BIN)/atsg sim out/office-chair --geometry examples/office-chair/geometry.yaml --out out/office-chair/sim
 	if [ -f ../shared/real-manuals/Table-lack.pdf ]; then \
 	    $(BIN)/atsg catalog ../shared/real-manuals/Table-lack.pdf --out out/table-lack-catalog; fi
 

@@ -19,3 +19,11 @@ motions:
   slide: 3.0
   tap: 2.0
   press: 2.0            # push a glide or cap home by hand
+scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres and degrees, world z up
+  robot: ur3e           # kinematically a UR3e (UR's DH table and limits), drawn as capsules
+  arms:
+    arm: {base: [0.0, 0.0, 0.0], yaw: 0, home: [0, -90, 90, -90, -90, 0]}
+  tool_changer: {arm: [-0.05, -0.25, 0.12]}
+  tools: {gripper: 0.10, wrench: 0.11, screwdriver: 0.12, driver: 0.12, mallet: 0.11, hammer: 0.11}
+  stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]   # x, y, pedestal height; the product's root first
+  trays: {regions: [[[0.12, 0.165], [0.33, 0.27]], [[0.12, -0.27], [0.33, -0.175]]], height: 0.03, gap: 0.025}

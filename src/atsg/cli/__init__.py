@@ -15,7 +15,19 @@ from typing import Annotated, Any
 
 import typer
 
-from . import batch_cmd, build_cmd, catalog_cmd, common, eval_cmd, plan_cmd, report_cmd, run_cmd, synth_cmd, tables_cmd
+from . import (
+    batch_cmd,
+    build_cmd,
+    catalog_cmd,
+    common,
+    eval_cmd,
+    plan_cmd,
+    report_cmd,
+    run_cmd,
+    sim_cmd,
+    synth_cmd,
+    tables_cmd,
+)
 
 app = typer.Typer(
     name="atsg",
@@ -36,6 +48,7 @@ COMMANDS: dict[str, Callable[..., Any]] = {
     "eval": eval_cmd.eval_run,
     "plan": plan_cmd.plan,
     "report": report_cmd.report,
+    "sim": sim_cmd.sim,
     "batch": batch_cmd.batch,
 }
 

@@ -31,8 +31,9 @@ def synth(
         "--text-layer/--no-text-layer",
         help="ikea layout: give the PDF an invisible text layer (default: the seed decides, one in three).")] = None,
 ) -> None:
-    """Draw a synthetic assembly manual (PDF, pages, catalog with templates, ground truth)."""
+    """Draw a synthetic assembly manual (PDF, pages, catalog with templates, ground truth, 3D geometry)."""
     from ..errors import InputError
+    from ..sim.from_product import geometry_files
     from ..synth import LAYOUTS
     from ..synth.writer import read_product, write_manual
 
@@ -43,7 +44,8 @@ def synth(
     prod = read_product(product)
     extra = {} if text_layer is None else {"text_layer": text_layer}
     manual = LAYOUTS[layout](prod, seed=seed, dpi=dpi, **extra)
-    written = write_manual(manual, out)
+    geometry = {name: text.encode() for name, text in geometry_files(prod).items()}
+    written = write_manual(manual, out, geometry)
     steps = sum(1 for im in manual.images if im.kind == "step")
     typer.echo(f"{manual.product}: {len(manual.pages)} pages, {steps} steps, {len(manual.units)} units; "
                f"wrote {len(written)} files to {out}")

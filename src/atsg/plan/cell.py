@@ -136,14 +136,20 @@ def parse_cell(data: object) -> Cell:
                 motions, holding)
 
 
+def read_cell_data(cell: str | Path) -> tuple[object, str]:
+    """Return the loaded YAML of the cell at path ``cell`` (or the bundled cell of that name) and where
+    it was read from (the path, or ``NAME (bundled)``): what :func:`read_cell` parses, and what
+    ``atsg sim`` reads the cell's ``scene:`` from."""
+    path = Path(cell)
+    if not path.exists() and str(cell) in BUNDLED_CELLS:
+        return read_yaml(BUNDLED_DIR / f"{cell}.yaml"), f"{cell} (bundled)"
+    return read_yaml(path), str(path)
+
+
 def read_cell(cell: str | Path) -> tuple[Cell, str]:
     """Return the cell at path ``cell``, or the bundled cell of that name, and where it was read from
     (the path, or ``NAME (bundled)``); raise a one-line error naming that place."""
-    path = Path(cell)
-    if not path.exists() and str(cell) in BUNDLED_CELLS:
-        data, where = read_yaml(BUNDLED_DIR / f"{cell}.yaml"), f"{cell} (bundled)"
-    else:
-        data, where = read_yaml(path), str(path)
+    data, where = read_cell_data(cell)
     try:
         return parse_cell(data), where
     except AtsgError as exc:

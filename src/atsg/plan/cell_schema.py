@@ -3,7 +3,7 @@ validates a loaded mapping against before it makes the frozen :class:`~atsg.plan
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -40,6 +40,7 @@ class CellModel(BaseModel):
     arms: list[_Arm] = Field(min_length=1)
     durations: _Durations
     motions: dict[str, Seconds | _Motion] = Field(min_length=1)
+    scene: dict[str, Any] | None = None  # the cell in 3D, for atsg sim (atsg.sim.scene reads it)
 
 
 def _where(loc: tuple[int | str, ...]) -> str:

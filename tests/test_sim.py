@@ -1,0 +1,331 @@
+"""atsg sim: UR3e kinematics, the collision checker, a tiny product run in physics, the verifier, bad input."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("mujoco")
+pytest.importorskip("ompl")
+
+from atsg import build
+from atsg.catalog import parse_catalog
+from atsg.errors import CellError
+from atsg.plan import Options, problem, schedule
+from atsg.plan.cell import parse_cell
+from atsg.sim.cellmodel import prepare
+from atsg.sim.execute import Runner, UnreachableError
+from atsg.sim.geometry import GeometryError, parse_geometry
+from atsg.sim.physics import simulate
+from atsg.sim.robot import UR3E, fk, ik, rotation_error
+from atsg.sim.scene import parse_scene
+from atsg.sim.sim_json import record
+from atsg.sim.verify import verify
+from atsg.sim.world import State, World
+
+from .handmade import manual
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# --- kinematics ------------------------------------------------------------------------------------
+
+joint = st.floats(-math.pi, math.pi, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(joint, joint, st.floats(-3.0, 3.0), joint, joint, joint))
+def test_ik_round_trip(q: tuple[float, ...]) -> None:
+    """FK(IK(p)) = p for every solution, and IK finds the configuration the pose came from (poses away
+    from the singularities: the arm stretched (elbow at 0 or 180 degrees) or the wrist axes aligned)."""
+    assume(abs(math.sin(q[2])) > 0.02 and abs(math.sin(q[4])) > 0.02)
+    pose = fk(UR3E, np.array(q))
+    sols = ik(UR3E, pose)
+    assert sols, "a reachable pose has a solution"
+    for s in sols:
+        got = fk(UR3E, s)
+        assert np.linalg.norm(got[:3, 3] - pose[:3, 3]) < 1e-6
+        assert rotation_error(got, pose) < 1e-6
+    assert any(np.allclose(np.mod(s - np.array(q) + math.pi, 2 * math.pi) - math.pi, 0.0, atol=1e-5) for s in sols)
+
+
+def test_ik_finds_the_eight_branches_and_respects_limits() -> None:
+    pose = fk(UR3E, np.array([0.5, -1.0, 1.5, -1.0, 1.0, 0.5]))
+    sols = ik(UR3E, pose)
+    assert len(sols) == 8
+    assert all(-math.pi <= s[2] <= math.pi for s in sols)  # the elbow's limit
+    far = np.eye(4)
+    far[:3, 3] = (0.9, 0.0, 0.2)  # beyond the reach
+    assert ik(UR3E, far) == []
+
+
+# --- a tiny product on the single-arm cell ---------------------------------------------------------
+
+CATALOG: dict[str, Any] = {
+    "product": "tiny",
+    "parts": {"plate": {"role": "body", "rank": 2, "count": 1, "hand": "gripper"},
+              "block": {"role": "body", "rank": 1, "count": 1, "hand": "gripper"},
+              "screw": {"role": "fastener", "rank": 1, "count": 1, "hand": "wrench"}},
+    "actions": [{"main": "*", "part": "*", "motion": "place"}, {"main": "*", "part": "screw", "motion": "screw"}],
+}
+
+
+def geometry_data(**changes: Any) -> dict[str, Any]:
+    data: dict[str, Any] = {
+        "schema": "atsg-geometry/1", "product": "tiny", "scale": 1.0,
+        "parts": {"plate": [{"box": [0.03, 0.03, 0.005], "pos": [0, 0, 0.005]}],
+                  "block": [{"box": [0.012, 0.012, 0.012], "pos": [0, 0, 0.012]}],
+                  "screw": [{"cylinder": [0.003, 0.006], "pos": [0, 0, -0.006]},
+                            {"cylinder": [0.005, 0.002], "pos": [0, 0, 0.002]}]},
+        "slots": [{"id": "plate.0", "type": "plate", "pos": [0, 0, 0], "parent": None, "build": [1, 0, 0, 0]},
+                  {"id": "block.0", "type": "block", "pos": [-0.01, -0.01, 0.01], "axis": [0, 0, 1],
+                   "parent": "plate.0"},
+                  {"id": "screw.0", "type": "screw", "pos": [0.018, 0.018, 0.01], "axis": [0, 0, 1],
+                   "parent": "plate.0"}],
+        "mates": [["plate.0", "screw.0"]],
+    }
+    data.update(changes)
+    return data
+
+
+def cell_data() -> Any:
+    return yaml.safe_load((ROOT / "cells" / "single-arm.yaml").read_text())
+
+
+def tiny_inputs(geometry: dict[str, Any] | None = None, cell: Any = None) -> tuple[Any, ...]:
+    catalog = parse_catalog(CATALOG)
+    graph = build(catalog, manual("plate block screw"))
+    raw = cell_data() if cell is None else cell
+    the_cell = parse_cell(raw)
+    plan = schedule(problem(graph, the_cell), "sequential", Options())
+    geo = parse_geometry(geometry or geometry_data(), lambda name: ())
+    scene = parse_scene(the_cell, raw["scene"])
+    return graph, the_cell, scene, geo, plan
+
+
+@pytest.fixture(scope="module")
+def tiny_run() -> tuple[Any, Any, dict[str, Any]]:
+    graph, cell, scene, geo, plan = tiny_inputs()
+    prep = prepare(graph, cell, scene, geo, plan)
+    traj = Runner(graph, plan, prep).run()
+    executed = simulate(prep, traj)
+    value = json.loads(json.dumps(record(prep, plan, traj, executed, "rrtconnect")))
+    return prep, plan, value
+
+
+def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
+    prep, plan, value = tiny_run
+    verdict = verify(prep, plan, value)
+    assert verdict.ok, verdict.violations
+    assert verdict.max_position_error_mm < 1.0 and verdict.max_angle_error_deg < 1.0
+    kinds = [e["kind"] for e in value["executed"]["arm"]]
+    assert kinds == [p.kind.value for p in plan.lanes[0].primitives]
+    assert value["metrics"]["motions"] >= 3
+
+
+def test_verifier_catches_a_misplaced_part(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
+    prep, plan, value = tiny_run
+    moved = json.loads(json.dumps(value))
+    block = next(p for p in moved["parts"] if p["slot"] == "block.0")
+    block["final"][0] += 0.002  # 2 mm off its slot
+    verdict = verify(prep, plan, moved)
+    assert not verdict.ok
+    assert any("block.0" in v and "from its slot" in v for v in verdict.violations)
+
+
+def test_verifier_catches_a_colliding_trajectory(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
+    prep, plan, value = tiny_run
+    bad = json.loads(json.dumps(value))
+    q = bad["arms"][0]["q"]
+    mid = len(q) // 2
+    for k in range(mid, mid + 5):
+        q[k] = [0.0, 0.6, 0.0, 0.0, 0.0, 0.0]  # the upper arm swung down through the table
+    verdict = verify(prep, plan, bad)
+    assert not verdict.ok
+    assert any("collides" in v and "table" in v for v in verdict.violations)
+
+
+def test_collision_checker_sees_the_table_and_allows_what_it_is_told() -> None:
+    graph, cell, scene, geo, plan = tiny_inputs()
+    prep = prepare(graph, cell, scene, geo, plan)
+    world = World(prep.xml, prep.geometry, cell.arm_names)
+    home = np.array(scene.arms[0].home)
+    tools = {"arm": "gripper"}
+    assert world.collisions(State({"arm": home}, tools, prep.starts)) == []
+    down = np.array([0.0, 0.6, 0.0, 0.0, 0.0, 0.0])
+    hits = world.collisions(State({"arm": down}, tools, prep.starts))
+    assert any("table" in (c.a, c.b) for c in hits)
+    # A part moved into another collides, unless the pair is allowed.
+    parts = dict(prep.starts)
+    parts["block.0"] = prep.starts["plate.0"]
+    hits = world.collisions(State({"arm": home}, tools, parts))
+    assert any({c.a, c.b} == {"part/block.0", "part/plate.0"} for c in hits)
+    allowed = [(world.mask(["part/block.0"]), world.mask(["part/plate.0"]))]
+    assert not [c for c in world.collisions(State({"arm": home}, tools, parts), allowed=allowed)
+                if {c.a, c.b} == {"part/block.0", "part/plate.0"}]
+
+
+# --- bad input --------------------------------------------------------------------------------------
+
+def test_geometry_missing_a_type_is_refused() -> None:
+    data = geometry_data()
+    data["parts"] = {k: v for k, v in data["parts"].items() if k != "screw"}
+    data["slots"] = [s for s in data["slots"] if s["type"] != "screw"]
+    data["mates"] = []
+    graph, cell, scene, _, plan = tiny_inputs()
+    geo = parse_geometry(data, lambda name: ())
+    with pytest.raises(GeometryError, match="no shape for type 'screw'"):
+        prepare(graph, cell, scene, geo, plan)
+
+
+def test_geometry_with_too_few_slots_is_refused() -> None:
+    data = geometry_data()
+    data["slots"] = [s for s in data["slots"] if s["type"] != "block"]
+    graph, cell, scene, _, plan = tiny_inputs()
+    with pytest.raises(GeometryError, match="0 slots of type 'block'"):
+        prepare(graph, cell, scene, parse_geometry(data, lambda name: ()), plan)
+
+
+def test_parts_colliding_in_their_slots_are_refused() -> None:
+    data = geometry_data()
+    data["slots"][1] = {**data["slots"][1], "pos": [0, 0, 0.0]}  # the block sunk into the plate
+    graph, cell, scene, _, plan = tiny_inputs()
+    with pytest.raises(GeometryError, match="collide in their own slots"):
+        prepare(graph, cell, scene, parse_geometry(data, lambda name: ()), plan)
+
+
+def test_scene_without_an_arm_place_is_refused() -> None:
+    raw = cell_data()
+    raw["scene"]["arms"] = {"other": raw["scene"]["arms"]["arm"]}
+    with pytest.raises(CellError, match="arm 'arm' of the cell has no place"):
+        parse_scene(parse_cell(raw), raw["scene"])
+
+
+def test_an_unreachable_tray_names_the_arm_and_the_part() -> None:
+    raw = cell_data()
+    raw["scene"]["trays"]["regions"] = [[[0.9, 0.5], [1.2, 0.8]]]  # beyond the UR3e's reach
+    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
+    prep = prepare(graph, cell, scene, geo, plan)
+    with pytest.raises(UnreachableError, match=r"arm arm cannot reach part block\.0"):
+        Runner(graph, plan, prep).run()
+
+
+# --- the command ------------------------------------------------------------------------------------
+
+def _plan_dir(tmp: Path, cell: str = "single-arm") -> Path:
+    tmp.mkdir(parents=True)
+    from atsg.io import atsg_json
+    from atsg.plan import plan_json
+
+    graph, the_cell, _, _, _ = tiny_inputs(cell=yaml.safe_load((ROOT / "cells" / f"{cell}.yaml").read_text()))
+    prob = problem(graph, the_cell)
+    plan = schedule(prob, "sequential", Options())
+    (tmp / "atsg.json").write_text(atsg_json.dumps(graph))
+    (tmp / "plan.json").write_text(plan_json.dumps(plan, prob))
+    (tmp / "geometry.yaml").write_text(yaml.safe_dump(geometry_data()))
+    return tmp
+
+
+def test_cli_refuses_a_plan_for_another_cell(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--cell", "dual-arm", "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert "not a plan of this ATSG on cell 'dual-arm'" in result.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_refuses_a_geometry_of_too_few_slots(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    data = geometry_data()
+    data["slots"] = [s for s in data["slots"] if s["type"] != "block"]
+    (plan_dir / "geometry.yaml").write_text(yaml.safe_dump(data))
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--out", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert "geometry.yaml: slots: 0 slots of type 'block'" in result.output
+    assert not (tmp_path / "out").exists()
+
+
+# --- geometry from a product, and its file round trip ------------------------------------------------
+
+def test_product_geometry_round_trips_and_matches_the_example() -> None:
+    from atsg.sim.from_product import geometry_files, product_geometry
+    from atsg.synth import read_product
+
+    product = read_product("office-chair")
+    geometry, _ = product_geometry(product)
+    files = geometry_files(product)
+
+    def mesh(name: str) -> tuple[tuple[float, float, float], ...]:
+        rows = [line.split() for line in files[name].splitlines()]
+        return tuple((float(r[1]), float(r[2]), float(r[3])) for r in rows if r and r[0] == "v")
+
+    back = parse_geometry(yaml.safe_load(files["geometry.yaml"]), mesh)
+    assert [s.id for s in back.slots] == [s.id for s in geometry.slots]
+    for a, b in zip(back.slots, geometry.slots, strict=True):
+        assert np.allclose(a.pos, b.pos, atol=1e-6) and np.allclose(a.quat, b.quat, atol=1e-6)
+        assert a.parent == b.parent
+    assert back.mates == geometry.mates and back.scale == geometry.scale
+    for kind, shapes in geometry.parts.items():
+        assert len(back.parts[kind]) == len(shapes)
+        assert np.allclose(back.parts[kind][0].vertices, shapes[0].vertices, atol=1e-6)
+    # the bundled example is what atsg synth writes for the office-chair product
+    assert (ROOT / "examples" / "office-chair" / "geometry.yaml").read_text() == files["geometry.yaml"]
+    # a screw joined onto the seat sits in the seat's assembly, coming from above its head
+    screws = [s for s in geometry.slots if s.type == "screw"]
+    assert len(screws) == 8 and all(s.parent == "seat.0" for s in screws)
+    assert len([s for s in geometry.slots if s.type == "caster"]) == 5
+
+
+def test_cli_runs_verifies_and_reverifies_a_run(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--out", str(out), "--no-video"])
+    assert result.exit_code == 0, result.output
+    assert "verified: True" in result.output
+    value = json.loads((out / "sim.json").read_text())
+    assert value["metrics"]["verified"] is True
+    assert {"plan.json", "atsg.json", "geometry.yaml", "cell.yaml"} <= {p.name for p in out.iterdir()}
+    again = CliRunner().invoke(app, ["sim", "--verify", str(out)])
+    assert again.exit_code == 0 and "verified" in again.output
+    block = next(p for p in value["parts"] if p["slot"] == "block.0")
+    block["final"][2] += 0.003
+    (out / "sim.json").write_text(json.dumps(value))
+    bad = CliRunner().invoke(app, ["sim", "--verify", str(out)])
+    assert bad.exit_code == 1
+    assert "part block.0 ends" in bad.output and "from its slot" in bad.output
+
+
+def test_cli_unreachable_exits_1_with_what_was_done(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from atsg.cli import app
+
+    plan_dir = _plan_dir(tmp_path / "in")
+    raw = cell_data()
+    raw["scene"]["trays"]["regions"] = [[[0.9, 0.5], [1.2, 0.8]]]  # beyond the UR3e's reach
+    (tmp_path / "far.yaml").write_text(yaml.safe_dump(raw))
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["sim", str(plan_dir), "--cell", str(tmp_path / "far.yaml"), "--out", str(out)])
+    assert result.exit_code == 1
+    assert "arm arm cannot reach part block.0" in result.output
+    value = json.loads((out / "sim.json").read_text())
+    assert value["metrics"]["verified"] is False and "cannot reach" in value["error"]

@@ -13,7 +13,7 @@ from typing import Any
 
 import typer
 
-from . import build_cmd, common, eval_cmd, plan_cmd, report_cmd, run_cmd, synth_cmd, tables_cmd
+from . import build_cmd, common, eval_cmd, plan_cmd, report_cmd, run_cmd, synth_cmd, tables_cmd, train_cmd
 
 app = typer.Typer(
     name="atsg",
@@ -27,6 +27,7 @@ app = typer.Typer(
 # Listed in pipeline order, which is also the order of `atsg --help`.
 COMMANDS: dict[str, Callable[..., Any]] = {
     "synth": synth_cmd.synth,
+    "train": train_cmd.train,
     "run": run_cmd.run,
     "build": build_cmd.build,
     "tables": tables_cmd.tables,

@@ -29,6 +29,7 @@ if TYPE_CHECKING:  # detection and ingest load numpy, OpenCV, pdfium: the functi
     from rich.console import Console
     from rich.progress import Progress
 
+    from ..decode import Decoded
     from ..ingest import InstructionImage
 
 IMAGES_SCHEMA = "atsg-images/1"
@@ -76,10 +77,11 @@ def images_json(images: list[InstructionImage], kinds: list[str], source: Path, 
 
 
 def run_files(graph: Atsg, manual: Manual, images: list[InstructionImage], source: Path,
-              dpi: float) -> dict[str, bytes | str]:
-    """Return the files ``atsg run`` writes besides ``atsg build``'s: images, overlays, detections."""
+              dpi: float, decoded: Decoded | None = None) -> dict[str, bytes | str]:
+    """Return the files ``atsg run`` writes besides ``atsg build``'s: images, overlays, detections, and
+    with decoding ``decode.json`` (every candidate's verdict) and the refused candidates on the overlays."""
     from ..ingest import PARTS
-    from ..render.overlay import marks_for, overlay
+    from ..render.overlay import REFUSED, Mark, marks_for, overlay
 
     files: dict[str, bytes | str] = {
         "detections.json": json.dumps(dump_detections(manual), indent=1) + "\n",
@@ -93,7 +95,18 @@ def run_files(graph: Atsg, manual: Manual, images: list[InstructionImage], sourc
         else:
             step += 1
             marks, lines = marks_for(graph, step, im.detections)
-            files[f"overlays/{im.name}.png"] = overlay(page.pixels, im.detections, marks, lines)
+            dets = im.detections
+            if decoded is not None:
+                from ..decode.records import refused_in
+
+                refused, why = refused_in(decoded, im.name)
+                dets = (*dets, *refused)
+                marks = [*marks, *(Mark(REFUSED, f"refused: {w}") for w in why)]
+            files[f"overlays/{im.name}.png"] = overlay(page.pixels, dets, marks, lines)
+    if decoded is not None:
+        from ..decode.records import decode_json
+
+        files["decode.json"] = json.dumps(decode_json(decoded), indent=1) + "\n"
     return files
 
 
@@ -126,6 +139,9 @@ def run(
         "--render/--no-render", help=f"Write {RENDERED} (default: only up to {RENDER_LIMIT} nodes).")] = None,
     cell: Annotated[str, typer.Option(
         "--cell", help="Plan the built ATSG for this robot cell (as 'atsg plan --cell'), or 'none'.")] = "dual-arm",
+    decode: Annotated[bool, typer.Option(
+        "--decode/--no-decode", help="Choose among the detector's candidates the consistent set of highest score "
+                                     "(--no-decode: build from what the detector kept).")] = True,
 ) -> None:
     """Read a manual's pages, detect the parts in each instruction image, build the ATSG and plan it."""
     from rich.console import Console
@@ -144,6 +160,10 @@ def run(
     if detector not in DETECTORS:
         raise InputError(f"--detector: unknown detector {detector!r}; choose from {', '.join(DETECTORS)}")
     det = DETECTORS[detector](DetectorInput(cat, catalog, model, labels, classes, threshold))
+    if decode:
+        from ..decode.floor import lower
+
+        thresholds = lower(det, threshold)  # the detector now hands over its weaker candidates too
     console = Console(stderr=True)
     for part in cat.parts:
         if detector == "template" and not part.templates:
@@ -158,6 +178,12 @@ def run(
     images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=frozenset(listed))
     the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
                         str(manual))
+    decoded = None
+    if decode:
+        from ..decode import decode as decode_atsg
+
+        decoded = decode_atsg(cat, the_manual, thresholds)
+        the_manual = decoded.manual
     try:
         graph = build_atsg(cat, the_manual, min_score=min_score)
     except MissingActionError as exc:
@@ -179,16 +205,20 @@ def run(
             raise exc.with_path(the_cell[1]) from None
     if render is None and not should_render(graph, None):
         typer.echo(not_rendered(graph))
-    files = run_files(graph, the_manual, images, manual, dpi)
+    files = run_files(graph, the_manual, images, manual, dpi, decoded)
     with AtomicDir(out) as stage:
         write_files(stage, files)
         written = write_outputs(graph, stage, render)
-    n_det = sum(len(d) for d in found)
+    n_det = sum(len(im.detections) for im in the_manual.images)
     parts = sum(k == PARTS for k in kinds)
     verdict = "consistent" if graph.consistent else "NOT consistent"
     typer.echo(f"{graph.product}: {len(images)} images ({parts} parts list), {n_det} detections, "
                f"{len(graph.units)} units, {verdict}; wrote images/, overlays/, detections.json, "
-               f"{', '.join(written)} to {out}")
+               + ("decode.json, " if decoded is not None else "") + f"{', '.join(written)} to {out}")
+    if decoded is not None:
+        from ..decode.records import summary
+
+        typer.echo(summary(decoded))
     for w in (*warnings, *graph.warnings):
         typer.echo(f"warning: {w}", err=True)
     if not graph.consistent:

@@ -1,14 +1,17 @@
 """The ``onnx`` detector: any YOLO-family detector exported to ONNX, run with ``onnxruntime``.
 
-The user trains the model wherever they like; we only run it. Class names come from the model's
-metadata (``names``, as Ultralytics and YOLOv5 exports write it) or, without it, from the catalog's
-part types in catalog order. Either way each name must be a catalog label, and the number of
-names must match the model's output; anything else is a one-line :class:`DetectorError`.
+The user trains the model wherever they like (or with ``atsg train``); we only run it. Class names
+come from the model's metadata (``names``, as Ultralytics and YOLOv5 exports write it) or, without it,
+from the catalog's part types in catalog order. Either way each name must be a catalog label, and the
+number of names must match the model's output. A model made by ``atsg train`` (metadata
+``atsg_classes``) was made for one catalog: its classes must be that catalog's types, in order. Anything
+else is a one-line :class:`DetectorError` naming the first mismatch.
 """
 
 from __future__ import annotations
 
 import ast
+import json
 from pathlib import Path
 from typing import Any
 
@@ -120,6 +123,27 @@ def _resolve(names: list[str], catalog: Catalog, path: Path) -> tuple[str, ...]:
     return tuple(out)
 
 
+def check_trained(meta: dict[str, str], catalog: Catalog, path: Path) -> None:
+    """Raise :class:`DetectorError` naming the first mismatch when a model made by ``atsg train`` was
+    made for other part types than ``catalog``'s (in the catalog's order)."""
+    raw = meta.get("atsg_classes")
+    if raw is None:
+        return
+    try:
+        classes = [str(c) for c in json.loads(raw)]
+    except (ValueError, TypeError):
+        raise DetectorError("its atsg_classes metadata is not a JSON list of class names", path) from None
+    types = list(catalog.names)
+    for i, (have, want) in enumerate(zip(classes, types, strict=False)):
+        if have != want:
+            raise DetectorError(f"the model's classes do not match the catalog: class {i} is {have!r}, "
+                                f"the catalog's type {i} is {want!r}", path)
+    if len(classes) != len(types):
+        extra = (f"the model has class {classes[len(types)]!r} beyond them" if len(classes) > len(types)
+                 else f"the model has no class for {types[len(classes)]!r}")
+        raise DetectorError(f"the model's classes do not match the catalog: {extra}", path)
+
+
 def create(config: DetectorInput) -> OnnxDetector:
     """Open the ONNX model of ``config`` and check that it is a YOLO detector whose classes are the
     catalog's; raise :class:`DetectorError` naming the file otherwise."""
@@ -133,6 +157,7 @@ def create(config: DetectorInput) -> OnnxDetector:
     task = meta.get("task")
     if task is not None and task != "detect":
         raise DetectorError(f"not a detector: the model's task is {task!r}", path)
+    check_trained(meta, config.catalog, path)
     size = _input_size(list(session.get_inputs()[0].shape), meta, path)
     outputs = session.get_outputs()
     if not outputs:

@@ -3,7 +3,7 @@
 Each box carries its label and score. What the ATSG made of a detection shows in its colour: blue
 for a detection the method used as it was, red for one removed by the count check, orange for one
 whose unit was regrouped into an earlier image, purple for a stray part dropped, grey for one below
-``--min-score``. Parts the count check *added* were never detected, so they have no box; a strip
+``--min-score``, pink for a candidate that decoding against the ATSG refused (with its reason). Parts the count check *added* were never detected, so they have no box; a strip
 under the image lists them, with the regrouped parts that moved into this image.
 """
 
@@ -25,6 +25,7 @@ REGROUPED = (255, 127, 14)
 DROPPED = (148, 103, 189)
 BELOW = (150, 150, 150)
 ADDED = (44, 160, 44)
+REFUSED = (227, 119, 194)  # a candidate decoding refused (atsg.decode)
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,119 @@
+"""Decoding against the ATSG: from a detector's candidates (scores down to a floor) to the detections the
+method builds from, chosen so that the ATSG stays consistent.
+
+Image by image, in order, the decoder takes the set of the image's candidates with the highest total
+margin (score less the type's threshold) such that, replaying pass 1 on what was taken so far,
+
+* every join it makes is one the catalog's action rules know,
+* no type gets more part instances than the catalog counts (more cannot be reached), and
+* an image that shows new parts keeps at least one, joined to what it goes on: when the best set
+  makes no unit but another consistent set would, the best of those is taken, below the threshold
+  if need be (a step joins something; a missed part is found again among the weaker candidates).
+
+The search is exact (branch and bound over how many candidates of each type to take, :mod:`.search`)
+up to a limit of tried choices, and greedy past it, which :attr:`Decoded.fallbacks` reports. The
+spec's method then runs unchanged on :attr:`Decoded.manual`. Every candidate gets a :class:`Verdict`:
+taken or refused, and why. Pure: plain values in, plain values out; it works for any detector.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from ..catalog import Catalog
+from ..model import Box, Detection, Image, Manual
+from .replay import Replay
+from .search import LIMIT, choose, margins
+
+DEFAULT_THRESHOLD = 0.25  # for candidates of a detector that has no threshold of its own (labels)
+TAKEN = "taken"
+BELOW = "below the threshold"
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """One candidate of instruction image ``step`` (1-based; ``position`` among its candidates): taken
+    or not, and why."""
+
+    step: int
+    image: str
+    position: int
+    label: str
+    score: float
+    box: Box | None
+    threshold: float
+    taken: bool
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class Decoded:
+    """The manual of the chosen detections, a verdict per candidate, and the images searched greedily."""
+
+    manual: Manual
+    verdicts: tuple[Verdict, ...]
+    fallbacks: tuple[str, ...]
+
+    @property
+    def refused(self) -> tuple[Verdict, ...]:
+        """The candidates at or above their threshold that decoding refused."""
+        return tuple(v for v in self.verdicts if not v.taken and v.reason != BELOW)
+
+    @property
+    def rescued(self) -> tuple[Verdict, ...]:
+        """The candidates below their threshold that decoding took."""
+        return tuple(v for v in self.verdicts if v.taken and v.score < v.threshold)
+
+
+def _verdicts(step: int, name: str, dets: tuple[Detection, ...], taken: tuple[int, ...], before: Replay,
+              limits: list[float]) -> list[Verdict]:
+    chosen = set(taken)
+    out = []
+    for p, d in enumerate(dets):
+        t = limits[p]
+        if p in chosen:
+            reason = TAKEN if d.score >= t else (f"taken below the threshold {t:g}: the image shows new parts, "
+                                                 "and this makes the best consistent set that joins one")
+        elif d.score < t:
+            reason = BELOW
+        else:
+            fault = before.trial(tuple(dets[q] for q in sorted((*taken, p)))).fault
+            reason = (f"refused: {fault}" if fault else
+                      "refused: a set of higher total score is consistent without it")
+        out.append(Verdict(step, name, p, d.label, d.score, d.box, t, p in chosen, reason))
+    return out
+
+
+def decode(catalog: Catalog, manual: Manual, thresholds: Mapping[str, float] | float = DEFAULT_THRESHOLD,
+           limit: int = LIMIT) -> Decoded:
+    """Return the decoding of ``manual``'s candidates (see the module's docstring); ``thresholds`` is
+    the detector's threshold, per type or one for all."""
+    per_type = thresholds if isinstance(thresholds, Mapping) else {}
+    default = thresholds if not isinstance(thresholds, Mapping) else DEFAULT_THRESHOLD
+    replay = Replay.of(catalog)
+    images: list[Image] = []
+    verdicts: list[Verdict] = []
+    fallbacks: list[str] = []
+    step = 0
+    for im in manual.images:
+        if im.kind != "step":
+            images.append(im)
+            continue
+        step += 1
+        dets = im.detections
+        gain = margins(dets, per_type, default)
+        choice = choose(replay, dets, gain, limit)
+        if not choice.exact:
+            fallbacks.append(f"image {step} ({im.name}): {len(dets)} candidates needed more than {limit} tries; "
+                             "decoded greedily")
+        limits = [per_type.get(d.label, default) for d in dets]
+        verdicts.extend(_verdicts(step, im.name, dets, choice.taken, replay, limits))
+        taken = tuple(dets[p] for p in choice.taken)
+        replay.commit(taken)
+        images.append(dataclasses.replace(im, detections=taken))
+    return Decoded(Manual(tuple(images), manual.source), tuple(verdicts), tuple(fallbacks))
+
+
+__all__ = ["DEFAULT_THRESHOLD", "Decoded", "Verdict", "decode"]

@@ -1,0 +1,31 @@
+"""Setting a detector to hand over its candidates down to a floor, and reading off its own thresholds.
+
+Detectors keep what scores at or above their threshold; decoding wants the weaker candidates too,
+with the threshold as the line between taking a candidate freely and taking it only to keep the ATSG
+consistent. Detectors say how they threshold by their attributes: ``thresholds`` (a threshold per
+type, as the template detector calibrates them) or ``threshold`` (one for all, as the onnx detector
+has); one with neither (labels) hands over all it has, judged against :data:`DEFAULT_THRESHOLD`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from . import DEFAULT_THRESHOLD
+
+FLOOR = 0.05  # absolute floor of a detector with one threshold (class scores, 0..1)
+SHARE = 0.8  # floor of a detector with per-type thresholds, as a share of each (template match scores)
+
+
+def lower(detector: Any, threshold: float | None = None) -> dict[str, float] | float:
+    """Lower ``detector``'s thresholds to the floor, in place; return what they were (per type, or one),
+    or ``threshold`` (the user's) when it has none of its own."""
+    per_type = getattr(detector, "thresholds", None)
+    if isinstance(per_type, dict):
+        detector.thresholds = {k: v * SHARE for k, v in per_type.items()}
+        return {str(k): float(v) for k, v in per_type.items()}
+    one = getattr(detector, "threshold", None)
+    if isinstance(one, float | int) and not isinstance(one, bool):
+        detector.threshold = min(float(one), FLOOR)
+        return float(one)
+    return DEFAULT_THRESHOLD if threshold is None else threshold

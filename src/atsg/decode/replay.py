@@ -1,0 +1,79 @@
+"""Pass 1 replayed image by image on the detections chosen so far, to try a choice for the next image.
+
+A trial runs the method's own steps (:func:`atsg.method.presence.see`, :func:`atsg.method.expand.expand`)
+on a copy of the state, so that what decoding calls consistent is what the method will build, and
+says why a choice is not: a join that no action rule knows, or more parts of a type than the catalog
+counts (the part instances pass 1 makes are the physical parts, so no more can be reachable).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+from ..catalog import Catalog
+from ..errors import MissingActionError
+from ..method.expand import expand
+from ..method.presence import see
+from ..method.state import Live, TypeFacts, Units
+from ..model import Detection, Fate, Instance
+
+
+@dataclass(frozen=True, slots=True)
+class Trial:
+    """What one image's choice would do: ``fault`` (empty when consistent) and the units it makes (each
+    joins a new part, or an assembly, onto another)."""
+
+    fault: str
+    units: int
+
+
+@dataclass
+class Replay:
+    """The pass-1 state after the images decided so far."""
+
+    catalog: Catalog
+    facts: TypeFacts
+    live: Live = field(default_factory=Live)
+    units: Units = field(default_factory=Units)
+    instances: list[Instance] = field(default_factory=list)
+    made: dict[str, int] = field(default_factory=dict)  # type -> part instances made so far
+    image: int = 0
+
+    @classmethod
+    def of(cls, catalog: Catalog) -> Replay:
+        return cls(catalog, TypeFacts.of(catalog))
+
+    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int]:
+        image = self.image + 1
+        start, first = len(self.units.order), self.units.seq
+        seen = see(self.live, self.facts, image, dets, self.instances)
+        expand(self.live, self.units, self.facts, image, seen)
+        new: dict[str, int] = {}
+        for r in seen.records:
+            if r.fate is Fate.NEW:
+                new[r.label] = new.get(r.label, 0) + 1
+        for t, n in new.items():
+            have, count = self.made.get(t, 0) + n, self.catalog[t].count
+            if have > count:
+                return f"{have} {t} in all, but the catalog counts {count}", 0
+            self.made[t] = have
+        joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
+        for j in joins:
+            try:
+                self.catalog.motion(j.main, j.part)
+            except MissingActionError:
+                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0
+        return "", len(joins)
+
+    def trial(self, dets: tuple[Detection, ...]) -> Trial:
+        """Return what taking ``dets`` in the next image would do, leaving this state as it is."""
+        live, units = copy.deepcopy((self.live, self.units))
+        other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image)
+        fault, units = other._run(dets)
+        return Trial(fault, units)
+
+    def commit(self, dets: tuple[Detection, ...]) -> None:
+        """Take ``dets`` as the next image's detections (a choice :meth:`trial` found consistent)."""
+        self._run(dets)
+        self.image += 1

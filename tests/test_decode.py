@@ -1,0 +1,132 @@
+"""Decoding against the ATSG, on hand-made candidate sets: what it must take, refuse and rescue."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from atsg.catalog import Catalog, parse_catalog
+from atsg.decode import BELOW, TAKEN, decode
+from atsg.errors import MissingActionError
+from atsg.method import build
+from atsg.method.pass1 import read_images
+from atsg.model import Detection, Image, Manual
+
+from .strategies import catalogs, manuals
+
+# A stool without a '*'/'*' rule: only the joins listed are known (a tag goes on the ring, never on the seat).
+STOOL = parse_catalog({
+    "product": "stool",
+    "parts": {
+        "seat": {"role": "body", "rank": 4, "count": 1, "hand": "gripper"},
+        "leg": {"role": "body", "rank": 3, "count": 4, "hand": "gripper"},
+        "ring": {"role": "body", "rank": 2, "count": 1, "hand": "gripper"},
+        "tag": {"role": "body", "rank": 1, "count": 1, "hand": "gripper"},
+        "screw": {"role": "fastener", "rank": 1, "count": 4, "hand": "driver"},
+    },
+    "actions": [
+        {"main": "seat", "part": "leg", "motion": "insert"},
+        {"main": "seat", "part": "ring", "motion": "place"},
+        {"main": "ring", "part": "tag", "motion": "stick"},
+        {"main": "*", "part": "screw", "motion": "screw"},
+    ],
+})
+
+
+def step(*dets: tuple[str, float]) -> tuple[Detection, ...]:
+    return tuple(Detection(label, score, (10.0 * i, 0.0, 10.0 * i + 8, 8.0)) for i, (label, score) in enumerate(dets))
+
+
+def manual(*images: tuple[Detection, ...]) -> Manual:
+    return Manual(tuple(Image(f"step-{i + 1}", dets) for i, dets in enumerate(images)))
+
+
+RING = step(("ring", 0.9), ("tag", 0.8))
+TRUE = manual(step(("seat", 0.9), *[("leg", 0.8)] * 4), RING,
+              step(("seat", 0.9), ("ring", 0.7), *[("screw", 0.6)] * 4))
+
+
+def test_a_consistent_set_above_the_thresholds_is_taken_as_it_is() -> None:
+    decoded = decode(STOOL, TRUE, 0.25)
+    assert decoded.manual == TRUE
+    assert all(v.taken and v.reason == TAKEN for v in decoded.verdicts)
+    assert not decoded.fallbacks
+    assert build(STOOL, decoded.manual).consistent
+
+
+def test_a_part_past_the_catalog_count_is_refused() -> None:
+    # Five legs where the catalog counts four: the weakest is refused, and says why.
+    cands = manual(step(("seat", 0.9), *[("leg", 0.8)] * 4, ("leg", 0.5)), RING, TRUE.images[2].detections)
+    decoded = decode(STOOL, cands, 0.25)
+    refused = decoded.refused
+    assert [(v.step, v.label, v.score) for v in refused] == [(1, "leg", 0.5)]
+    assert "5 leg in all, but the catalog counts 4" in refused[0].reason
+    assert decoded.manual == TRUE
+
+
+def test_a_high_scoring_false_part_that_no_rule_joins_is_refused() -> None:
+    # A false tag among the legs, scoring best of all: no rule joins a tag onto the seat.
+    cands = manual(step(("seat", 0.9), *[("leg", 0.8)] * 4, ("tag", 0.95)), RING, TRUE.images[2].detections)
+    with pytest.raises(MissingActionError):
+        build(STOOL, cands)  # what the detector's own choice does
+    decoded = decode(STOOL, cands, 0.25)
+    assert [(v.step, v.label, v.score, v.reason) for v in decoded.refused] == [
+        (1, "tag", 0.95, "refused: it would join tag onto seat, which no action rule knows")]
+    assert decoded.manual == TRUE
+    assert build(STOOL, decoded.manual).consistent
+
+
+def test_an_image_that_shows_new_parts_keeps_its_best_one_below_the_threshold() -> None:
+    # The legs of image 1 score below the threshold: the seat alone would join nothing.
+    cands = manual(step(("seat", 0.9), ("leg", 0.15), ("leg", 0.2), ("screw", 0.05)), RING,
+                   TRUE.images[2].detections)
+    decoded = decode(STOOL, cands, 0.25)
+    assert [(v.label, v.score) for v in decoded.rescued] == [("leg", 0.2)]
+    assert [d.label for d in decoded.manual.images[0].detections] == ["seat", "leg"]
+    reasons = [v.reason for v in decoded.verdicts if v.step == 1]
+    assert reasons[0] == TAKEN and reasons[1] == reasons[3] == BELOW
+    assert "taken below the threshold 0.25" in reasons[2]
+    assert build(STOOL, decoded.manual).consistent  # the other three legs are count-added
+
+
+def test_no_part_is_rescued_when_every_count_is_used_up() -> None:
+    # The last image only turns the stool over: every part is built in, so nothing there can be new.
+    cands = Manual((*TRUE.images, Image("step-4", step(("seat", 0.9), ("leg", 0.2), ("screw", 0.1)))))
+    decoded = decode(STOOL, cands, 0.25)
+    assert not decoded.rescued
+    assert build(STOOL, decoded.manual).consistent
+
+
+def test_per_type_thresholds_and_the_greedy_fallback_is_reported() -> None:
+    cands = manual(step(("seat", 0.9), *[("leg", 0.5)] * 4), RING, TRUE.images[2].detections)
+    high = decode(STOOL, cands, {"leg": 0.6, "seat": 0.25, "ring": 0.25, "tag": 0.25, "screw": 0.25})
+    assert [v.label for v in high.rescued] == ["leg"]  # one leg kept, so that image 1 joins something
+    greedy = decode(STOOL, cands, 0.25, limit=1)
+    assert len(greedy.fallbacks) == 3 and "decoded greedily" in greedy.fallbacks[0]
+    assert greedy.manual == cands  # greedy finds the same consistent set here
+
+
+def pass1_facts(catalog: Catalog, manual: Manual) -> tuple[dict[str, int], list[tuple[str, str]]]:
+    """Return the part instances pass 1 makes per type, and the pairs it joins."""
+    p1 = read_images(catalog, manual)
+    made: dict[str, int] = {}
+    for inst in p1.instances:
+        made[inst.type] = made.get(inst.type, 0) + 1
+    return made, [(j.main, j.part) for j in p1.joins]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.data())
+def test_decoded_manuals_join_only_known_pairs_and_never_exceed_the_counts(data: st.DataObject) -> None:
+    catalog = data.draw(catalogs(star=False))
+    cands = data.draw(manuals(catalog, max_images=5, max_detections=7))
+    assume(cands.steps)
+    decoded = decode(catalog, cands, 0.5)
+    for before, after in zip(cands.images, decoded.manual.images, strict=True):
+        assert set(after.detections) <= set(before.detections)
+    made, joins = pass1_facts(catalog, decoded.manual)
+    assert all(made[t] <= catalog[t].count for t in made)
+    for main, part in joins:
+        catalog.motion(main, part)  # every join the method makes is one the catalog knows
+    assert len(decoded.verdicts) == sum(len(im.detections) for im in cands.steps)

@@ -53,7 +53,7 @@ def test_fit_places_boxes_as_the_letterbox_does() -> None:
     assert pixels.shape == (1, 128, 128)
     assert len(objects) <= len(train[0].objects)
     if objects:
-        cls, box = objects[0]
+        _, box = objects[0]
         assert box[2] - box[0] == pytest.approx((train[0].objects[0][1][2] - train[0].objects[0][1][0]) * r, abs=1)
 
 
@@ -101,7 +101,8 @@ def test_a_trained_model_for_another_catalog_names_the_first_mismatch(tmp_path: 
 def test_atsg_train_writes_the_model_only_when_complete_and_resumes(tmp_path: Path) -> None:
     cat_path = write_catalog(tmp_path / "cart")
     out = tmp_path / "model"
-    args = ["train", "--catalog", cat_path, "--out", out, "--steps", "3", "--batch", "2", "--size", "64",
+    args: list[str | Path] = ["train", "--catalog", cat_path, "--out", out, "--steps", "3", "--batch", "2",
+                              "--size", "64",
             "--width", "4", "--images", "8", "--threads", "1"]
     code, stdout, stderr = run_cli(*args, "--epochs", "2")
     assert code == 0, stderr

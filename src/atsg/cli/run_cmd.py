@@ -216,9 +216,9 @@ def run(
                f"{len(graph.units)} units, {verdict}; wrote images/, overlays/, detections.json, "
                + ("decode.json, " if decoded is not None else "") + f"{', '.join(written)} to {out}")
     if decoded is not None:
-        from ..decode.records import summary
+        from ..decode.records import summary as decode_summary
 
-        typer.echo(summary(decoded))
+        typer.echo(decode_summary(decoded))
     for w in (*warnings, *graph.warnings):
         typer.echo(f"warning: {w}", err=True)
     if not graph.consistent:

@@ -73,12 +73,14 @@ def plot(state: State) -> bytes:
 
 @handled
 def train(
-    catalog: Annotated[Path, typer.Option("--catalog", "-c", help="The product's catalog (YAML): its types are the classes.")],
+    catalog: Annotated[Path, typer.Option(
+        "--catalog", "-c", help="The product's catalog (YAML): its types are the classes.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Folder to write model.onnx, train.json, train.png.")],
     product: Annotated[str | None, typer.Option(
         help="A product description (YAML) or bundled product to draw training steps from; "
              "without it, the catalog's templates are pasted among clutter.")] = None,
-    time_budget: Annotated[float, typer.Option(min=0.0, help="Stop training after this many minutes (0: none).")] = 20.0,
+    time_budget: Annotated[float, typer.Option(
+        min=0.0, help="Stop training after this many minutes, making the images included (0: none).")] = 20.0,
     epochs: Annotated[int, typer.Option(min=1, max=1000, help="Epochs to train.")] = 30,
     steps: Annotated[int, typer.Option(min=1, max=100_000, help="Batches per epoch.")] = 50,
     batch: Annotated[int, typer.Option(min=1, max=256, help="Images per batch.")] = 8,
@@ -115,7 +117,8 @@ def train(
     import torch
 
     from ..train.export import onnx_bytes
-    from ..train.loop import Config, resume as resume_run, start
+    from ..train.loop import Config, start
+    from ..train.loop import resume as resume_run
     from ..train.loop import train as train_loop
 
     console = Console(stderr=True)

@@ -70,8 +70,8 @@ class Replay:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""
         live, units = copy.deepcopy((self.live, self.units))
         other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image)
-        fault, units = other._run(dets)
-        return Trial(fault, units)
+        fault, made = other._run(dets)
+        return Trial(fault, made)
 
     def commit(self, dets: tuple[Detection, ...]) -> None:
         """Take ``dets`` as the next image's detections (a choice :meth:`trial` found consistent)."""

@@ -47,13 +47,16 @@ class _Search:
         for p, d in enumerate(dets):
             groups.setdefault(d.label, []).append(p)
         self.groups = [sorted(g, key=lambda p: -gain[p]) for g in groups.values()]
-        # Each type's choices: take its best n, for n = 0..k, as (total margin, n), best first.
-        self.options = [sorted(((sum(gain[p] for p in g[:n]), n) for n in range(len(g) + 1)), key=lambda o: -o[0])
-                        for g in self.groups]
+        # Each type's choices: take its best n, for n = 0..k, as (total margin, n), best first. No image
+        # shows more parts of a type than the product has, so n stops at the catalog's count.
+        counts = [replay.catalog[dets[g[0]].label].count for g in self.groups]
+        self.options = [sorted(((sum(gain[p] for p in g[:n]), n) for n in range(min(len(g), c) + 1)),
+                               key=lambda o: -o[0]) for g, c in zip(self.groups, counts, strict=True)]
         order = sorted(range(len(self.groups)), key=lambda i: -self.options[i][0][0])
         self.groups = [self.groups[i] for i in order]
         self.options = [self.options[i] for i in order]
-        self.rest = list(itertools.accumulate(reversed([o[0][0] for o in self.options])))[::-1] + [0.0]
+        # rest[i]: the most the types from i on can still add (their best options).
+        self.rest = [*list(itertools.accumulate(reversed([o[0][0] for o in self.options])))[::-1], 0.0]
         self.tried = 0
 
     def taken(self, counts: list[int]) -> tuple[int, ...]:

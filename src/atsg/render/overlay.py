@@ -3,8 +3,9 @@
 Each box carries its label and score. What the ATSG made of a detection shows in its colour: blue
 for a detection the method used as it was, red for one removed by the count check, orange for one
 whose unit was regrouped into an earlier image, purple for a stray part dropped, grey for one below
-``--min-score``, pink for a candidate that decoding against the ATSG refused (with its reason). Parts the count check *added* were never detected, so they have no box; a strip
-under the image lists them, with the regrouped parts that moved into this image.
+``--min-score``, pink for a candidate that decoding against the ATSG refused (with its reason).
+Parts the count check *added* were never detected, so they have no box; a strip under the image
+lists them, with the regrouped parts that moved into this image.
 """
 
 from __future__ import annotations

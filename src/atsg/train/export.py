@@ -27,8 +27,9 @@ def onnx_bytes(net: Net, classes: tuple[str, ...], size: tuple[int, int], info: 
     buf = io.BytesIO()
     with torch.no_grad(), warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # the legacy exporter, chosen on purpose
-        torch.onnx.export(exported, (torch.zeros(1, 3, h, w),), buf, input_names=["images"], output_names=["output0"],
-                          opset_version=OPSET, dynamo=False)
+        # The legacy exporter writes to a file object too, though its hints name only paths.
+        torch.onnx.export(exported, (torch.zeros(1, 3, h, w),), buf,  # type: ignore[arg-type]
+                          input_names=["images"], output_names=["output0"], opset_version=OPSET, dynamo=False)
     model = onnx.load_from_string(buf.getvalue())
     meta = {"names": str(dict(enumerate(classes))), "task": "detect", "imgsz": str([h, w]), "stride": str(STRIDE),
             "atsg_classes": json.dumps(list(classes)), "author": "atsg train"}
@@ -37,4 +38,4 @@ def onnx_bytes(net: Net, classes: tuple[str, ...], size: tuple[int, int], info: 
     for key, value in meta.items():
         entry = model.metadata_props.add()
         entry.key, entry.value = key, value
-    return model.SerializeToString()
+    return bytes(model.SerializeToString())

@@ -111,7 +111,8 @@ def loss_of(net: Net, x: Tensor, heat: Tensor, sides: Tensor, weight: Tensor) ->
     neg_loss = -F.logsigmoid(-logits) * p ** 2 * (1 - heat) ** 4 * (1 - pos)
     focal = (pos_loss.sum() + neg_loss.sum()) / pos.sum().clamp(min=1.0)
     side = ((pred - sides).abs().sum(1) * weight).sum() / weight.sum().clamp(min=1.0)
-    return focal + side
+    total: Tensor = focal + side
+    return total
 
 
 def batch(samples: Sequence[Sample], config: Config, rng: random.Random) -> tuple[Tensor, Tensor, Tensor, Tensor]:

@@ -45,6 +45,7 @@ class Net(nn.Module):
         self.head = nn.Sequential(_block(4 * c, 4 * c, 1), _block(4 * c, 4 * c, 1))
         self.heat = nn.Conv2d(4 * c, classes, 1)
         self.sides = nn.Conv2d(4 * c, 4, 1)
+        assert self.heat.bias is not None and self.sides.bias is not None
         nn.init.constant_(self.heat.bias, -math.log((1 - PRIOR) / PRIOR))
         nn.init.normal_(self.sides.weight, std=0.01)
         nn.init.constant_(self.sides.bias, 1.0)

@@ -26,8 +26,7 @@ SHEET = ((720, 1200), (480, 860))  # widths, heights of the sheets drawn
 def outline_mask(template: Grey) -> Grey:
     """Return the mask (255 inside) of a template's part: everything not reached from the crop's border
     through white, so that the white faces of a drawing hide what lies behind it."""
-    ink = (template < INK).astype(np.uint8)
-    ink = cv2.dilate(ink, np.ones((3, 3), np.uint8))
+    ink = cv2.dilate((template < INK).astype(np.uint8), np.ones((3, 3), np.uint8))
     outside = (1 - ink).astype(np.uint8) * 255
     padded = np.pad(outside, 1, constant_values=255)
     h, w = padded.shape
@@ -51,9 +50,9 @@ def _pose(template: Grey, rng: random.Random, scale: float) -> tuple[Grey, Grey]
     m[0, 2] += (nw * scale - w) / 2
     m[1, 2] += (nh * scale - h) / 2
     size = (max(1, round(nw * scale)), max(1, round(nh * scale)))
-    img = cv2.warpAffine(np.ascontiguousarray(img), m, size, flags=cv2.INTER_AREA, borderValue=255)
-    mask = cv2.warpAffine(np.ascontiguousarray(mask), m, size, flags=cv2.INTER_NEAREST, borderValue=0)
-    return img, mask
+    turned = cv2.warpAffine(np.ascontiguousarray(img), m, size, flags=cv2.INTER_AREA, borderValue=255)
+    outline = cv2.warpAffine(np.ascontiguousarray(mask), m, size, flags=cv2.INTER_NEAREST, borderValue=0)
+    return np.asarray(turned, np.uint8), np.asarray(outline, np.uint8)
 
 
 def _clutter(sheet: Grey, rng: random.Random) -> None:

@@ -81,12 +81,13 @@ def train(
              "without it, the catalog's templates are pasted among clutter.")] = None,
     time_budget: Annotated[float, typer.Option(
         min=0.0, help="Stop training after this many minutes, making the images included (0: none).")] = 20.0,
-    epochs: Annotated[int, typer.Option(min=1, max=1000, help="Epochs to train.")] = 30,
-    steps: Annotated[int, typer.Option(min=1, max=100_000, help="Batches per epoch.")] = 50,
+    epochs: Annotated[int, typer.Option(
+        min=1, max=1000, help="Epochs to train (the time budget may end it sooner).")] = 60,
+    steps: Annotated[int, typer.Option(min=1, max=100_000, help="Batches per epoch.")] = 40,
     batch: Annotated[int, typer.Option(min=1, max=256, help="Images per batch.")] = 8,
-    size: Annotated[int, typer.Option(min=64, max=2048, help="Input width and height (a multiple of 32).")] = 512,
-    width: Annotated[int, typer.Option(min=4, max=128, help="Channels of the network's first stage.")] = 16,
-    images: Annotated[int, typer.Option(min=4, max=100_000, help="Training images to make.")] = 360,
+    size: Annotated[int, typer.Option(min=64, max=2048, help="Input width and height (a multiple of 32).")] = 448,
+    width: Annotated[int, typer.Option(min=4, max=128, help="Channels of the network's first stage.")] = 8,
+    images: Annotated[int, typer.Option(min=4, max=100_000, help="Training images to make.")] = 150,
     seed: Annotated[int, typer.Option(help="Seeds the images, the weights and the batches.")] = 0,
     threads: Annotated[int, typer.Option(min=1, max=64, help="Threads torch may use.")] = 2,
     resume: Annotated[bool, typer.Option("--resume", help="Continue the run whose checkpoint is in --out.")] = False,

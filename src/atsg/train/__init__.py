@@ -24,7 +24,7 @@ from .paste import paste_samples
 from .samples import Grey, Sample, synth_samples
 
 EXTRA = "train"
-TRAIN_IMAGES = 360  # instruction images drawn to train on (about), and a tenth as many to validate on
+TRAIN_IMAGES = 150  # instruction images drawn to train on (about), and a tenth as many to validate on
 PASTED = 800
 TRAIN_DPI = 100  # steps drawn for training: the network sees them scaled down further, so this loses
 # nothing, and drawing takes half the time it takes at 150 dpi

@@ -36,10 +36,10 @@ class Config:
     0 = none) and the threads torch may use."""
 
     classes: tuple[str, ...]
-    size: tuple[int, int] = (512, 512)
-    width: int = 16
-    epochs: int = 30
-    steps: int = 50
+    size: tuple[int, int] = (448, 448)
+    width: int = 8
+    epochs: int = 60
+    steps: int = 40
     batch: int = 8
     lr: float = 3e-3
     seed: int = 0

@@ -98,6 +98,19 @@ def test_no_part_is_rescued_when_every_count_is_used_up() -> None:
     assert build(STOOL, decoded.manual).consistent
 
 
+def test_a_type_no_image_kept_is_taken_where_pass_2_could_not_add_it() -> None:
+    # The tag scores below the threshold in the one image that shows it, and the screw (0.2) keeps that
+    # image joining something: no image keeps a tag, and pass 2 would add it onto the seat, unknown.
+    cands = manual(TRUE.images[0].detections, step(("ring", 0.9), ("tag", 0.1), ("screw", 0.2)),
+                   TRUE.images[2].detections)
+    decoded = decode(STOOL, cands, 0.25)
+    assert len(decoded.repairs) == 1 and "tag was kept in no image" in decoded.repairs[0]
+    assert [d.label for d in decoded.manual.images[1].detections] == ["ring", "tag"]
+    assert [v.reason for v in decoded.rescued] == [
+        "taken below the threshold 0.25: no image kept a tag, and pass 2 could not have added it"]
+    assert build(STOOL, decoded.manual).consistent
+
+
 def test_per_type_thresholds_and_the_greedy_fallback_is_reported() -> None:
     cands = manual(step(("seat", 0.9), *[("leg", 0.5)] * 4), RING, TRUE.images[2].detections)
     high = decode(STOOL, cands, {"leg": 0.6, "seat": 0.25, "ring": 0.25, "tag": 0.25, "screw": 0.25})

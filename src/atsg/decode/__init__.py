@@ -10,6 +10,10 @@ margin (score less the type's threshold) such that, replaying pass 1 on what was
   makes no unit but another consistent set would, the best of those is taken, below the threshold
   if need be (a step joins something; a missed part is found again among the weaker candidates).
 
+Pass 2 adds a type that no image kept onto the final product; where no action rule joins it there,
+the decoder goes back and takes the type's best candidate in the image where it scored best (when a
+consistent choice there holds it), and says so in :attr:`Decoded.repairs`.
+
 The search is exact (branch and bound over how many candidates of each type to take, :mod:`.search`)
 up to a limit of tried choices, and greedy past it, which :attr:`Decoded.fallbacks` reports. The
 spec's method then runs unchanged on :attr:`Decoded.manual`. Every candidate gets a :class:`Verdict`:
@@ -23,6 +27,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..catalog import Catalog
+from ..errors import MissingActionError
 from ..model import Box, Detection, Image, Manual
 from .replay import Replay
 from .search import LIMIT, choose, margins
@@ -50,11 +55,13 @@ class Verdict:
 
 @dataclass(frozen=True, slots=True)
 class Decoded:
-    """The manual of the chosen detections, a verdict per candidate, and the images searched greedily."""
+    """The manual of the chosen detections, a verdict per candidate, the images searched greedily, and
+    the types taken again where pass 2 could not have added them."""
 
     manual: Manual
     verdicts: tuple[Verdict, ...]
     fallbacks: tuple[str, ...]
+    repairs: tuple[str, ...] = ()
 
     @property
     def refused(self) -> tuple[Verdict, ...]:
@@ -68,14 +75,15 @@ class Decoded:
 
 
 def _verdicts(step: int, name: str, dets: tuple[Detection, ...], taken: tuple[int, ...], before: Replay,
-              limits: list[float]) -> list[Verdict]:
+              limits: list[float], forced: frozenset[str]) -> list[Verdict]:
     chosen = set(taken)
     out = []
     for p, d in enumerate(dets):
         t = limits[p]
         if p in chosen:
-            reason = TAKEN if d.score >= t else (f"taken below the threshold {t:g}: the image shows new parts, "
-                                                 "and this makes the best consistent set that joins one")
+            reason = TAKEN if d.score >= t else f"taken below the threshold {t:g}: " + (
+                f"no image kept a {d.label}, and pass 2 could not have added it" if d.label in forced else
+                "the image shows new parts, and this makes the best consistent set that joins one")
         elif d.score < t:
             reason = BELOW
         else:
@@ -92,6 +100,47 @@ def decode(catalog: Catalog, manual: Manual, thresholds: Mapping[str, float] | f
     the detector's threshold, per type or one for all."""
     per_type = thresholds if isinstance(thresholds, Mapping) else {}
     default = thresholds if not isinstance(thresholds, Mapping) else DEFAULT_THRESHOLD
+    force: dict[int, frozenset[str]] = {}
+    repairs: list[str] = []
+    decoded, replay = _decode(catalog, manual, per_type, default, limit, force)
+    for _ in catalog.names:
+        main = replay.last_main()
+        unjoinable = [t for t in catalog.names if not replay.made.get(t) and main is not None and main != t
+                      and not _knows(catalog, main, t)]
+        best = _best_candidate(manual, unjoinable, force)
+        if best is None:
+            break
+        step, kind = best
+        force[step] = force.get(step, frozenset()) | {kind}
+        again, again_replay = _decode(catalog, manual, per_type, default, limit, force)
+        if not again_replay.made.get(kind):
+            break  # no consistent choice holds it: pass 2 will say what is wrong
+        repairs.append(f"{kind} was kept in no image, and pass 2 could only add it onto {main}, which no action "
+                       f"rule joins: took its best candidate, in image {step}")
+        decoded, replay = again, again_replay
+    return Decoded(decoded.manual, decoded.verdicts, decoded.fallbacks, tuple(repairs))
+
+
+def _knows(catalog: Catalog, main: str, part: str) -> bool:
+    try:
+        catalog.motion(main, part)
+    except MissingActionError:
+        return False
+    return True
+
+
+def _best_candidate(manual: Manual, kinds: list[str], force: Mapping[int, frozenset[str]]) -> tuple[int, str] | None:
+    """Return (step, type) of the best-scoring candidate of any of ``kinds`` not forced already."""
+    best: tuple[float, int, str] | None = None
+    for step, im in enumerate(manual.steps, start=1):
+        for d in im.detections:
+            if d.label in kinds and d.label not in force.get(step, frozenset()) and (best is None or d.score > best[0]):
+                best = (d.score, step, d.label)
+    return None if best is None else (best[1], best[2])
+
+
+def _decode(catalog: Catalog, manual: Manual, per_type: Mapping[str, float], default: float, limit: int,
+            force: Mapping[int, frozenset[str]]) -> tuple[Decoded, Replay]:
     replay = Replay.of(catalog)
     images: list[Image] = []
     verdicts: list[Verdict] = []
@@ -104,16 +153,16 @@ def decode(catalog: Catalog, manual: Manual, thresholds: Mapping[str, float] | f
         step += 1
         dets = im.detections
         gain = margins(dets, per_type, default)
-        choice = choose(replay, dets, gain, limit)
+        choice = choose(replay, dets, gain, limit, force.get(step, frozenset()))
         if not choice.exact:
             fallbacks.append(f"image {step} ({im.name}): {len(dets)} candidates needed more than {limit} tries; "
                              "decoded greedily")
         limits = [per_type.get(d.label, default) for d in dets]
-        verdicts.extend(_verdicts(step, im.name, dets, choice.taken, replay, limits))
+        verdicts.extend(_verdicts(step, im.name, dets, choice.taken, replay, limits, force.get(step, frozenset())))
         taken = tuple(dets[p] for p in choice.taken)
         replay.commit(taken)
         images.append(dataclasses.replace(im, detections=taken))
-    return Decoded(Manual(tuple(images), manual.source), tuple(verdicts), tuple(fallbacks))
+    return Decoded(Manual(tuple(images), manual.source), tuple(verdicts), tuple(fallbacks)), replay
 
 
 __all__ = ["DEFAULT_THRESHOLD", "Decoded", "Verdict", "decode"]

@@ -21,6 +21,7 @@ def decode_json(decoded: Decoded) -> dict[str, Any]:
             "threshold": round(v.threshold, 4), "taken": v.taken, "reason": v.reason})
     return {"schema": SCHEMA, "taken": sum(v.taken for v in decoded.verdicts), "refused": len(decoded.refused),
             "rescued": len(decoded.rescued), "fallbacks": list(decoded.fallbacks),
+            "repairs": list(decoded.repairs),
             "images": [{"image": name, "step": steps[name], "candidates": cands} for name, cands in images.items()]}
 
 
@@ -36,6 +37,8 @@ def summary(decoded: Decoded) -> str:
     """Return one line: how many candidates were taken, refused and rescued, and any greedy fallback."""
     line = (f"decoding: took {sum(v.taken for v in decoded.verdicts)} of {len(decoded.verdicts)} candidates, "
             f"refused {len(decoded.refused)} above their threshold, took {len(decoded.rescued)} below it")
+    if decoded.repairs:
+        line += f"; went back for {len(decoded.repairs)} type(s) no image kept"
     if decoded.fallbacks:
         line += f"; greedy in {len(decoded.fallbacks)} image(s) (too many candidates to search exactly)"
     return line

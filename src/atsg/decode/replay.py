@@ -26,6 +26,7 @@ class Trial:
 
     fault: str
     units: int
+    joined: frozenset[str] = frozenset()  # the types the units join (either side)
 
 
 @dataclass
@@ -44,7 +45,7 @@ class Replay:
     def of(cls, catalog: Catalog) -> Replay:
         return cls(catalog, TypeFacts.of(catalog))
 
-    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int]:
+    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str]]:
         image = self.image + 1
         start, first = len(self.units.order), self.units.seq
         seen = see(self.live, self.facts, image, dets, self.instances)
@@ -56,22 +57,26 @@ class Replay:
         for t, n in new.items():
             have, count = self.made.get(t, 0) + n, self.catalog[t].count
             if have > count:
-                return f"{have} {t} in all, but the catalog counts {count}", 0
+                return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset()
             self.made[t] = have
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
         for j in joins:
             try:
                 self.catalog.motion(j.main, j.part)
             except MissingActionError:
-                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0
-        return "", len(joins)
+                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0, frozenset()
+        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part))
 
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""
         live, units = copy.deepcopy((self.live, self.units))
         other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image)
-        fault, made = other._run(dets)
-        return Trial(fault, made)
+        return Trial(*other._run(dets))
+
+    def last_main(self) -> str | None:
+        """Return the main type of the last unit so far: where pass 2 adds a type never seen."""
+        flat = self.units.flat()
+        return flat[-1].main if flat else None
 
     def commit(self, dets: tuple[Detection, ...]) -> None:
         """Take ``dets`` as the next image's detections (a choice :meth:`trial` found consistent)."""

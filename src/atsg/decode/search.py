@@ -56,6 +56,7 @@ class _Search:
         self.groups = [self.groups[i] for i in order]
         self.options = [self.options[i] for i in order]
         # rest[i]: the most the types from i on can still add (their best options).
+        self.must: frozenset[str] = frozenset()
         self.rest = [*list(itertools.accumulate(reversed([o[0][0] for o in self.options])))[::-1], 0.0]
         self.tried = 0
 
@@ -65,7 +66,7 @@ class _Search:
     def attempt(self, taken: tuple[int, ...]) -> tuple[bool, int]:
         self.tried += 1
         trial = self.replay.trial(tuple(self.dets[p] for p in taken))
-        return not trial.fault, trial.units
+        return not trial.fault and self.must <= trial.joined, trial.units
 
     def run(self, need_new: bool, best: Choice | None) -> tuple[Choice | None, bool]:
         """Return the best consistent choice (with a new part, if ``need_new``) and whether the search ended
@@ -108,13 +109,21 @@ class _Search:
         return Choice(tuple(taken), sum(self.gain[p] for p in taken), new, False, self.tried)
 
 
-def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit: int = LIMIT) -> Choice:
+def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit: int = LIMIT,
+           must: frozenset[str] = frozenset()) -> Choice:
     """Return the choice for the image of candidates ``dets`` (margins ``gain``) after ``replay``'s images.
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
     consistent choice would, the best of those is taken instead (an image that shows new parts keeps
-    at least one, joined to what it goes on)."""
+    at least one, joined to what it goes on). With ``must``, the best choice whose units join those
+    types is taken, if there is one."""
     search = _Search(replay, dets, gain, limit)
+    if must:
+        search.must = must
+        forced, complete = search.run(False, None)
+        if forced is not None:
+            return Choice(forced.taken, forced.margin, forced.new, complete, search.tried)
+        search.must, search.limit = frozenset(), search.tried + limit
     best, complete = search.run(False, Choice((), 0.0, 0, True, 0))
     if not complete:
         greedy = search.greedy(False)

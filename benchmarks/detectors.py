@@ -27,7 +27,7 @@ from pathlib import Path
 import cv2
 
 from atsg.decode import decode
-from atsg.decode.floor import lower
+from atsg.decode.floor import kept, lower
 from atsg.detect import DetectorInput, detect_all
 from atsg.detect.onnx import create as create_onnx
 from atsg.detect.template import create as create_template
@@ -87,7 +87,12 @@ def measure(product: str, seed: int, mode: str, manual: Path, model: Path) -> Ou
     thresholds = lower(detector) if decoding else None
     t0 = time.perf_counter()
     found = detect_all(detector, images, 1)
-    ims, dets, kinds = classify(images, found, cat)
+    if thresholds is not None:  # page kinds from what the detector keeps, as atsg run does
+        ims, _, kinds = classify(images, kept(found, thresholds), cat)
+        parts = frozenset(im.page for im, k in zip(ims, kinds, strict=True) if k == PARTS)
+        ims, dets, kinds = classify(images, found, cat, auto=False, parts_pages=parts)
+    else:
+        ims, dets, kinds = classify(images, found, cat)
     the_manual = Manual(tuple(Image(im.name, d, k) for im, d, k in zip(ims, dets, kinds, strict=True)))
     if thresholds is not None:
         the_manual = decode(cat, the_manual, thresholds).manual

@@ -90,6 +90,13 @@ def test_an_image_that_shows_new_parts_keeps_its_best_one_below_the_threshold() 
     assert build(STOOL, decoded.manual).consistent  # the other three legs are count-added
 
 
+def test_an_image_where_the_detector_kept_nothing_is_left_empty() -> None:
+    # A parts list taken for a step, say: weak candidates only, which would make a unit.
+    cands = Manual((Image("parts", step(("seat", 0.12), ("leg", 0.1))), *TRUE.images))
+    decoded = decode(STOOL, cands, 0.25)
+    assert decoded.manual.images[0].detections == () and not decoded.rescued
+
+
 def test_no_part_is_rescued_when_every_count_is_used_up() -> None:
     # The last image only turns the stool over: every part is built in, so nothing there can be new.
     cands = Manual((*TRUE.images, Image("step-4", step(("seat", 0.9), ("leg", 0.2), ("screw", 0.1)))))

@@ -175,7 +175,16 @@ def run(
         warnings: list[str] = check(images) if callable(check) else []
         task = progress.add_task("images", total=len(images))
         found = detect_all(det, images, jobs, lambda _: progress.advance(task))
-    images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=frozenset(listed))
+    if decode:
+        from ..decode.floor import kept
+
+        # Page kinds from what the detector keeps (the weak candidates blur a parts list), then the
+        # candidates grouped by those kinds.
+        ims, _, kinds = classify(images, kept(found, thresholds), cat, auto=auto, parts_pages=frozenset(listed))
+        pages = frozenset(im.page for im, k in zip(ims, kinds, strict=True) if k == PARTS)
+        images, found, kinds = classify(images, found, cat, auto=False, parts_pages=pages)
+    else:
+        images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=frozenset(listed))
     the_manual = Manual(tuple(Image(im.name, dets, kind) for im, dets, kind in zip(images, found, kinds, strict=True)),
                         str(manual))
     decoded = None

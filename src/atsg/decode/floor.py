@@ -9,8 +9,10 @@ has); one with neither (labels) hands over all it has, judged against :data:`DEF
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any
 
+from ..model import Detection
 from . import DEFAULT_THRESHOLD
 
 FLOOR = 0.05  # absolute floor of a detector with one threshold (class scores, 0..1)
@@ -29,3 +31,13 @@ def lower(detector: Any, threshold: float | None = None) -> dict[str, float] | f
         detector.threshold = min(float(one), FLOOR)
         return float(one)
     return DEFAULT_THRESHOLD if threshold is None else threshold
+
+
+def kept(found: Sequence[tuple[Detection, ...]],
+         thresholds: Mapping[str, float] | float) -> list[tuple[Detection, ...]]:
+    """Return what the detector would have kept of its candidates ``found``: those at or above their
+    threshold (what tells a parts-list page from a step, which the weak candidates would blur)."""
+    def limit(label: str) -> float:
+        return thresholds.get(label, DEFAULT_THRESHOLD) if isinstance(thresholds, Mapping) else thresholds
+
+    return [tuple(d for d in dets if d.score >= limit(d.label)) for dets in found]

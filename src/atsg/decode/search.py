@@ -114,7 +114,7 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
     """Return the choice for the image of candidates ``dets`` (margins ``gain``) after ``replay``'s images.
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
-    consistent choice would, the best of those is taken instead (an image that shows new parts keeps
+    consistent choice would, and the detector kept something in the image, the best of those is taken instead (an image that shows new parts keeps
     at least one, joined to what it goes on). With ``must``, the best choice whose units join those
     types is taken, if there is one."""
     search = _Search(replay, dets, gain, limit)
@@ -129,7 +129,9 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
         greedy = search.greedy(False)
         best = greedy if best is None or greedy.margin > best.margin else best
     assert best is not None
-    if best.new == 0 and dets:
+    # An image where the detector kept nothing shows no parts (an empty image, a parts list not told
+    # apart): nothing there is forced in.
+    if best.new == 0 and any(g > 0 for g in gain):
         search.limit = search.tried + limit
         with_new, complete_new = search.run(True, None)
         if not complete_new:

@@ -27,6 +27,7 @@ class Trial:
     fault: str
     units: int
     joined: frozenset[str] = frozenset()  # the types the units join (either side)
+    new: int = 0  # the detections it would take as new parts, as far as the counts leave room (faulty or not)
 
 
 @dataclass
@@ -45,7 +46,7 @@ class Replay:
     def of(cls, catalog: Catalog) -> Replay:
         return cls(catalog, TypeFacts.of(catalog))
 
-    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str]]:
+    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str], int]:
         image = self.image + 1
         start, first = len(self.units.order), self.units.seq
         seen = see(self.live, self.facts, image, dets, self.instances)
@@ -54,18 +55,20 @@ class Replay:
         for r in seen.records:
             if r.fate is Fate.NEW:
                 new[r.label] = new.get(r.label, 0) + 1
+        # New parts that the counts leave room for: a fifth leg of four is no new part the image shows.
+        parts = sum(max(0, min(n, self.catalog[t].count - self.made.get(t, 0))) for t, n in new.items())
         for t, n in new.items():
             have, count = self.made.get(t, 0) + n, self.catalog[t].count
             if have > count:
-                return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset()
+                return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset(), parts
             self.made[t] = have
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
         for j in joins:
             try:
                 self.catalog.motion(j.main, j.part)
             except MissingActionError:
-                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0, frozenset()
-        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part))
+                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0, frozenset(), parts
+        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part)), parts
 
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""

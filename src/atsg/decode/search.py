@@ -114,7 +114,8 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
     """Return the choice for the image of candidates ``dets`` (margins ``gain``) after ``replay``'s images.
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
-    consistent choice would, and the detector kept something in the image, the best of those is taken instead (an image that shows new parts keeps
+    consistent choice would, and the detector's own choice shows a new part, the best of those is
+    taken instead (an image that shows new parts keeps
     at least one, joined to what it goes on). With ``must``, the best choice whose units join those
     types is taken, if there is one."""
     search = _Search(replay, dets, gain, limit)
@@ -129,9 +130,11 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
         greedy = search.greedy(False)
         best = greedy if best is None or greedy.margin > best.margin else best
     assert best is not None
-    # An image where the detector kept nothing shows no parts (an empty image, a parts list not told
-    # apart): nothing there is forced in.
-    if best.new == 0 and any(g > 0 for g in gain):
+    # Whether the image shows new parts is what the detector's own choice (every candidate at or above
+    # its threshold) says: an image where it kept nothing (an empty image, a parts list not told apart)
+    # or only parts already built in (a turn-over) has nothing forced in.
+    shown = tuple(d for d, g in zip(dets, gain, strict=True) if g > 0)
+    if best.new == 0 and shown and replay.trial(shown).new > 0:
         search.limit = search.tried + limit
         with_new, complete_new = search.run(True, None)
         if not complete_new:

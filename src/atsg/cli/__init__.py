@@ -27,6 +27,7 @@ from . import (
     sim_cmd,
     synth_cmd,
     tables_cmd,
+    train_cmd,
 )
 
 app = typer.Typer(
@@ -42,6 +43,7 @@ app = typer.Typer(
 COMMANDS: dict[str, Callable[..., Any]] = {
     "synth": synth_cmd.synth,
     "catalog": catalog_cmd.catalog,
+    "train": train_cmd.train,
     "run": run_cmd.run,
     "build": build_cmd.build,
     "tables": tables_cmd.tables,

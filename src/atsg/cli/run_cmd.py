@@ -73,6 +73,9 @@ def run(
     cell: Annotated[str, typer.Option(
         "--cell", help="Plan the built ATSG for this robot cell (a cell YAML, or a bundled cell: "
                        f"{', '.join(BUNDLED_CELLS)}), or 'none'.")] = "dual-arm",
+    decode: Annotated[bool, typer.Option(
+        "--decode/--no-decode", help="Choose among the detector's candidates the consistent set of highest score "
+                                     "(--no-decode: build from what the detector kept).")] = True,
     allow_outside: Annotated[bool, typer.Option(
         help="Read templates and manifest pages outside the catalog's and manifest's folders.")] = False,
 ) -> None:
@@ -94,7 +97,7 @@ def run(
 
     options = RunOptions(detector=detector, model=model, labels=labels, classes=classes, threshold=threshold,
                          dpi=dpi, gutter=gutter, parts_pages=parts_pages, jobs=jobs, min_score=min_score,
-                         render=render, cell=None if cell == "none" else cell)
+                         render=render, cell=None if cell == "none" else cell, decode=decode)
     written: list[StageRecord] = []
     with _progress(Console(stderr=True)) as progress:
         def counter(what: str, total: int | None) -> Callable[[], None]:
@@ -121,7 +124,12 @@ def run(
     atsg_files = [f for s in result.stages if s.stage == "build" for f in s.files if f != "overlays/"]
     typer.echo(f"{graph.product}: {len(result.manual.images)} images ({result.parts_lists} parts list), "
                f"{result.detections} detections, {len(graph.units)} units ({unit_origins(graph)}), {verdict}; "
-               f"wrote images/, overlays/, detections.json, {', '.join(atsg_files)} to {out}")
+               f"wrote images/, overlays/, detections.json, " + ("decode.json, " if result.decoded else "")
+               + f"{', '.join(atsg_files)} to {out}")
+    if result.decoded is not None:
+        from ..decode.records import summary as decode_summary
+
+        typer.echo(decode_summary(result.decoded))
     if reading is not None:
         typer.echo(f"catalog read from the manual: review {out / 'catalog' / 'catalog.yaml'} (what was read is "
                    f"drawn on {out / 'catalog' / 'pages'}/), then rerun with --catalog")

@@ -38,6 +38,7 @@ IMAGES = "images.json"
 DETECTIONS = "detections.json"
 RUN = "run.json"
 PLAN = "plan.json"
+DECODE = "decode.json"  # what decoding took and refused (atsg.decode.records)
 ATSG = "atsg.json"
 IMAGES_DIR = "images"
 OVERLAYS_DIR = "overlays"

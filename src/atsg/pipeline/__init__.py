@@ -42,6 +42,7 @@ from .write import (
 )
 
 if TYPE_CHECKING:  # the planner, the detectors and the ingest (numpy, OpenCV, pdfium) load where used
+    from ..decode import Decoded
     from ..detect.base import Detector
     from ..ingest.model import InstructionImage
     from ..model import Detection
@@ -64,7 +65,8 @@ class RunOptions:
     inches; ``parts_pages`` is ``auto``, ``none`` or page numbers ``1,2``; ``jobs`` detector processes;
     detections scoring below ``min_score`` are dropped before the method; ``render`` forces (True) or
     refuses (False) the drawings, else by size; ``cell`` is a cell file or a bundled cell's name, or None
-    for no plan, scheduled by ``scheduler`` within ``time_limit`` seconds.
+    for no plan, scheduled by ``scheduler`` within ``time_limit`` seconds; ``decode`` chooses among the
+    detector's candidates the consistent set of highest score (:mod:`atsg.decode`) before the method.
     """
 
     detector: str = "template"
@@ -81,6 +83,7 @@ class RunOptions:
     cell: str | None = "dual-arm"
     scheduler: str = "cpsat"
     time_limit: float = 10.0
+    decode: bool = True
 
     def record(self) -> tuple[tuple[str, rf.Scalar], ...]:
         """The options as run.json keeps them (paths as text)."""
@@ -119,7 +122,7 @@ class RunResult:
     """What a run made: the manual as detected (``manual``: images with their detections and kinds), the
     ATSG, the plan (``None`` with no cell, or when the ATSG is not consistent), the warnings about the
     inputs (the ATSG's own are in ``graph.warnings``), the stages written in order, and whether the
-    report was refreshed with the plan."""
+    report was refreshed with the plan, and what decoding did."""
 
     out: Path
     manual: Manual
@@ -128,6 +131,7 @@ class RunResult:
     warnings: tuple[str, ...]
     stages: tuple[rf.StageRecord, ...]
     report: Path | None = None
+    decoded: Decoded | None = None  # what decoding took and refused, when it ran
 
     @property
     def detections(self) -> int:
@@ -231,6 +235,11 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
     spec = DETECTORS[options.detector]
     det = detector if detector is not None else spec.create(
         DetectorInput(cat, catalog, options.model, options.labels, options.classes, options.threshold))
+    thresholds = None
+    if options.decode:
+        from ..decode.floor import lower
+
+        thresholds = lower(det, options.threshold)  # the detector now hands over its weaker candidates too
     warnings: list[str] = []
 
     def warn(text: str) -> None:
@@ -249,14 +258,29 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         warn(w)
     each = _each(hooks.counter("images", len(images)))
     found = detect(det, images, each) if detect else detect_all(det, images, options.jobs, each)
-    images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
+    if thresholds is not None:
+        from ..decode.floor import kept
+
+        # Page kinds from what the detector keeps (the weak candidates blur a parts list), then the
+        # candidates grouped by those kinds.
+        shown, _, first = classify(images, kept(found, thresholds), cat, auto=auto, parts_pages=listed)
+        pages = frozenset(im.page for im, k in zip(shown, first, strict=True) if k is ImageKind.PARTS)
+        images, found, kinds = classify(images, found, cat, auto=False, parts_pages=pages)
+    else:
+        images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
     if reading is not None:  # the print's callouts (see atsg.read.evidence)
         found = reading.with_callouts(images, found, frozenset(cat.names))
     the_manual = Manual(tuple(Image(im.name, dets, kind, 1, *(reading.step_page(im) if reading else (None, None)))
                               for im, dets, kind in zip(images, found, kinds, strict=True)), str(manual))
+    decoded = None
+    if thresholds is not None:
+        from ..decode import decode as decode_atsg
+
+        decoded = decode_atsg(cat, the_manual, thresholds)
+        the_manual = decoded.manual
 
     folder = _Folder(out, rf.RunRecord(str(manual), str(catalog), options.record()), hooks)
-    detected = detection_files(the_manual, images, manual, options.dpi)
+    detected = detection_files(the_manual, images, manual, options.dpi, decoded)
     if reading is not None:
         detected.update({f"catalog/{name}": data for name, data in reading.files.items()})
     stages = [folder.publish("detect", [detected])]
@@ -266,9 +290,9 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
     except AtsgError as exc:
         folder.stopped("build", exc)
         raise
-    overlays = corrected_overlays(graph, the_manual, images, detected)
+    overlays = corrected_overlays(graph, the_manual, images, detected, decoded)
     stages.append(folder.publish("build", chain([overlays], atsg_outputs(graph, options.render))))
-    result = RunResult(out, the_manual, graph, None, tuple(warnings), tuple(stages))
+    result = RunResult(out, the_manual, graph, None, tuple(warnings), tuple(stages), decoded=decoded)
     if the_cell is None or not graph.consistent:
         return result
     try:
@@ -278,7 +302,7 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         raise
     stages.append(folder.publish("plan", [files]))
     return RunResult(out, the_manual, graph, plan, tuple(warnings), tuple(stages),
-                     out / REPORT if REPORT in files else None)
+                     out / REPORT if REPORT in files else None, decoded)
 
 
 def read_json_text(content: object) -> object:

@@ -22,12 +22,14 @@ from ..io import atsg_json
 from ..io import run_folder as rf
 from ..io.detections import dump_detections
 from ..io.files import AtomicDir, Content, write_as_made, write_atomically
-from ..model import Atsg, Image, ImageKind, Manual
+from ..model import Atsg, Detection, Image, ImageKind, Manual
 from ..outputs import EXPORTERS, RENDERERS, should_render
 
 if TYPE_CHECKING:  # the planner, the renderers and the ingest's arrays are imported where used
+    from ..decode import Decoded
     from ..ingest import InstructionImage
     from ..plan import Plan, Problem
+    from ..render.overlay import Mark
 
 REPORT = "report.html"
 
@@ -42,10 +44,11 @@ def png(pixels: Any) -> bytes:
 
 
 def detection_files(manual: Manual, images: Sequence[InstructionImage], source: str | Path,
-                    dpi: float) -> dict[str, Content]:
+                    dpi: float, decoded: Decoded | None = None) -> dict[str, Content]:
     """Return the detection stage's files: detections.json, images.json, each image and its overlay as
-    detected (the ATSG stage redraws the overlays with its corrections)."""
-    from ..render.overlay import overlay
+    detected (the ATSG stage redraws the overlays with its corrections), and with decoding
+    ``decode.json`` (every candidate's verdict) and the refused candidates drawn on the overlays."""
+    from ..render.overlay import DETECTED, Mark, overlay
 
     rows = [(im.name, page.page, page.page_name, page.region, im.kind)
             for im, page in zip(manual.images, images, strict=True)]
@@ -56,8 +59,25 @@ def detection_files(manual: Manual, images: Sequence[InstructionImage], source: 
     for im, page in zip(manual.images, images, strict=True):
         files[rf.image_file(im.name)] = png(page.pixels)
     for im, page in zip(manual.images, images, strict=True):
-        files[rf.overlay_file(im.name)] = overlay(page.pixels, im.detections, lines=printed(im))
+        dets, marks = with_refused(decoded, im, [Mark(DETECTED)] * len(im.detections))
+        files[rf.overlay_file(im.name)] = overlay(page.pixels, dets, marks, printed(im))
+    if decoded is not None:
+        from ..decode.records import decode_json
+
+        files[rf.DECODE] = _json(decode_json(decoded))
     return files
+
+
+def with_refused(decoded: Decoded | None, im: Image, marks: list[Mark]) -> tuple[tuple[Detection, ...], list[Mark]]:
+    """The detections to draw on ``im``'s overlay and their marks: its own, and the candidates decoding
+    refused there, in their own colour with the reason."""
+    if decoded is None:
+        return im.detections, marks
+    from ..decode.records import refused_in
+    from ..render.overlay import REFUSED, Mark
+
+    refused, why = refused_in(decoded, im.name)
+    return (*im.detections, *refused), [*marks, *(Mark(REFUSED, f"refused: {w}") for w in why)]
 
 
 def printed(im: Image) -> list[str]:
@@ -66,7 +86,7 @@ def printed(im: Image) -> list[str]:
 
 
 def corrected_overlays(graph: Atsg, manual: Manual, images: Sequence[InstructionImage],
-                       plain: Mapping[str, Content]) -> dict[str, Content]:
+                       plain: Mapping[str, Content], decoded: Decoded | None = None) -> dict[str, Content]:
     """Return every overlay with what the ATSG made of each detection: a step image that the ATSG corrected
     redrawn with its marks; the others as ``plain`` has them (a parts list, which the method does not read,
     and a step whose detections were all used as they were look the same either way)."""
@@ -81,7 +101,8 @@ def corrected_overlays(graph: Atsg, manual: Manual, images: Sequence[Instruction
             step += 1
             marks, lines = marks_for(graph, step, im.detections)
             if lines or any(m != Mark(DETECTED) for m in marks):
-                out[name] = overlay(page.pixels, im.detections, marks, printed(im) + lines)
+                dets, all_marks = with_refused(decoded, im, list(marks))
+                out[name] = overlay(page.pixels, dets, all_marks, printed(im) + lines)
     return out
 
 

@@ -54,12 +54,13 @@ class ImageKind(StrEnum):
 
 class NodeOrigin(StrEnum):
     """Where a node comes from: a lone part's object node as its instance came (detected, regrouped,
-    count-added), a unit's motion node as its unit came, the joined part's hand node (``joined``), a
+    count-added, repeated), a unit's motion node as its unit came, the joined part's hand node (``joined``), a
     chain's holding hand node (``holding``), and a unit's output (``built``)."""
 
     DETECTED = "detected"
     REGROUPED = "regrouped"
     COUNT_ADDED = "count-added"
+    REPEATED = "repeated"
     JOINED = "joined"
     HOLDING = "holding"
     BUILT = "built"

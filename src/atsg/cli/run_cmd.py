@@ -75,7 +75,7 @@ def run(
                        f"{', '.join(BUNDLED_CELLS)}), or 'none'.")] = "dual-arm",
     decode: Annotated[bool, typer.Option(
         "--decode/--no-decode", help="Choose among the detector's candidates the consistent set of highest score "
-                                     "(--no-decode: build from what the detector kept).")] = True,
+                                     "(off by default: on the bundled chair it still costs the exact ATSG).")] = False,
     allow_outside: Annotated[bool, typer.Option(
         help="Read templates and manifest pages outside the catalog's and manifest's folders.")] = False,
 ) -> None:

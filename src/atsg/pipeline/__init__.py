@@ -83,7 +83,7 @@ class RunOptions:
     cell: str | None = "dual-arm"
     scheduler: str = "cpsat"
     time_limit: float = 10.0
-    decode: bool = True
+    decode: bool = False
 
     def record(self) -> tuple[tuple[str, rf.Scalar], ...]:
         """The options as run.json keeps them (paths as text)."""

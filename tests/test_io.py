@@ -181,8 +181,9 @@ def test_a_reader_sees_the_old_folder_or_the_new_one_never_a_mix(tmp_path: Path)
             (stage / "plan.json").write_text("2")
     finally:
         files._exchange = real
-    assert seen == [{"atsg.json": "1", "plan.json": "1"}]  # nothing moved in one file at a time
-    assert {p.name: p.read_text() for p in out.iterdir()} == {"atsg.json": "2", "plan.json": "2"}
+    mine = {"atsg.json", "plan.json"}  # (and the marker that makes the folder ours)
+    assert [{k: v for k, v in s.items() if k in mine} for s in seen] == [{"atsg.json": "1", "plan.json": "1"}]
+    assert {p.name: p.read_text() for p in out.iterdir() if p.name in mine} == {"atsg.json": "2", "plan.json": "2"}
 
 
 def test_staging_folders_of_dead_processes_are_cleared(tmp_path: Path) -> None:
@@ -207,12 +208,13 @@ def test_staging_folders_of_dead_processes_are_cleared(tmp_path: Path) -> None:
 def test_the_working_folder_is_written_in_place_not_swapped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "out"
     out.mkdir()
+    (out / MARKER).write_text("ours")  # a folder atsg wrote before (else it refuses to write there)
     (out / "mine.txt").write_text("user")
     monkeypatch.chdir(out)
     before = _inode(out)
     with AtomicDir(".") as stage:
         (stage / "atsg.json").write_text("{}")
-    assert _inode(out) == before and sorted(p.name for p in out.iterdir()) == ["atsg.json", "mine.txt"]
+    assert _inode(out) == before and sorted(p.name for p in out.iterdir()) == [MARKER, "atsg.json", "mine.txt"]
     files.write_file_atomically(Path("eval.json"), "{}\n")
     assert _inode(out) == before and (out / "eval.json").read_text() == "{}\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]

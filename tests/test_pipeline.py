@@ -15,6 +15,7 @@ from atsg.catalog import parse_catalog
 from atsg.cli import app
 from atsg.errors import InputError
 from atsg.io import run_folder as rf
+from atsg.io.guard import MARKER
 from atsg.method import build
 from atsg.model import ImageKind
 from atsg.pipeline import RunOptions, run_manual
@@ -75,7 +76,7 @@ def test_a_join_with_no_rule_stops_the_run_and_keeps_the_detections(tmp_path: Pa
     assert stdout == f"kept detections.json, images.json, images/, overlays/ in {out}\n"
     assert stderr == MATCHED + (f"atsg: error: {catalog}: no action rule joins 'seat' onto 'base'; add one "
                                 "under 'actions' (main: base, part: seat, or a '*' rule)\n")
-    assert sorted(p.name for p in out.iterdir()) == ["detections.json", "images", "images.json", "overlays",
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "detections.json", "images", "images.json", "overlays",
                                                      "run.json"]
     record = rf.read_run_record(out)
     assert [s.stage for s in record.stages] == ["detect"] and record.stopped == "build"
@@ -209,4 +210,5 @@ def test_each_stage_and_its_run_json_appear_in_one_swap(tmp_path: Path, monkeypa
     monkeypatch.setattr(files, "_exchange", watched)
     run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o", labels_options(cell=None))
     # The detection stage makes the folder (one rename); the ATSG stage swaps in the whole folder once.
-    assert swaps == [["atsg.json", "detections.json", "images", "images.json", "overlays", "report.md", "run.json"]]
+    assert swaps == [[MARKER, "atsg.json", "detections.json", "images", "images.json", "overlays", "report.md",
+                      "run.json"]]

@@ -30,8 +30,22 @@ def readme_commands() -> list[list[str]]:
     return commands
 
 
+# Commands that take minutes or inputs not in the repository (a real manual, a trained model, a folder of
+# manuals, a simulation): this test checks they are written, and their own tests run them
+# (tests/test_read_real.py, tests/test_train.py, tests/batch/, tests/sim/).
+ELSEWHERE = {"catalog", "train", "batch", "sim"}
+
+
+def runnable(args: list[str]) -> bool:
+    """Whether this test runs the README command ``args``: not one of :data:`ELSEWHERE`, and not a run
+    of what they would make (a real manual's catalog, a trained model)."""
+    return args[0] not in ELSEWHERE and "--model" not in args and not any("real-manuals" in a for a in args)
+
+
 def test_the_readme_has_the_commands_this_test_expects() -> None:
-    assert [c[0] for c in readme_commands()] == ["build", "tables", "synth", "run", "eval", "plan"]
+    assert [c[0] for c in readme_commands()] == ["build", "tables", "synth", "run", "eval", "catalog", "run",
+                                                 "train", "run", "plan", "batch", "batch", "sim", "sim"]
+    assert [c[0] for c in readme_commands() if runnable(c)] == ["build", "tables", "synth", "run", "eval", "plan"]
     assert "`atsg plan --validate PLAN.json`" in (ROOT / "README.md").read_text(encoding="utf-8")
 
 
@@ -46,14 +60,14 @@ def test_the_readme_commands_run_as_written(tmp_path: Path, monkeypatch: pytest.
     (tmp_path / "cells").symlink_to(ROOT / "cells")
     monkeypatch.chdir(tmp_path)
     outputs = {}
-    for args in readme_commands():
+    for args in filter(runnable, readme_commands()):
         code, out = invoke(args)
         outputs[args[0]] = out
         assert code == 0, (args, out)
     assert outputs["build"] == ("office-chair: 17 units, 71 nodes, consistent; wrote atsg.json, report.md, "
                                 "report.html, atsg.svg, atsg.png to out/office-chair\n")
     assert outputs["tables"].startswith("Table II: node configuration per image\n")
-    assert outputs["synth"] == "office-chair: 4 pages, 6 steps, 17 units; wrote 15 files to out/chair-manual\n"
+    assert outputs["synth"] == "office-chair: 4 pages, 6 steps, 17 units; wrote 48 files to out/chair-manual\n"
     plan = re.sub(r"\(\d+\.\d\d s\)", "(T s)", outputs["plan"])
     assert plan == ("office-chair on dual-arm (fixture), cpsat: makespan 104 s, lower bound 104 s (ratio 1.000, "
                     "optimal); tool changes: left 0, right 0; idle: left 39.5 s, right 24 s\n"

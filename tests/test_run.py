@@ -121,7 +121,8 @@ def planned(out: Path, product: str, makespan: str) -> str:
 def test_run_goes_from_pixels_to_the_true_atsg(ran: tuple[Path, int, str, str]) -> None:
     out, code, stdout, stderr = ran
     assert (code, stderr) == (0, "")
-    assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units, consistent; wrote images/, overlays/, "
+    assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units (10 from detections, 0 added by "
+                      "the count check), consistent; wrote images/, overlays/, "
                       f"detections.json, atsg.json, report.md to {out}\n") + planned(out, "cart", "87")
     graph = atsg_json.read(out / "atsg.json")
     assert [[u.image, u.motion, u.main, u.part] for u in graph.units] == UNITS
@@ -193,7 +194,8 @@ def test_the_run_detections_feed_the_labels_detector_and_give_the_same_atsg(ran:
                                    tmp_path / "o", "--detector", "labels", "--labels", out / "detections.json",
                                    "--no-render")
     assert (code, stderr) == (0, "")  # the image names are the run's own: no warning
-    assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units, consistent; wrote images/, overlays/, "
+    assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units (10 from detections, 0 added by "
+                      "the count check), consistent; wrote images/, overlays/, "
                       f"detections.json, atsg.json, report.md to {tmp_path / 'o'}\n") + planned(tmp_path / "o",
                                                                                                 "cart", "87")
     assert atsg_json.read(tmp_path / "o/atsg.json").units == atsg_json.read(out / "atsg.json").units
@@ -242,7 +244,8 @@ def test_bundled_office_chair_manual_from_its_pixels(tmp_path: Path) -> None:
     example = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
     assert run_cli("run", example / "manual.pdf", "--catalog", example / "catalog.yaml", "--out", tmp_path / "o",
                    "--no-render", "--cell", "none") == (
-        0, "office-chair: 7 images (1 parts list), 32 detections, 17 units, consistent; wrote images/, overlays/, "
+        0, "office-chair: 7 images (1 parts list), 32 detections, 17 units (14 from detections, 3 added by the count "
+        "check), consistent; wrote images/, overlays/, "
         f"detections.json, atsg.json, report.md to {tmp_path / 'o'}\n", "")
     assert run_cli("eval", tmp_path / "o", "--truth", example / "truth.json") == (0, CHAIR_PIXELS_EVAL, "")
 

@@ -29,7 +29,8 @@ IN_ORDER = (f"warning: {LABELS}: no label names an image of this manual; matched
 
 
 def built_line(out: Path, written: str) -> str:
-    return (f"office-chair: 7 images (1 parts list), 41 detections, 17 units, consistent; wrote images/, overlays/, "
+    return (f"office-chair: 7 images (1 parts list), 41 detections, 17 units (16 from detections, 1 added by the "
+            "count check), consistent; wrote images/, overlays/, "
             f"detections.json, {written} to {out}\n")
 
 

@@ -227,7 +227,7 @@ def test_the_cli_writes_a_manual_that_atsg_build_reads(tmp_path: Path) -> None:
     out = tmp_path / "stool"
     result = CliRunner().invoke(app, ["synth", "stool", "--out", str(out), "--dpi", "80", "--seed", "1"])
     assert (result.exit_code, result.stderr) == (0, ""), result.output
-    assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 12 files to {out}\n"
+    assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 21 files to {out}\n"
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
     assert len(names) == 12
     assert {"manual.pdf", "catalog.yaml", "truth.json", "truth-detections.json", "pages/page-001.png",

@@ -20,6 +20,7 @@ from atsg.batch import Settings, Source, check_out, read_sources, run_batch
 from atsg.batch.summary import BATCH_CSV, BATCH_JSON, INDEX_HTML
 from atsg.cli import app
 from atsg.errors import BatchError
+from atsg.io.guard import MARKER
 from tests.batch import runners
 
 FAST = Settings(timeout=20.0)
@@ -103,7 +104,8 @@ def test_each_manual_ends_with_its_own_status_and_the_batch_goes_on(tmp_path: Pa
     assert why["segv-1"] == "the worker was killed by SIGKILL"
     assert why["slow-1"] == "stopped after 3 s"
     # Finished runs are in place; the crashed and stopped ones left nothing, not even a staging folder.
-    assert sorted(p.name for p in out.iterdir()) == [".lock", BATCH_CSV, BATCH_JSON, "good-1", INDEX_HTML, "odd-1"]
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, ".lock", BATCH_CSV, BATCH_JSON, "good-1", INDEX_HTML,
+                                                      "odd-1"]
     assert sorted(p.name for p in (out / "good-1").iterdir()) == ["atsg.json", "detections.json"]
 
 

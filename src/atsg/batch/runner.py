@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import BatchError
+from ..io import guard
 from . import summary
 from .engines import ENGINES
 from .engines.base import Task
@@ -62,7 +63,10 @@ def run_batch(sources: tuple[Source, ...], out: Path, settings: Settings, *, eng
     """
     if engine not in ENGINES:
         raise BatchError(f"--engine: unknown engine {engine!r}; choose from {', '.join(ENGINES)}")
+    guard.claim_folder(out)  # an --out of somebody else's files is refused, as for every writer
     out.mkdir(parents=True, exist_ok=True)
+    if not (out / guard.MARKER).exists():
+        (out / guard.MARKER).write_text(guard.MARKER_TEXT, encoding="utf-8")
     with _locked(out):
         return _run(sources, out, settings, engine, jobs, address, fan_out, force, runner, progress)
 

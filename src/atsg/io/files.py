@@ -280,9 +280,9 @@ class AtomicDir:
         self.stage: Path | None = None
 
     def __enter__(self) -> Path:
+        guard.claim_folder(self.target)  # refuses a --out that is not ours to write (a dangling link too)
         # Absolute, and the folder a link names rather than the link: "." has a name to stage beside.
         self.target = self.target.resolve() if self.target.is_symlink() else Path(os.path.abspath(self.target))
-        guard.claim_folder(self.target)  # refuses a --out that is not ours to write
         parent = self.target.parent
         parent.mkdir(parents=True, exist_ok=True)
         clean_stale(parent, self.target.name)

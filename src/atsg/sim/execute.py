@@ -225,7 +225,7 @@ class Runner:
         a = self.arms[arm]
         start = a.q
         waited, retries, fails, t_plan, resolution = 0.0, 0, 0, 0.0, RESOLUTION
-        for _ in range(WAITS * 3):
+        for _ in range(WAITS * 6):
             window = 0.0
             while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
                 planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)],
@@ -261,11 +261,14 @@ class Runner:
                                          "waited": round(waited, 3)})
                     return self._append(arm, t0, samples)
                 retries += 1
-                if self._parking or self._static(arm, hit):  # between the planner's checks: check finer
+                still = all(o.times[-1] <= t0 + 1e-9 for o in self.arms.values() if o.name != arm)
+                if self._parking or still or self._static(arm, hit):  # missed between checks: check finer
                     resolution /= 2
-                    if resolution < RESOLUTION / 8:
-                        self._static_conflict(arm, what, t0, hit)
-                    continue
+                    if resolution >= RESOLUTION / 8:
+                        continue
+                    self._static_conflict(arm, what, t0, hit)
+                    resolution = RESOLUTION
+                    break  # the other arm it keeps meeting stands still: wait for its next motion
                 if window > 0:
                     break  # re-planned round the other arm and still crossing it: wait
                 window = samples[-1][0]  # re-plan against the other arm's poses over the motion's time

@@ -22,6 +22,7 @@ from .robot import ArmModel, Array, fk, ik, rigid_inverse
 
 Valid = Callable[[Array], bool]
 SEED = 1
+CHECKS_PER_SECOND = 2000  # about what one core checks here; turns a planner's time limit into a budget
 _seeded = False
 
 
@@ -36,7 +37,8 @@ def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Ar
     """Return OMPL RRT-Connect's simplified path from ``start`` to ``goal`` (joint vectors), or None.
 
     The space is the box of joint values within ``lower``..``upper``; edges are checked every
-    ``resolution`` radians (of the largest joint's move).
+    ``resolution`` radians (of the largest joint's move). The search stops after ``time_limit`` seconds'
+    worth of validity checks (a deterministic budget); OMPL's simplifier then shortens it as far as it goes.
     """
     from ompl import base as ob
     from ompl import geometric as og
@@ -55,7 +57,13 @@ def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Ar
         bounds.setHigh(i, float(upper[i]))
     space.setBounds(bounds)
     ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda s: valid(np.array([s[i] for i in range(n)])))
+    checks = [0]
+
+    def check(state: object) -> bool:
+        checks[0] += 1
+        return valid(np.array([state[i] for i in range(n)]))  # type: ignore[index]
+
+    ss.setStateValidityChecker(check)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(resolution / max(space.getMaximumExtent(), 1e-9))
     a, b = space.allocState(), space.allocState()
@@ -64,11 +72,15 @@ def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Ar
     ss.setStartAndGoalStates(a, b)
     ss.setPlanner(og.RRTConnect(si))
     t0 = time.perf_counter()
-    solved = ss.solve(time_limit)
+    # A budget of validity checks, not of seconds: the same problem gets the same path however loaded
+    # the machine is (``time_limit`` is converted at CHECKS_PER_SECOND).
+    budget = int(time_limit * CHECKS_PER_SECOND)
+    solved = ss.solve(ob.PlannerTerminationCondition(lambda: checks[0] > budget))
     if not solved or not ss.haveExactSolutionPath():
         return None
-    ss.simplifySolution(min(0.2, time_limit))
-    states = ss.getSolutionPath().getStates()
+    path = ss.getSolutionPath()
+    og.PathSimplifier(si).simplifyMax(path)  # until it improves no more: no clock in it either
+    states = path.getStates()
     path = tuple(np.array([s[i] for i in range(n)]) for s in states)
     return Planned(path, time.perf_counter() - t0)
 

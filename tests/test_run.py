@@ -269,7 +269,7 @@ CHAIR_PIXELS_EVAL = "\n".join([
     "ATSG: 17 units vs 17 true: exact match",
     "corrections needed: 3 added, 2 removed",
     "  removed: screw (image 5): the catalog counts 8 screw, the units held 10: ",
-    "removed the weakest, latest one (image 5, detection 2, score 0.7004)",
+    "removed the weakest, latest one (image 5, detection 2, score 0.6958)",
     "  removed: screw (image 6): the catalog counts 8 screw, the units held 10: ",
     "removed the weakest, latest one (image 6, detection 3, score 0.7051)",
     "  added: caster (image 4): the catalog counts 5 caster, the units held 2: added ",

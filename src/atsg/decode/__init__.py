@@ -154,6 +154,7 @@ def _decode(catalog: Catalog, manual: Manual, per_type: Mapping[str, float], def
             continue
         step += 1
         dets = im.detections
+        replay.repeat = im.repeat  # a "2x" step makes its new parts twice: the counts must leave room for both
         gain = margins(dets, per_type, default)
         choice = choose(replay, dets, gain, limit, force.get(step, frozenset()))
         if not choice.exact:

@@ -41,6 +41,7 @@ class Replay:
     instances: list[Instance] = field(default_factory=list)
     made: dict[str, int] = field(default_factory=dict)  # type -> part instances made so far
     image: int = 0
+    repeat: int = 1  # the next image's "Nx": its new parts are made N times (spec, "Repeated steps")
 
     @classmethod
     def of(cls, catalog: Catalog) -> Replay:
@@ -58,7 +59,7 @@ class Replay:
         # New parts that the counts leave room for: a fifth leg of four is no new part the image shows.
         parts = sum(max(0, min(n, self.catalog[t].count - self.made.get(t, 0))) for t, n in new.items())
         for t, n in new.items():
-            have, count = self.made.get(t, 0) + n, self.catalog[t].count
+            have, count = self.made.get(t, 0) + n * self.repeat, self.catalog[t].count
             if have > count:
                 return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset(), parts
             self.made[t] = have
@@ -73,7 +74,8 @@ class Replay:
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""
         live, units = copy.deepcopy((self.live, self.units))
-        other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image)
+        other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image,
+                       self.repeat)
         return Trial(*other._run(dets))
 
     def last_main(self) -> str | None:

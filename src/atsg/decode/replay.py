@@ -2,8 +2,10 @@
 
 A trial runs the method's own steps (:func:`atsg.method.presence.see`, :func:`atsg.method.expand.expand`)
 on a copy of the state, so that what decoding calls consistent is what the method will build, and
-says why a choice is not: a join that no action rule knows, or more parts of a type than the catalog
-counts (the part instances pass 1 makes are the physical parts, so no more can be reachable).
+says why a choice is not: a join that no action rule knows, or more parts of a type in one image than
+the catalog counts (no image can show more). An excess over the whole manual is left to pass 2, which
+removes the weakest of all: refusing it image by image refused the true part that came after a false
+one (the generated bookshelves' nails).
 """
 
 from __future__ import annotations
@@ -57,11 +59,14 @@ class Replay:
                 new[r.label] = new.get(r.label, 0) + 1
         # New parts that the counts leave room for: a fifth leg of four is no new part the image shows.
         parts = sum(max(0, min(n, self.catalog[t].count - self.made.get(t, 0))) for t, n in new.items())
+        shown: dict[str, int] = {}
+        for d in dets:
+            shown[d.label] = shown.get(d.label, 0) + 1
+        for t, n in shown.items():
+            if n > self.catalog[t].count:
+                return f"{n} {t} in one image, but the catalog counts {self.catalog[t].count}", 0, frozenset(), parts
         for t, n in new.items():
-            have, count = self.made.get(t, 0) + n, self.catalog[t].count
-            if have > count:
-                return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset(), parts
-            self.made[t] = have
+            self.made[t] = self.made.get(t, 0) + n
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
         for j in joins:
             try:

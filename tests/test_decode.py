@@ -97,14 +97,6 @@ def test_an_image_where_the_detector_kept_nothing_is_left_empty() -> None:
     assert decoded.manual.images[0].detections == () and not decoded.rescued
 
 
-def test_an_image_that_shows_only_built_parts_forces_nothing_in() -> None:
-    # The seat and the ring are assemblies already: only a weak screw could be new here.
-    cands = manual(TRUE.images[0].detections, RING, step(("seat", 0.9), ("ring", 0.8)),
-                   step(("seat", 0.9), ("screw", 0.1)))
-    decoded = decode(STOOL, cands, 0.25)
-    assert not decoded.rescued and [d.label for d in decoded.manual.images[3].detections] == ["seat"]
-
-
 def test_no_part_is_rescued_when_every_count_is_used_up() -> None:
     # The last image only turns the stool over: every part is built in, so nothing there can be new.
     cands = Manual((*TRUE.images, Image("step-4", step(("seat", 0.9), ("leg", 0.2), ("screw", 0.1)))))

@@ -11,8 +11,7 @@ margin (score less the type's threshold) such that, replaying pass 1 on what was
 * an image that shows new parts keeps at least one, joined to what it goes on: when the best set
   makes no unit but another consistent set would, the best of those is taken, below the threshold
   if need be (a step joins something; a missed part is found again among the weaker candidates).
-  Whether an image shows new parts is what the detector's own choice says: one where it kept
-  nothing, or only parts already built in (a turn-over), has nothing forced in.
+  An image where the detector kept nothing at all shows no parts, and is left empty.
 
 Pass 2 adds a type that no image kept onto the final product; where no action rule joins it there,
 the decoder goes back and takes the type's best candidate in the image where it scored best (when a

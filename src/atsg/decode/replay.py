@@ -30,6 +30,7 @@ class Trial:
     units: int
     joined: frozenset[str] = frozenset()  # the types the units join (either side)
     new: int = 0  # the detections it would take as new parts, as far as the counts leave room (faulty or not)
+    excess: bool = False  # whether some type would then have more parts in all than the catalog counts
 
 
 @dataclass
@@ -48,7 +49,7 @@ class Replay:
     def of(cls, catalog: Catalog) -> Replay:
         return cls(catalog, TypeFacts.of(catalog))
 
-    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str], int]:
+    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str], int, bool]:
         image = self.image + 1
         start, first = len(self.units.order), self.units.seq
         seen = see(self.live, self.facts, image, dets, self.instances)
@@ -64,16 +65,20 @@ class Replay:
             shown[d.label] = shown.get(d.label, 0) + 1
         for t, n in shown.items():
             if n > self.catalog[t].count:
-                return f"{n} {t} in one image, but the catalog counts {self.catalog[t].count}", 0, frozenset(), parts
+                fault = f"{n} {t} in one image, but the catalog counts {self.catalog[t].count}"
+                return fault, 0, frozenset(), parts, False
+        excess = False
         for t, n in new.items():
             self.made[t] = self.made.get(t, 0) + n
+            excess = excess or self.made[t] > self.catalog[t].count
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
         for j in joins:
             try:
                 self.catalog.motion(j.main, j.part)
             except MissingActionError:
-                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0, frozenset(), parts
-        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part)), parts
+                fault = f"it would join {j.part} onto {j.main}, which no action rule knows"
+                return fault, 0, frozenset(), parts, excess
+        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part)), parts, excess
 
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""

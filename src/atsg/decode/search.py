@@ -57,6 +57,7 @@ class _Search:
         self.options = [self.options[i] for i in order]
         # rest[i]: the most the types from i on can still add (their best options).
         self.must: frozenset[str] = frozenset()
+        self.rescuing = False
         self.rest = [*list(itertools.accumulate(reversed([o[0][0] for o in self.options])))[::-1], 0.0]
         self.tried = 0
 
@@ -66,12 +67,14 @@ class _Search:
     def attempt(self, taken: tuple[int, ...]) -> tuple[bool, int]:
         self.tried += 1
         trial = self.replay.trial(tuple(self.dets[p] for p in taken))
-        return not trial.fault and self.must <= trial.joined, trial.units
+        # A part taken below the threshold to keep a step must be one the counts leave room for.
+        return not trial.fault and self.must <= trial.joined and not (self.rescuing and trial.excess), trial.units
 
     def run(self, need_new: bool, best: Choice | None) -> tuple[Choice | None, bool]:
         """Return the best consistent choice (with a new part, if ``need_new``) and whether the search ended
         within the limit."""
         found = best
+        self.rescuing = need_new
         counts = [0] * len(self.groups)
 
         def visit(i: int, margin: float) -> bool:
@@ -97,6 +100,7 @@ class _Search:
         return found, complete
 
     def greedy(self, need_new: bool) -> Choice:
+        self.rescuing = need_new
         taken: list[int] = []
         new = 0
         for p in sorted(range(len(self.dets)), key=lambda p: -self.gain[p]):
@@ -114,7 +118,7 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
     """Return the choice for the image of candidates ``dets`` (margins ``gain``) after ``replay``'s images.
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
-    consistent choice would, and the detector's own choice shows a new part, the best of those is
+    consistent choice would, and the detector kept something in the image, the best of those is
     taken instead (an image that shows new parts keeps
     at least one, joined to what it goes on). With ``must``, the best choice whose units join those
     types is taken, if there is one."""
@@ -130,11 +134,10 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
         greedy = search.greedy(False)
         best = greedy if best is None or greedy.margin > best.margin else best
     assert best is not None
-    # Whether the image shows new parts is what the detector's own choice (every candidate at or above
-    # its threshold) says: an image where it kept nothing (an empty image, a parts list not told apart)
-    # or only parts already built in (a turn-over) has nothing forced in.
-    shown = tuple(d for d, g in zip(dets, gain, strict=True) if g > 0)
-    if best.new == 0 and shown and replay.trial(shown).new > 0:
+    # An image where the detector kept nothing shows no parts (an empty image, a parts list not told
+    # apart): nothing there is forced in. (Asking more, that its kept set hold a new part, lost the
+    # generated chair's last step, where the seat assembly goes onto the base: two assemblies, no new part.)
+    if best.new == 0 and any(g > 0 for g in gain):
         search.limit = search.tried + limit
         with_new, complete_new = search.run(True, None)
         if not complete_new:

@@ -61,7 +61,7 @@ def test_a_part_past_the_catalog_count_is_refused() -> None:
     decoded = decode(STOOL, cands, 0.25)
     refused = decoded.refused
     assert [(v.step, v.label, v.score) for v in refused] == [(1, "leg", 0.5)]
-    assert "5 leg in one image, but the catalog counts 4" in refused[0].reason
+    assert "5 leg in all, but the catalog counts 4" in refused[0].reason
     assert decoded.manual == TRUE
 
 
@@ -138,16 +138,15 @@ def pass1_facts(catalog: Catalog, manual: Manual) -> tuple[dict[str, int], list[
 
 @settings(max_examples=60, deadline=None)
 @given(st.data())
-def test_decoded_manuals_join_only_known_pairs_and_no_image_exceeds_the_counts(data: st.DataObject) -> None:
+def test_decoded_manuals_join_only_known_pairs_and_never_exceed_the_counts(data: st.DataObject) -> None:
     catalog = data.draw(catalogs(star=False))
     cands = data.draw(manuals(catalog, max_images=5, max_detections=7))
     assume(cands.steps)
     decoded = decode(catalog, cands, 0.5)
     for before, after in zip(cands.images, decoded.manual.images, strict=True):
         assert set(after.detections) <= set(before.detections)
-    _, joins = pass1_facts(catalog, decoded.manual)
-    for im in decoded.manual.steps:
-        assert all(sum(d.label == t for d in im.detections) <= catalog[t].count for t in catalog.names)
+    made, joins = pass1_facts(catalog, decoded.manual)
+    assert all(made[t] <= catalog[t].count for t in made)
     for main, part in joins:
         catalog.motion(main, part)  # every join the method makes is one the catalog knows
     assert len(decoded.verdicts) == sum(len(im.detections) for im in cands.steps)

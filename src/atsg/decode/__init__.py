@@ -5,9 +5,7 @@ Image by image, in order, the decoder takes the set of the image's candidates wi
 margin (score less the type's threshold) such that, replaying pass 1 on what was taken so far,
 
 * every join it makes is one the catalog's action rules know,
-* no image shows more parts of a type than the catalog counts (an excess over the whole manual is
-  left to pass 2, which removes the weakest of all, where image by image the true part that comes
-  after a false one would be refused), and
+* no type gets more part instances than the catalog counts (more cannot be reached), and
 * an image that shows new parts keeps at least one, joined to what it goes on: when the best set
   makes no unit but another consistent set would, the best of those is taken, below the threshold
   if need be (a step joins something; a missed part is found again among the weaker candidates).

@@ -2,10 +2,8 @@
 
 A trial runs the method's own steps (:func:`atsg.method.presence.see`, :func:`atsg.method.expand.expand`)
 on a copy of the state, so that what decoding calls consistent is what the method will build, and
-says why a choice is not: a join that no action rule knows, or more parts of a type in one image than
-the catalog counts (no image can show more). An excess over the whole manual is left to pass 2, which
-removes the weakest of all: refusing it image by image refused the true part that came after a false
-one (the generated bookshelves' nails).
+says why a choice is not: a join that no action rule knows, or more parts of a type than the catalog
+counts (the part instances pass 1 makes are the physical parts, so no more can be reachable).
 """
 
 from __future__ import annotations
@@ -29,8 +27,6 @@ class Trial:
     fault: str
     units: int
     joined: frozenset[str] = frozenset()  # the types the units join (either side)
-    new: int = 0  # the detections it would take as new parts, as far as the counts leave room (faulty or not)
-    excess: bool = False  # whether some type would then have more parts in all than the catalog counts
 
 
 @dataclass
@@ -49,7 +45,7 @@ class Replay:
     def of(cls, catalog: Catalog) -> Replay:
         return cls(catalog, TypeFacts.of(catalog))
 
-    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str], int, bool]:
+    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str]]:
         image = self.image + 1
         start, first = len(self.units.order), self.units.seq
         seen = see(self.live, self.facts, image, dets, self.instances)
@@ -58,27 +54,18 @@ class Replay:
         for r in seen.records:
             if r.fate is Fate.NEW:
                 new[r.label] = new.get(r.label, 0) + 1
-        # New parts that the counts leave room for: a fifth leg of four is no new part the image shows.
-        parts = sum(max(0, min(n, self.catalog[t].count - self.made.get(t, 0))) for t, n in new.items())
-        shown: dict[str, int] = {}
-        for d in dets:
-            shown[d.label] = shown.get(d.label, 0) + 1
-        for t, n in shown.items():
-            if n > self.catalog[t].count:
-                fault = f"{n} {t} in one image, but the catalog counts {self.catalog[t].count}"
-                return fault, 0, frozenset(), parts, False
-        excess = False
         for t, n in new.items():
-            self.made[t] = self.made.get(t, 0) + n
-            excess = excess or self.made[t] > self.catalog[t].count
+            have, count = self.made.get(t, 0) + n, self.catalog[t].count
+            if have > count:
+                return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset()
+            self.made[t] = have
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
         for j in joins:
             try:
                 self.catalog.motion(j.main, j.part)
             except MissingActionError:
-                fault = f"it would join {j.part} onto {j.main}, which no action rule knows"
-                return fault, 0, frozenset(), parts, excess
-        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part)), parts, excess
+                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0, frozenset()
+        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part))
 
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""

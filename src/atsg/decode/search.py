@@ -57,7 +57,6 @@ class _Search:
         self.options = [self.options[i] for i in order]
         # rest[i]: the most the types from i on can still add (their best options).
         self.must: frozenset[str] = frozenset()
-        self.rescuing = False
         self.rest = [*list(itertools.accumulate(reversed([o[0][0] for o in self.options])))[::-1], 0.0]
         self.tried = 0
 
@@ -67,14 +66,12 @@ class _Search:
     def attempt(self, taken: tuple[int, ...]) -> tuple[bool, int]:
         self.tried += 1
         trial = self.replay.trial(tuple(self.dets[p] for p in taken))
-        # A part taken below the threshold to keep a step must be one the counts leave room for.
-        return not trial.fault and self.must <= trial.joined and not (self.rescuing and trial.excess), trial.units
+        return not trial.fault and self.must <= trial.joined, trial.units
 
     def run(self, need_new: bool, best: Choice | None) -> tuple[Choice | None, bool]:
         """Return the best consistent choice (with a new part, if ``need_new``) and whether the search ended
         within the limit."""
         found = best
-        self.rescuing = need_new
         counts = [0] * len(self.groups)
 
         def visit(i: int, margin: float) -> bool:
@@ -100,7 +97,6 @@ class _Search:
         return found, complete
 
     def greedy(self, need_new: bool) -> Choice:
-        self.rescuing = need_new
         taken: list[int] = []
         new = 0
         for p in sorted(range(len(self.dets)), key=lambda p: -self.gain[p]):
@@ -119,8 +115,7 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
     consistent choice would, and the detector kept something in the image, the best of those is
-    taken instead (an image that shows new parts keeps
-    at least one, joined to what it goes on). With ``must``, the best choice whose units join those
+    taken instead (an image that shows new parts keeps at least one, joined to what it goes on). With ``must``, the best choice whose units join those
     types is taken, if there is one."""
     search = _Search(replay, dets, gain, limit)
     if must:
@@ -135,8 +130,7 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
         best = greedy if best is None or greedy.margin > best.margin else best
     assert best is not None
     # An image where the detector kept nothing shows no parts (an empty image, a parts list not told
-    # apart): nothing there is forced in. (Asking more, that its kept set hold a new part, lost the
-    # generated chair's last step, where the seat assembly goes onto the base: two assemblies, no new part.)
+    # apart): nothing there is forced in.
     if best.new == 0 and any(g > 0 for g in gain):
         search.limit = search.tried + limit
         with_new, complete_new = search.run(True, None)

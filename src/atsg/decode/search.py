@@ -115,8 +115,8 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
     consistent choice would, and the detector kept something in the image, the best of those is
-    taken instead (an image that shows new parts keeps at least one, joined to what it goes on). With ``must``, the best choice whose units join those
-    types is taken, if there is one."""
+    taken instead (an image that shows new parts keeps at least one, joined to what it goes on).
+    With ``must``, the best choice whose units join those types is taken, if there is one."""
     search = _Search(replay, dets, gain, limit)
     if must:
         search.must = must

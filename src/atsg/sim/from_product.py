@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..io.guard import file_name
 from ..synth.geometry import Mesh, merge, pose
 from ..synth.product import Item, Product
 from ..synth.scene import places
@@ -115,7 +116,7 @@ def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, s
             mesh = merge([m for m, _ in BUILDERS[prim.kind](**dict(prim.params))]).transformed(pose(prim.at, prim.rot))
             for c, piece in enumerate(components(mesh)):
                 verts = np.unique(np.round(piece * MM, 6), axis=0)
-                path = f"meshes/{name}-{k}-{c}.obj"
+                path = f"meshes/{file_name(name, f'-{k}-{c}.obj')}"  # a part's name is no path (io.guard)
                 files[path] = "".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in verts)
                 points = tuple((float(x), float(y), float(z)) for x, y, z in verts)
                 shapes.append(Shape("mesh", (), vertices=points, source=path))

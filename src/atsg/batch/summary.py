@@ -15,6 +15,7 @@ from typing import Any
 
 from ..errors import AtsgError, FileFormatError
 from ..io.files import read_json, write_atomically
+from ..io.inputs import release
 from .job import STATUSES, Outcome
 
 SCHEMA = "atsg-batch/1"
@@ -78,6 +79,7 @@ def read_outcomes(out: Path) -> list[Outcome]:
     if not path.exists():
         return []
     data = read_json(path)
+    release(path)  # the batch's own record, rewritten as manuals end: not an input the guard protects
     if not isinstance(data, dict) or data.get("schema") != SCHEMA or not isinstance(data.get("manuals"), list):
         raise FileFormatError(f"not a batch summary of schema {SCHEMA} (delete it, or use --force elsewhere)", path)
     keys = {f.name for f in fields(Outcome)}

@@ -51,6 +51,12 @@ def forget() -> None:
     _outside.set(False)
 
 
+def release(path: str | Path) -> None:
+    """Forget that ``path`` was read: it is the command's own record, read in order to be written anew
+    (a batch's ``batch.json``), which the writers' guard must then let it replace."""
+    _read.discard(Path(path).resolve())
+
+
 def inputs_read() -> frozenset[Path]:
     """Return the resolved paths of every file read since :func:`forget`."""
     return frozenset(_read)

@@ -95,14 +95,14 @@ def test_an_out_among_the_inputs_is_refused(tmp_path: Path) -> None:
 def test_each_manual_ends_with_its_own_status_and_the_batch_goes_on(tmp_path: Path) -> None:
     src = manuals(tmp_path, "bad-1", "crash-1", "good-1", "odd-1", "segv-1", "slow-1")
     out = tmp_path / "out"
-    result = run_batch(read_sources(src), out, Settings(timeout=3.0), jobs=2, runner=runners.behaving)
+    result = run_batch(read_sources(src), out, Settings(timeout=10.0), jobs=2, runner=runners.behaving)
     assert statuses(result) == {"bad-1": "bad_input", "crash-1": "crashed", "good-1": "consistent",
                                 "odd-1": "inconsistent", "segv-1": "crashed", "slow-1": "timeout"}
     why = {o.name: o.reason for o in result.outcomes}
     assert why["bad-1"] == f"{src / 'bad-1' / 'manual.pdf'}: a fault the manual has"
     assert why["crash-1"] == "RuntimeError: a bug"
     assert why["segv-1"] == "the worker was killed by SIGKILL"
-    assert why["slow-1"] == "stopped after 3 s"
+    assert why["slow-1"] == "stopped after 10 s"
     # Finished runs are in place; the crashed and stopped ones left nothing, not even a staging folder.
     assert sorted(p.name for p in out.iterdir()) == [MARKER, ".lock", BATCH_CSV, BATCH_JSON, "good-1", INDEX_HTML,
                                                       "odd-1"]

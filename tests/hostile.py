@@ -13,6 +13,8 @@ import os
 import resource
 import subprocess
 import sys
+import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -39,6 +41,7 @@ class Result:
     code: int
     out: str
     err: str
+    max_rss_kb: int = 0  # the child's own peak resident size (wait4), kB on Linux
 
     @property
     def lines(self) -> list[str]:
@@ -54,10 +57,33 @@ def _limit() -> None:  # in the child, before exec
 def atsg(*args: str | Path, cwd: Path | None = None, preexec: Any = _limit) -> Result:
     """Run ``atsg ARGS`` in a child process, under MEMORY and TIMEOUT_S."""
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-    proc = subprocess.run([sys.executable, "-c", "from atsg.cli import main; main()", *map(str, args)],
-                          capture_output=True, text=True, timeout=TIMEOUT_S, preexec_fn=preexec, cwd=cwd,
-                          env=env, check=False, errors="replace")
-    return Result(proc.returncode, proc.stdout, proc.stderr)
+    # Popen and wait4, not run: the child's own rusage (RUSAGE_CHILDREN would hold every child the test
+    # session ever waited for, a training run's or a Ray worker's among them).
+    proc = subprocess.Popen([sys.executable, "-c", "from atsg.cli import main; main()", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=preexec, cwd=cwd, env=env)
+    got: dict[str, bytes] = {}
+    readers = [threading.Thread(target=lambda k=k, f=f: got.__setitem__(k, f.read()))
+               for k, f in (("out", proc.stdout), ("err", proc.stderr))]
+    for t in readers:
+        t.start()
+    deadline = time.monotonic() + TIMEOUT_S
+    while True:  # os.wait4 reaps the child itself, so that its own rusage is known
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            break
+        if time.monotonic() > deadline:
+            proc.kill()
+            os.wait4(proc.pid, 0)
+            raise subprocess.TimeoutExpired(proc.args, TIMEOUT_S)
+        time.sleep(0.02)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    for t in readers:
+        t.join()
+    for f in (proc.stdout, proc.stderr):
+        if f is not None:
+            f.close()
+    text = {k: v.decode("utf-8", "replace") for k, v in got.items()}
+    return Result(proc.returncode, text["out"], text["err"], usage.ru_maxrss)
 
 
 def refused(r: Result, *words: str) -> bool:

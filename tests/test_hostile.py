@@ -406,7 +406,7 @@ def _check(w: Path, out_names: tuple[str, ...], r: Result, words: tuple[str, ...
         assert refused(r, *words), (r.code, r.lines)
     assert "Traceback" not in r.err
     # the largest resident size of any child so far (kB on Linux): every case stays under 1 GB
-    assert resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss < 2**20, "a child used over 1 GB"
+    assert r.max_rss_kb < 2**20, "the child used over 1 GB"
     new = {p for p in snapshot(w) - before if p.split(os.sep)[0] not in out_names}
     assert not new, f"written outside --out: {sorted(new)[:5]}"
 

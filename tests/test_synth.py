@@ -229,7 +229,7 @@ def test_the_cli_writes_a_manual_that_atsg_build_reads(tmp_path: Path) -> None:
     assert (result.exit_code, result.stderr) == (0, ""), result.output
     assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 21 files to {out}\n"
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
-    assert len(names) == 12
+    assert len(names) == 22  # the 21 files it names and the .atsg marker of a folder atsg wrote
     assert {"manual.pdf", "catalog.yaml", "truth.json", "truth-detections.json", "pages/page-001.png",
             "pages/page-003.png", "templates/leg.png", "templates/screw.png"} <= names
     catalog = atsg.load_catalog(out / "catalog.yaml")

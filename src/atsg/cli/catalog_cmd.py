@@ -221,7 +221,10 @@ def apply_file(manual: Path, out: Path, edits_path: Path, dpi: float) -> None:
     from ..pipeline import png
     from ..read.edits import apply_edits
 
+    from ..io.inputs import release
+
     current = read_yaml(out / "catalog.yaml")
+    release(out / "catalog.yaml")  # read to be rewritten with the edits: not an input the guard protects
     edits = read_yaml(edits_path)
     pages = open_manual(manual, dpi)
     try:

@@ -1,5 +1,5 @@
 # A dual-arm robot cell (atsg plan --cell): two arms, each with its own gripper and wrench (and the
-# screwdriver, driver, mallet and hammer the bundled and generated products need) on a tool changer.
+# screwdriver, driver, hex key, mallet and hammer the bundled and generated products need) on a tool changer.
 # Times are in seconds.
 # An arm may carry any tool it lists, one at a time.
 cell: dual-arm
@@ -7,8 +7,8 @@ holding: fixture        # fixture: the main assembly sits in a fixture, any free
                         # arm: a second arm holds it (with the holding hand's tool) while a part is joined
 tool_change: 5.0        # unmount one tool and mount another at the tool changer
 arms:
-  - {name: left,  tools: [gripper, wrench, screwdriver, driver, mallet, hammer], start_tool: gripper}
-  - {name: right, tools: [gripper, wrench, screwdriver, driver, mallet, hammer], start_tool: wrench}
+  - {name: left,  tools: [gripper, wrench, screwdriver, driver, hex_key, mallet, hammer], start_tool: gripper}
+  - {name: right, tools: [gripper, wrench, screwdriver, driver, hex_key, mallet, hammer], start_tool: wrench}
 durations:
   pick: 1.5             # approach and grasp the part (or the sub-assembly)
   move: 2.0             # carry it to the main assembly
@@ -28,6 +28,6 @@ scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres 
     left:  {base: [0.0, 0.0, 0.0], yaw: 0, home: [0, -90, 90, -90, -90, 0]}
     right: {base: [0.5, 0.0, 0.0], yaw: 180, home: [0, -90, 90, -90, -90, 0]}
   tool_changer: {left: [-0.05, -0.25, 0.12], right: [0.55, 0.25, 0.12]}
-  tools: {gripper: 0.10, wrench: 0.11, screwdriver: 0.12, driver: 0.12, mallet: 0.11, hammer: 0.11}
+  tools: {gripper: 0.10, wrench: 0.11, screwdriver: 0.12, driver: 0.12, hex_key: 0.10, mallet: 0.11, hammer: 0.11}
   stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]   # x, y, pedestal height; the product's root first
   trays: {regions: [[[0.15, 0.165], [0.35, 0.28]], [[0.15, -0.28], [0.35, -0.175]]], height: 0.03, gap: 0.025}

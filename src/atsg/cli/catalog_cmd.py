@@ -217,11 +217,10 @@ def apply_file(manual: Path, out: Path, edits_path: Path, dpi: float) -> None:
     from ..errors import AtsgError
     from ..ingest import open_manual
     from ..io.files import AtomicDir, read_yaml, write_files
+    from ..io.inputs import release
     from ..io.proposal import catalog_yaml
     from ..pipeline import png
     from ..read.edits import apply_edits
-
-    from ..io.inputs import release
 
     current = read_yaml(out / "catalog.yaml")
     release(out / "catalog.yaml")  # read to be rewritten with the edits: not an input the guard protects

@@ -41,7 +41,7 @@ class Result:
     code: int
     out: str
     err: str
-    max_rss_kb: int = 0  # the child's own peak resident size (wait4), kB on Linux
+    max_rss_kb: int = 0  # the child's own peak resident size (VmHWM), kB
 
     @property
     def lines(self) -> list[str]:
@@ -57,8 +57,9 @@ def _limit() -> None:  # in the child, before exec
 def atsg(*args: str | Path, cwd: Path | None = None, preexec: Any = _limit) -> Result:
     """Run ``atsg ARGS`` in a child process, under MEMORY and TIMEOUT_S."""
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-    # Popen and wait4, not run: the child's own rusage (RUSAGE_CHILDREN would hold every child the test
-    # session ever waited for, a training run's or a Ray worker's among them).
+    # The child's own peak is its VmHWM, read while it runs (its memory map's high-water mark, new at exec):
+    # neither RUSAGE_CHILDREN (every child the session ever waited for, a training run's among them) nor
+    # the child's ru_maxrss (which keeps the pages of the pytest process it was forked from) says it.
     proc = subprocess.Popen([sys.executable, "-c", "from atsg.cli import main; main()", *map(str, args)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=preexec, cwd=cwd, env=env)
     got: dict[str, bytes] = {}
@@ -67,13 +68,15 @@ def atsg(*args: str | Path, cwd: Path | None = None, preexec: Any = _limit) -> R
     for t in readers:
         t.start()
     deadline = time.monotonic() + TIMEOUT_S
-    while True:  # os.wait4 reaps the child itself, so that its own rusage is known
-        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+    peak = 0
+    while True:
+        peak = max(peak, _high_water_kb(proc.pid))
+        pid, status = os.waitpid(proc.pid, os.WNOHANG)
         if pid:
             break
         if time.monotonic() > deadline:
             proc.kill()
-            os.wait4(proc.pid, 0)
+            os.waitpid(proc.pid, 0)
             raise subprocess.TimeoutExpired(proc.args, TIMEOUT_S)
         time.sleep(0.02)
     proc.returncode = os.waitstatus_to_exitcode(status)
@@ -83,7 +86,19 @@ def atsg(*args: str | Path, cwd: Path | None = None, preexec: Any = _limit) -> R
         if f is not None:
             f.close()
     text = {k: v.decode("utf-8", "replace") for k, v in got.items()}
-    return Result(proc.returncode, text["out"], text["err"], usage.ru_maxrss)
+    return Result(proc.returncode, text["out"], text["err"], peak)
+
+
+def _high_water_kb(pid: int) -> int:
+    """Return the peak resident size (kB) of process ``pid`` since it last exec'd, 0 if unknown."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except (OSError, ValueError):
+        pass
+    return 0
 
 
 def refused(r: Result, *words: str) -> bool:

@@ -15,7 +15,7 @@ import pytest
 
 from atsg.catalog import Catalog
 from atsg.errors import FileFormatError
-from atsg.io import atsg_json, files
+from atsg.io import atsg_json, files, guard
 from atsg.io import detections as detections_io
 from atsg.io.catalog import read_catalog
 from atsg.io.detections import dump_detections, parse_detections, read_detections
@@ -215,7 +215,7 @@ def test_the_working_folder_is_written_in_place_not_swapped(tmp_path: Path, monk
     with AtomicDir(".") as stage:
         (stage / "atsg.json").write_text("{}")
     assert _inode(out) == before and sorted(p.name for p in out.iterdir()) == [MARKER, "atsg.json", "mine.txt"]
-    files.write_file_atomically(Path("eval.json"), "{}\n")
+    guard.write_file(Path("eval.json"), "{}\n")
     assert _inode(out) == before and (out / "eval.json").read_text() == "{}\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 

@@ -250,18 +250,6 @@ def _holds(folder: Path, path: Path) -> bool:
         return False
 
 
-def write_file_atomically(path: Path, content: str) -> None:
-    """Write one file in place at once (a temporary file beside it, then renamed over it), as UTF-8; the
-    folder it is in is left as it is otherwise."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.atsg-{os.getpid()}-{secrets.token_hex(4)}")
-    try:
-        tmp.write_text(content, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
 class AtomicDir:
     """Stage files for ``target``; on a clean exit the whole folder appears at once, on an error ``target``
     is left untouched.

@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import AtsgError, FileFormatError
-from ..io.files import read_json, write_atomically
+from ..io.files import read_json
+from ..io.guard import write_file
 from ..io.inputs import release
 from .job import STATUSES, Outcome
 
@@ -93,8 +94,9 @@ def read_outcomes(out: Path) -> list[Outcome]:
 
 
 def write_outcomes(out: Path, outcomes: list[Outcome]) -> None:
-    """Write ``batch.json`` with ``outcomes`` (the record a resumed batch reads)."""
-    write_atomically(out, {BATCH_JSON: _document([asdict(o) for o in outcomes])})
+    """Write ``batch.json`` with ``outcomes`` (the record a resumed batch reads), as one file replaced at
+    once: staging the whole folder (AtomicDir) would link in the manuals' folders being staged meanwhile."""
+    write_file(out / BATCH_JSON, _document([asdict(o) for o in outcomes]))
 
 
 def _document(manuals: list[dict[str, Any]]) -> str:
@@ -112,5 +114,6 @@ def write_all(out: Path, outcomes: tuple[Outcome, ...], rows: tuple[Row, ...]) -
     writer = csv.DictWriter(buf, cols, extrasaction="ignore", lineterminator="\n")
     writer.writeheader()
     writer.writerows(manuals)
-    write_atomically(out, {BATCH_JSON: _document(manuals), BATCH_CSV: buf.getvalue(),
-                           INDEX_HTML: index_html(out, rows)})
+    for name, text in ((BATCH_JSON, _document(manuals)), (BATCH_CSV, buf.getvalue()),
+                       (INDEX_HTML, index_html(out, rows))):
+        write_file(out / name, text)

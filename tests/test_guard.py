@@ -62,3 +62,25 @@ def test_a_strangers_folder_is_not_written_and_an_input_not_replaced(tmp_path: P
         (stage / "a.txt").write_text("2")
     assert (tmp_path / "ours" / "a.txt").read_text() == "1"
     inputs.forget()
+
+
+def test_a_library_run_protects_its_inputs_for_the_call_only(tmp_path: Path) -> None:
+    """Within a scope the files read are inputs the writers must not replace; after it they are not, so a
+    caller that runs manual after manual in one process is not refused the second time, and the record
+    does not grow run after run."""
+    inputs.forget()
+    before = tmp_path / "before.txt"
+    before.write_text("0")
+    read_text(before)
+    with AtomicDir(tmp_path / "ours") as stage:
+        (stage / "a.txt").write_text("1")
+    with inputs.scope():
+        read_text(tmp_path / "ours" / "a.txt")
+        assert inputs.inputs_read() == {before.resolve(), (tmp_path / "ours" / "a.txt").resolve()}
+        with pytest.raises(InputError, match="replace the input"), AtomicDir(tmp_path / "ours") as stage:
+            (stage / "a.txt").write_text("2")
+    assert inputs.inputs_read() == {before.resolve()}
+    with AtomicDir(tmp_path / "ours") as stage:
+        (stage / "a.txt").write_text("2")
+    assert (tmp_path / "ours" / "a.txt").read_text() == "2"
+    inputs.forget()

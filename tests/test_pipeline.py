@@ -174,6 +174,14 @@ def test_run_json_is_valid_json_with_its_schema(tmp_path: Path) -> None:
     assert data["schema"] == "atsg-run/1" and [s["stage"] for s in data["stages"]] == ["detect", "build"]
 
 
+def test_a_library_caller_may_run_a_manual_twice_into_the_same_folder(tmp_path: Path) -> None:
+    # The first run's own files (its images, read back for the report) are not inputs of the second.
+    drawn = RunOptions(detector="labels", labels=LABELS, render=True)
+    first = run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o", drawn)
+    again = run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o", drawn)
+    assert again.graph == first.graph and [s.stage for s in again.stages] == ["detect", "build", "plan"]
+
+
 def test_the_overlays_show_the_atsgs_corrections_as_a_single_pass_would(tmp_path: Path) -> None:
     from atsg.ingest import instruction_images
     from atsg.pipeline.write import png

@@ -51,6 +51,20 @@ def forget() -> None:
     _outside.set(False)
 
 
+@contextlib.contextmanager
+def scope() -> Iterator[None]:
+    """Within the block, record reads as one run of its own: on leaving it, the files read inside are
+    forgotten again (those read before stay). A library caller that runs manual after manual in one
+    process (a plain loop, a notebook, a Ray worker that takes task after task) would otherwise have
+    every earlier run's files protected as inputs of the next, and the record grow without end."""
+    saved = set(_read)
+    try:
+        yield
+    finally:
+        _read.clear()
+        _read.update(saved)
+
+
 def release(path: str | Path) -> None:
     """Forget that ``path`` was read: it is the command's own record, read in order to be written anew
     (a batch's ``batch.json``), which the writers' guard must then let it replace."""

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from ..errors import AtsgError, CellError, EmptyManualError, InputError, MissingActionError
+from ..io import inputs
 from ..io import run_folder as rf
 from ..io.catalog import read_catalog
 from ..io.files import Content, write_as_made, write_atomically
@@ -216,7 +217,16 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
     what :mod:`atsg.read` read of the print: its step images replace the gutter split, each image carries
     its printed step and page, its callouts add evidence of the hardware a step uses, and the proposed
     catalog is written into ``out/catalog/`` with the detection stage.
+
+    The files it reads are protected from its writers for the call only (:func:`atsg.io.inputs.scope`):
+    a second call into the same ``out`` may replace what the first one wrote.
     """
+    with inputs.scope():
+        return _run_manual(manual, catalog, out, options, hooks, detector, detect, reading)
+
+
+def _run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions, hooks: Hooks,
+                detector: Detector | None, detect: DetectAll | None, reading: ManualReading | None) -> RunResult:
     from ..plan.cell import read_cell
     from ..plan.needs import lacks
 

@@ -9,9 +9,11 @@ has); one with neither (labels) hands over all it has, judged against :data:`DEF
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from ..detect.config import DetectorConfig
 from ..model import Detection
 from . import DEFAULT_THRESHOLD
 
@@ -24,7 +26,15 @@ def lower(detector: Any, threshold: float | None = None) -> dict[str, float] | f
     or ``threshold`` (the user's) when it has none of its own."""
     per_type = getattr(detector, "thresholds", None)
     if isinstance(per_type, dict):
-        detector.thresholds = {k: v * SHARE for k, v in per_type.items()}
+        config = getattr(detector, "config", None)
+        if isinstance(config, DetectorConfig):
+            # The template detector keeps its own choice first and explains the weaker matches away
+            # after it: lowering its thresholds instead let a weak match take a kept part's pixels (the
+            # bundled chair's back rest in its last step, which the plain run keeps).
+            detector.config = dataclasses.replace(config, template=dataclasses.replace(config.template,
+                                                                                       candidates=SHARE))
+        else:
+            detector.thresholds = {k: v * SHARE for k, v in per_type.items()}
         return {str(k): float(v) for k, v in per_type.items()}
     one = getattr(detector, "threshold", None)
     if isinstance(one, float | int) and not isinstance(one, bool):

@@ -58,6 +58,8 @@ class TemplateConfig:
     calibration_pad: float = 0.25  # white around a template matched alone, as a share of its longer side
     pad_mm: float = 1.35  # white border added to an image, so that a part at its edge keeps its ring of white
     rescue: float = 0.85  # candidates this close to their threshold may reach it once others explain their clutter
+    candidates: float = 1.0  # below 1, also hand over matches down to this share of the thresholds (decoding's),
+    # explained away after the detector's own choice, which they leave as it is
     overlap: float = 0.5  # IoU above which two matches are one part, whatever their types
     callout_extra: int = 1  # an image shows at most a type's catalog count plus this many (a callout not recognised)
     match_dpi: float = REFERENCE_DPI  # finer images are resampled to this: line art keeps its shape, and cost

@@ -45,13 +45,34 @@ def _overlaps(a: Hit, b: Hit) -> bool:
 
 def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
                  thresholds: Mapping[str, float], pose_of: Callable[[Hit], Pose | None],
-                 overlap: float, config: ExplainConfig) -> list[Hit]:
+                 overlap: float, config: ExplainConfig, weaker: Sequence[Hit] = (), share: float = 1.0) -> list[Hit]:
     """Return the matches kept (best first, with their final scores) from candidate ``hits`` of one
     image; ``label`` names a hit's type, ``pose_of`` gives the full-resolution pose it was scored with
-    (None: it is kept with its score as it is)."""
-    remaining = list(hits)
-    kept: list[Hit] = []
+    (None: it is kept with its score as it is).
+
+    With ``share`` below 1 (decoding's candidates, :mod:`atsg.decode.floor`), the matches kept at the
+    thresholds come first, exactly as without it, and then what they leave of ``hits`` and of ``weaker``
+    (matches gathered only for decoding) is explained away down to ``share`` of the thresholds: a weak
+    candidate never displaces a part the detector keeps, so decoding can always fall back on its choice."""
     claimed = np.zeros(scene.ink.shape, np.float32)  # the drawn pixels the kept matches explain
+    kept: list[Hit] = []
+    remaining = _accept(scene, list(hits), kept, claimed, label, thresholds, pose_of, overlap, config)
+    if share < 1.0:
+        rest = remaining + [h for h in weaker if not any(_suppresses(k, h, label, overlap, config) for k in kept)]
+        lowered = {k: v * share for k, v in thresholds.items()}
+        _accept(scene, rest, kept, claimed, label, lowered, pose_of, overlap, config)
+    return kept
+
+
+def _suppresses(best: Hit, h: Hit, label: Callable[[Hit], str], overlap: float, config: ExplainConfig) -> bool:
+    return iou(h.box, best.box) > overlap or (label(h) == label(best) and _nested(h, best, config))
+
+
+def _accept(scene: Scene, remaining: list[Hit], kept: list[Hit], claimed: np.ndarray, label: Callable[[Hit], str],
+            thresholds: Mapping[str, float], pose_of: Callable[[Hit], Pose | None], overlap: float,
+            config: ExplainConfig) -> list[Hit]:
+    """Accept matches of ``remaining`` into ``kept`` (claiming their pixels in ``claimed``) while one
+    reaches its threshold; return the matches left, neither accepted nor suppressed."""
     while remaining:
         ready = [h for h in remaining if h.score >= thresholds[label(h)]]
         if not ready:
@@ -63,9 +84,7 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
             remaining.remove(best)
             continue
         kept.append(best)
-        name = label(best)
-        remaining = [h for h in remaining if h is not best and iou(h.box, best.box) <= overlap
-                     and not (label(h) == name and _nested(h, best, config))]
+        remaining = [h for h in remaining if h is not best and not _suppresses(best, h, label, overlap, config)]
         if pose is None:
             continue
         claim(scene, pose, x, y, claimed, config.claim)
@@ -78,4 +97,4 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
             s = oriented_at(scene, q, round(h.box[0]) - q.pad, round(h.box[1]) - q.pad, claimed)
             if s > h.score:
                 remaining[i] = Hit(h.box, min(1.0, s), h.template, h.scale, h.pose)
-    return kept
+    return remaining

@@ -118,13 +118,16 @@ class TemplateDetector(DetectorBase):
         padded = np.pad(pixels, pad, constant_values=255)
         scene = Scene(padded, cfg, dpi)
         boxes = callouts(ink_of(padded, cfg.chamfer.ink), cfg.callouts, dpi)
-        candidates = self.hits(scene, floor=cfg.template.rescue)
+        share = cfg.template.candidates
+        candidates = self.hits(scene, floor=cfg.template.rescue * min(1.0, share))
         label = self._label
         thresholds = {t.label: self.threshold(t.label) for t in self.templates}
+        own = [h for h in candidates if h.score >= cfg.template.rescue * thresholds[label(h)]]
+        weaker = [h for h in candidates if h.score < cfg.template.rescue * thresholds[label(h)]]
         dets = []
         shown: dict[str, int] = {}
-        kept = explain_away(scene, candidates, label, thresholds, lambda hit: self.pose_of(hit, dpi),
-                            cfg.template.overlap, cfg.explain)
+        kept = explain_away(scene, own, label, thresholds, lambda hit: self.pose_of(hit, dpi),
+                            cfg.template.overlap, cfg.explain, weaker, share)
         for hit in kept:
             if any(inside(hit.box, c, cfg.callouts) for c in boxes):
                 continue  # a part repeated in a callout: drawn in the step already

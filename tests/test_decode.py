@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from atsg.catalog import Catalog, parse_catalog
 from atsg.decode import BELOW, TAKEN, decode
-from atsg.errors import MissingActionError
+from atsg.errors import AtsgError, MissingActionError
 from atsg.method import build
 from atsg.method.pass1 import read_images
-from atsg.model import Detection, Image, Manual
+from atsg.model import Atsg, Detection, Image, Manual
 
+from .corpus import CORPUS, load
 from .strategies import catalogs, manuals
 
 # A stool without a '*'/'*' rule: only the joins listed are known (a tag goes on the ring, never on the seat).
@@ -61,7 +64,7 @@ def test_a_part_past_the_catalog_count_is_refused() -> None:
     decoded = decode(STOOL, cands, 0.25)
     refused = decoded.refused
     assert [(v.step, v.label, v.score) for v in refused] == [(1, "leg", 0.5)]
-    assert "5 leg in all, but the catalog counts 4" in refused[0].reason
+    assert "5 new leg in one image, but the catalog counts 4" in refused[0].reason
     assert decoded.manual == TRUE
 
 
@@ -127,18 +130,46 @@ def test_per_type_thresholds_and_the_greedy_fallback_is_reported() -> None:
     assert greedy.manual == cands  # greedy finds the same consistent set here
 
 
-def pass1_facts(catalog: Catalog, manual: Manual) -> tuple[dict[str, int], list[tuple[str, str]]]:
-    """Return the part instances pass 1 makes per type, and the pairs it joins."""
+def units_of(graph: Atsg) -> list[tuple[int, str, str, str]]:
+    return [(u.image, u.motion, u.main, u.part) for u in graph.units]
+
+
+def test_false_parts_early_do_not_use_up_the_count_of_the_true_ones_after_them() -> None:
+    # Two false screws in image 1 (a parts list not told apart, a look-alike): the count of four is then
+    # used up when the four true screws of image 3 come. Refused there, the stool lost its screws; taken,
+    # pass 2 removes the two weakest of all six, the false ones.
+    cands = manual(step(("seat", 0.9), *[("leg", 0.8)] * 4, ("screw", 0.4), ("screw", 0.45)), RING,
+                   step(("seat", 0.9), ("ring", 0.7), *[("screw", 0.9)] * 4))
+    decoded = decode(STOOL, cands, 0.25)
+    assert not decoded.refused and decoded.manual == cands
+    graph = build(STOOL, decoded.manual)
+    assert graph.consistent and units_of(graph) == units_of(build(STOOL, TRUE))
+
+
+def test_decoding_keeps_the_detectors_own_choice_where_its_own_builds_no_consistent_atsg() -> None:
+    from atsg.decode import REVERTED, Decoded, _never_worse
+
+    own = decode(STOOL, TRUE, 0.25)
+    worse = manual(TRUE.images[0].detections, (), TRUE.images[2].detections)  # no ring, no tag: not consistent
+    assert not consistent(STOOL, worse)
+    kept = _never_worse(STOOL, TRUE, Decoded(worse, own.verdicts, ()))
+    assert kept.manual == TRUE and kept.reverted == REVERTED
+    assert all(v.taken and v.reason == TAKEN for v in kept.verdicts)
+    assert _never_worse(STOOL, TRUE, own) == own  # a consistent decoding stays as it is
+
+
+def pass1_facts(catalog: Catalog, manual: Manual) -> tuple[dict[tuple[int, str], int], list[tuple[str, str]]]:
+    """Return the part instances pass 1 makes per image and type, and the pairs it joins."""
     p1 = read_images(catalog, manual)
-    made: dict[str, int] = {}
+    made: dict[tuple[int, str], int] = {}
     for inst in p1.instances:
-        made[inst.type] = made.get(inst.type, 0) + 1
+        made[inst.image, inst.type] = made.get((inst.image, inst.type), 0) + 1
     return made, [(j.main, j.part) for j in p1.joins]
 
 
 @settings(max_examples=60, deadline=None)
 @given(st.data())
-def test_decoded_manuals_join_only_known_pairs_and_never_exceed_the_counts(data: st.DataObject) -> None:
+def test_decoded_manuals_join_only_known_pairs_and_no_image_exceeds_a_count(data: st.DataObject) -> None:
     catalog = data.draw(catalogs(star=False))
     cands = data.draw(manuals(catalog, max_images=5, max_detections=7))
     assume(cands.steps)
@@ -146,7 +177,69 @@ def test_decoded_manuals_join_only_known_pairs_and_never_exceed_the_counts(data:
     for before, after in zip(cands.images, decoded.manual.images, strict=True):
         assert set(after.detections) <= set(before.detections)
     made, joins = pass1_facts(catalog, decoded.manual)
-    assert all(made[t] <= catalog[t].count for t in made)
+    assert all(n <= catalog[t].count for (_, t), n in made.items())
     for main, part in joins:
         catalog.motion(main, part)  # every join the method makes is one the catalog knows
     assert len(decoded.verdicts) == sum(len(im.detections) for im in cands.steps)
+
+
+THRESHOLD = 0.25
+
+
+@st.composite
+def candidates_of(draw: st.DrawFn, name: str) -> tuple[Catalog, Manual, Manual]:
+    """A corpus manual as a detector's candidates: its detections, some pushed below the threshold
+    (missed), with false candidates added above it and weak ones below; and what the detector keeps."""
+    catalog, truth = load(name)
+    images = []
+    for im in truth.images:
+        dets = [d if draw(st.integers(0, 9)) else dataclasses.replace(d, score=THRESHOLD / 2) for d in im.detections]
+        for _ in range(draw(st.integers(0, 2))):
+            label = draw(st.sampled_from(catalog.names))
+            dets.insert(draw(st.integers(0, len(dets))), Detection(label, draw(st.sampled_from((0.1, 0.2, 0.3, 0.95)))))
+        images.append(dataclasses.replace(im, detections=tuple(dets)))
+    cands = Manual(tuple(images), truth.source)
+    own = Manual(tuple(dataclasses.replace(im, detections=tuple(d for d in im.detections if d.score >= THRESHOLD))
+                       for im in cands.images), cands.source)
+    return catalog, cands, own
+
+
+def consistent(catalog: Catalog, m: Manual) -> bool:
+    try:
+        return build(catalog, m).consistent
+    except AtsgError:
+        return False
+
+
+@pytest.mark.slow
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(sorted(CORPUS)).flatmap(candidates_of))
+def test_decoding_never_makes_a_consistent_plain_run_inconsistent(case: tuple[Catalog, Manual, Manual]) -> None:
+    catalog, cands, own = case
+    decoded = decode(catalog, cands, THRESHOLD)
+    if consistent(catalog, own):
+        assert consistent(catalog, decoded.manual)
+
+
+@pytest.mark.slow  # template matching on two drawn scenes, twice
+def test_the_template_detector_hands_over_its_own_choice_and_weaker_candidates_after_it() -> None:
+    # Lowered to decoding's floor, the detector must still report every part it keeps on its own (a weak
+    # match explained away first once took the pixels of the bundled chair's back rest in its last step).
+    from atsg.decode.floor import kept, lower
+    from atsg.detect.chamfer import Template
+    from atsg.detect.template import TemplateDetector
+
+    from .test_detect import FAST, KINDS, draw, image_of, scenes
+
+    def fresh() -> TemplateDetector:
+        templates = tuple(Template.prepare(k, draw(k), FAST.chamfer) for k in KINDS)
+        return TemplateDetector(templates, dict.fromkeys(KINDS, 0.9), FAST)  # strict: some parts fall below
+
+    plain, low = fresh(), fresh()
+    thresholds = lower(low)
+    assert thresholds == dict.fromkeys(KINDS, 0.9) and low.thresholds == thresholds  # its own, unchanged
+    images = [image_of(g) for g, _ in scenes()[:2]]
+    own = [plain(im) for im in images]
+    candidates = [low(im) for im in images]
+    assert kept(candidates, thresholds) == own
+    assert sum(map(len, candidates)) > sum(map(len, own))  # and weaker ones besides

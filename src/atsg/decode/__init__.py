@@ -5,11 +5,14 @@ Image by image, in order, the decoder takes the set of the image's candidates wi
 margin (score less the type's threshold) such that, replaying pass 1 on what was taken so far,
 
 * every join it makes is one the catalog's action rules know,
-* no type gets more part instances than the catalog counts (more cannot be reached), and
+* no image makes more new parts of a type than the catalog counts (no image can show more; an excess
+  over the whole manual is left to pass 2, which removes the weakest of all once it has seen every
+  image: refusing it image by image refused the true parts that came after false ones), and
 * an image that shows new parts keeps at least one, joined to what it goes on: when the best set
   makes no unit but another consistent set would, the best of those is taken, below the threshold
-  if need be (a step joins something; a missed part is found again among the weaker candidates).
-  An image where the detector kept nothing at all shows no parts, and is left empty.
+  if need be (a step joins something; a missed part is found again among the weaker candidates), but
+  never a part below the threshold past its type's count. An image where the detector kept nothing at
+  all shows no parts, and is left empty.
 
 Pass 2 adds a type that no image kept onto the final product; where no action rule joins it there,
 the decoder goes back and takes the type's best candidate in the image where it scored best (when a
@@ -17,7 +20,9 @@ consistent choice there holds it), and says so in :attr:`Decoded.repairs`.
 
 The search is exact (branch and bound over how many candidates of each type to take, :mod:`.search`)
 up to a limit of tried choices, and greedy past it, which :attr:`Decoded.fallbacks` reports. The
-spec's method then runs unchanged on :attr:`Decoded.manual`. Every candidate gets a :class:`Verdict`:
+spec's method then runs unchanged on :attr:`Decoded.manual`. Decoding never does worse than the
+detector: when its choice builds no consistent ATSG but the detector's own does, the detector's is
+kept, and :attr:`Decoded.reverted` says so. Every candidate gets a :class:`Verdict`:
 taken or refused, and why. Pure: plain values in, plain values out; it works for any detector.
 """
 
@@ -28,7 +33,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..catalog import Catalog
-from ..errors import MissingActionError
+from ..errors import AtsgError, MissingActionError
+from ..method import build
 from ..model import Box, Detection, Image, Manual
 from .replay import Replay
 from .search import LIMIT, choose, margins
@@ -56,13 +62,15 @@ class Verdict:
 
 @dataclass(frozen=True, slots=True)
 class Decoded:
-    """The manual of the chosen detections, a verdict per candidate, the images searched greedily, and
-    the types taken again where pass 2 could not have added them."""
+    """The manual of the chosen detections, a verdict per candidate, the images searched greedily, the
+    types taken again where pass 2 could not have added them, and why decoding's choice was given up for
+    the detector's own (empty when it was not)."""
 
     manual: Manual
     verdicts: tuple[Verdict, ...]
     fallbacks: tuple[str, ...]
     repairs: tuple[str, ...] = ()
+    reverted: str = ""
 
     @property
     def refused(self) -> tuple[Verdict, ...]:
@@ -119,7 +127,31 @@ def decode(catalog: Catalog, manual: Manual, thresholds: Mapping[str, float] | f
         repairs.append(f"{kind} was kept in no image, and pass 2 could only add it onto {main}, which no action "
                        f"rule joins: took its best candidate, in image {step}")
         decoded, replay = again, again_replay
-    return Decoded(decoded.manual, decoded.verdicts, decoded.fallbacks, tuple(repairs))
+    return _never_worse(catalog, manual, Decoded(decoded.manual, decoded.verdicts, decoded.fallbacks, tuple(repairs)))
+
+
+REVERTED = "decoding's choice built no consistent ATSG where the detector's own did: kept the detector's"
+
+
+def _never_worse(catalog: Catalog, candidates: Manual, decoded: Decoded) -> Decoded:
+    """Return ``decoded``, or the detector's own choice (every candidate at or above its threshold) when
+    that builds a consistent ATSG and decoding's does not: the image-by-image search cannot see what
+    pass 2 will make of every image together."""
+    limits = iter([v.threshold for v in decoded.verdicts])
+    own = Manual(tuple(dataclasses.replace(im, detections=tuple(d for d in im.detections if d.score >= next(limits)))
+                       if im.kind == "step" else im for im in candidates.images), candidates.source)
+    if own == decoded.manual or _consistent(catalog, decoded.manual) or not _consistent(catalog, own):
+        return decoded
+    verdicts = tuple(dataclasses.replace(v, taken=v.score >= v.threshold, reason=TAKEN if v.score >= v.threshold
+                                         else BELOW) for v in decoded.verdicts)
+    return Decoded(own, verdicts, decoded.fallbacks, (), REVERTED)
+
+
+def _consistent(catalog: Catalog, manual: Manual) -> bool:
+    try:
+        return build(catalog, manual).consistent
+    except AtsgError:
+        return False
 
 
 def _knows(catalog: Catalog, main: str, part: str) -> bool:
@@ -167,4 +199,4 @@ def _decode(catalog: Catalog, manual: Manual, per_type: Mapping[str, float], def
     return Decoded(Manual(tuple(images), manual.source), tuple(verdicts), tuple(fallbacks)), replay
 
 
-__all__ = ["DEFAULT_THRESHOLD", "Decoded", "Verdict", "decode"]
+__all__ = ["DEFAULT_THRESHOLD", "REVERTED", "Decoded", "Verdict", "decode"]

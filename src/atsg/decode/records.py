@@ -21,7 +21,7 @@ def decode_json(decoded: Decoded) -> dict[str, Any]:
             "threshold": round(v.threshold, 4), "taken": v.taken, "reason": v.reason})
     return {"schema": SCHEMA, "taken": sum(v.taken for v in decoded.verdicts), "refused": len(decoded.refused),
             "rescued": len(decoded.rescued), "fallbacks": list(decoded.fallbacks),
-            "repairs": list(decoded.repairs),
+            "repairs": list(decoded.repairs), "reverted": decoded.reverted,
             "images": [{"image": name, "step": steps[name], "candidates": cands} for name, cands in images.items()]}
 
 
@@ -41,4 +41,6 @@ def summary(decoded: Decoded) -> str:
         line += f"; went back for {len(decoded.repairs)} type(s) no image kept"
     if decoded.fallbacks:
         line += f"; greedy in {len(decoded.fallbacks)} image(s) (too many candidates to search exactly)"
+    if decoded.reverted:
+        line += "; kept the detector's own choice (decoding's built no consistent ATSG, the detector's did)"
     return line

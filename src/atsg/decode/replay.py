@@ -2,8 +2,12 @@
 
 A trial runs the method's own steps (:func:`atsg.method.presence.see`, :func:`atsg.method.expand.expand`)
 on a copy of the state, so that what decoding calls consistent is what the method will build, and
-says why a choice is not: a join that no action rule knows, or more parts of a type than the catalog
-counts (the part instances pass 1 makes are the physical parts, so no more can be reachable).
+says why a choice is not: a join that no action rule knows, or more new parts of a type in one image
+than the catalog counts (no image can show more). An excess over the whole manual is no fault here: it
+is what pass 2 corrects, removing the weakest parts of all once it has seen every image, where refusing
+it image by image refuses the true parts that come after false ones (a parts list not told apart from
+a step uses up every count). A trial says which types it leaves over their count, so that a part taken
+below the threshold is never one too many.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ class Trial:
     fault: str
     units: int
     joined: frozenset[str] = frozenset()  # the types the units join (either side)
+    over: frozenset[str] = frozenset()  # the types that would have more parts in all than the catalog counts
 
 
 @dataclass
@@ -46,7 +51,7 @@ class Replay:
     def of(cls, catalog: Catalog) -> Replay:
         return cls(catalog, TypeFacts.of(catalog))
 
-    def _run(self, dets: tuple[Detection, ...]) -> tuple[str, int, frozenset[str]]:
+    def _run(self, dets: tuple[Detection, ...]) -> Trial:
         image = self.image + 1
         start, first = len(self.units.order), self.units.seq
         seen = see(self.live, self.facts, image, dets, self.instances)
@@ -56,24 +61,25 @@ class Replay:
             if r.fate is Fate.NEW:
                 new[r.label] = new.get(r.label, 0) + 1
         for t, n in new.items():
-            have, count = self.made.get(t, 0) + n * self.repeat, self.catalog[t].count  # "2x": made twice
-            if have > count:
-                return f"{have} {t} in all, but the catalog counts {count}", 0, frozenset()
-            self.made[t] = have
+            shown, count = n * self.repeat, self.catalog[t].count  # a "2x" step makes its new parts twice
+            if shown > count:
+                return Trial(f"{shown} new {t} in one image, but the catalog counts {count}", 0)
+            self.made[t] = self.made.get(t, 0) + shown
+        over = frozenset(t for t in new if self.made[t] > self.catalog[t].count)
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
         for j in joins:
             try:
                 self.catalog.motion(j.main, j.part)
             except MissingActionError:
-                return f"it would join {j.part} onto {j.main}, which no action rule knows", 0, frozenset()
-        return "", len(joins), frozenset(t for j in joins for t in (j.main, j.part))
+                return Trial(f"it would join {j.part} onto {j.main}, which no action rule knows", 0)
+        return Trial("", len(joins), frozenset(t for j in joins for t in (j.main, j.part)), over)
 
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""
         live, units = copy.deepcopy((self.live, self.units))
         other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image,
                        self.repeat)
-        return Trial(*other._run(dets))
+        return other._run(dets)
 
     def last_main(self) -> str | None:
         """Return the main type of the last unit so far: where pass 2 adds a type never seen."""

@@ -57,6 +57,7 @@ class _Search:
         self.options = [self.options[i] for i in order]
         # rest[i]: the most the types from i on can still add (their best options).
         self.must: frozenset[str] = frozenset()
+        self.rescuing = False  # a candidate below its threshold may then be taken only within its type's count
         self.rest = [*list(itertools.accumulate(reversed([o[0][0] for o in self.options])))[::-1], 0.0]
         self.tried = 0
 
@@ -66,12 +67,14 @@ class _Search:
     def attempt(self, taken: tuple[int, ...]) -> tuple[bool, int]:
         self.tried += 1
         trial = self.replay.trial(tuple(self.dets[p] for p in taken))
-        return not trial.fault and self.must <= trial.joined, trial.units
+        too_many = self.rescuing and any(self.gain[p] <= 0 and self.dets[p].label in trial.over for p in taken)
+        return not trial.fault and not too_many and self.must <= trial.joined, trial.units
 
     def run(self, need_new: bool, best: Choice | None) -> tuple[Choice | None, bool]:
         """Return the best consistent choice (with a new part, if ``need_new``) and whether the search ended
         within the limit."""
         found = best
+        self.rescuing = need_new
         counts = [0] * len(self.groups)
 
         def visit(i: int, margin: float) -> bool:
@@ -97,6 +100,7 @@ class _Search:
         return found, complete
 
     def greedy(self, need_new: bool) -> Choice:
+        self.rescuing = need_new
         taken: list[int] = []
         new = 0
         for p in sorted(range(len(self.dets)), key=lambda p: -self.gain[p]):

@@ -59,19 +59,28 @@ def test_run_manual_writes_every_stage_and_says_so_in_run_json(tmp_path: Path) -
     result = run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", out, labels_options())
     assert result.graph.consistent and result.plan is not None and result.report is None
     assert [(s.stage, s.files) for s in result.stages] == [
-        ("detect", tuple(DETECTED)),
+        ("detect", (*DETECTED, "decode.json")),
         ("build", ("overlays/", "atsg.json", "report.md")),
         ("plan", ("plan.json", "gantt.png", "domain.pddl", "problem.pddl", "plan.pddl", "plan.bt.xml", "plan.csv"))]
     record = rf.read_run_record(out)
     assert record.stages == result.stages and record.stopped is None
     assert dict(record.options)["detector"] == "labels" and dict(record.options)["labels"] == str(LABELS)
     assert (len(result.manual.images), result.parts_lists, result.detections) == (7, 1, 41)
+    assert dict(record.decoding) == {"candidates": 34, "taken": 34, "refused": 0, "taken_below_threshold": 0,
+                                     "greedy_images": 0, "repairs": 0, "reverted": ""}
+
+
+def test_no_decode_takes_what_the_detector_kept_and_says_nothing_of_decoding(tmp_path: Path) -> None:
+    result = run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o",
+                        labels_options(decode=False, cell=None))
+    assert result.decoded is None and not (tmp_path / "o/decode.json").exists()
+    assert rf.read_run_record(tmp_path / "o").decoding == ()
 
 
 def test_a_join_with_no_rule_stops_the_run_and_keeps_the_detections(tmp_path: Path) -> None:
     out = tmp_path / "o"
     catalog = catalog_without(tmp_path, "base", "seat")
-    code, stdout, stderr = cli(out, catalog)
+    code, stdout, stderr = cli(out, catalog, "--no-decode")  # decoding would refuse the seat (exit 1)
     assert code == 2
     assert stdout == f"kept detections.json, images.json, images/, overlays/ in {out}\n"
     assert stderr == MATCHED + (f"atsg: error: {catalog}: no action rule joins 'seat' onto 'base'; add one "
@@ -95,7 +104,8 @@ def test_a_unit_the_cell_cannot_do_stops_the_plan_and_keeps_the_atsg(tmp_path: P
     out = tmp_path / "o"
     code, stdout, stderr = cli(out, MANUAL / "catalog.yaml", "--cell", str(tmp_path / "cell.yaml"))
     assert code == 2
-    assert stdout == (f"kept detections.json, images.json, images/, overlays/, atsg.json, report.md in {out}\n")
+    assert stdout == (f"kept detections.json, images.json, images/, overlays/, decode.json, atsg.json, report.md "
+                      f"in {out}\n")
     assert stderr == MATCHED + (f"atsg: error: {tmp_path / 'cell.yaml'}: unit u1 needs two arms, one with "
                                 "'gripper' and one with 'gripper' to hold the seat; cell 'dual-arm' has only 'left'\n")
     assert (out / "atsg.json").is_file() and not (out / "plan.json").exists()
@@ -210,5 +220,5 @@ def test_each_stage_and_its_run_json_appear_in_one_swap(tmp_path: Path, monkeypa
     monkeypatch.setattr(files, "_exchange", watched)
     run_manual(MANUAL / "manual.pdf", MANUAL / "catalog.yaml", tmp_path / "o", labels_options(cell=None))
     # The detection stage makes the folder (one rename); the ATSG stage swaps in the whole folder once.
-    assert swaps == [[MARKER, "atsg.json", "detections.json", "images", "images.json", "overlays", "report.md",
-                      "run.json"]]
+    assert swaps == [[MARKER, "atsg.json", "decode.json", "detections.json", "images", "images.json", "overlays",
+                      "report.md", "run.json"]]

@@ -39,7 +39,9 @@ def run_records(draw: st.DrawFn) -> rf.RunRecord:
     stages = tuple(rf.StageRecord(s, tuple(draw(st.lists(names, max_size=4))))
                    for s in draw(st.lists(st.sampled_from(("detect", "build", "plan")), max_size=3)))
     stopped = draw(st.none() | st.sampled_from(("build", "plan")))
-    return rf.RunRecord(draw(names), draw(names), options, stages, stopped, None if stopped is None else draw(names))
+    decoding = tuple(draw(st.dictionaries(names, scalars, max_size=4)).items())
+    return rf.RunRecord(draw(names), draw(names), options, stages, stopped, None if stopped is None else draw(names),
+                        decoding)
 
 
 @given(image_indexes())

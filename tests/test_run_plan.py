@@ -29,9 +29,11 @@ IN_ORDER = (f"warning: {LABELS}: no label names an image of this manual; matched
 
 
 def built_line(out: Path, written: str) -> str:
+    # The labels detector hands over the truth's 34 boxes of the step images; decoding takes them all.
     return (f"office-chair: 7 images (1 parts list), 41 detections, 17 units (16 from detections, 1 added by the "
             "count check), consistent; wrote images/, overlays/, "
-            f"detections.json, {written} to {out}\n")
+            f"detections.json, decode.json, {written} to {out}\n"
+            "decoding: took 34 of 34 candidates, refused 0 above their threshold, took 0 below it\n")
 
 
 @pytest.mark.slow  # cpsat on the chair

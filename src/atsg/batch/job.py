@@ -79,7 +79,7 @@ def options(settings: Settings, source: Source) -> RunOptions:
 
     cell = source.cell or settings.cell
     return RunOptions(detector=settings.detector, model=settings.model, labels=source.labels or settings.labels,
-                      dpi=settings.dpi, cell=None if cell == "none" else cell)
+                      dpi=settings.dpi, cell=None if cell == "none" else cell, decode=settings.decode)
 
 
 def run_source(source: Source, root: Path, settings: Settings, fingerprint: str,

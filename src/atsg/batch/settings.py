@@ -20,6 +20,7 @@ class Settings:
     labels: Path | None = None
     dpi: float = 150.0
     cell: str = "dual-arm"
+    decode: bool = True
     timeout: float = 1800.0
 
     def identity(self) -> dict[str, Any]:

@@ -32,6 +32,7 @@ def batch(
     model: Annotated[Path | None, typer.Option(help="As for atsg run (--detector onnx).")] = None,
     dpi: Annotated[float, typer.Option(min=36, max=600, help="As for atsg run.")] = 150.0,
     cell: Annotated[str, typer.Option(help="The cell for manuals whose entry names none, or 'none'.")] = "dual-arm",
+    decode: Annotated[bool, typer.Option("--decode/--no-decode", help="As for atsg run.")] = True,
 ) -> None:
     """Run every manual of SOURCES into OUT/<name>/; write batch.json, batch.csv and index.html.
 
@@ -48,7 +49,7 @@ def batch(
         raise BatchError(f"--engine: unknown engine {engine!r}; choose from {', '.join(ENGINE_NAMES)}")
     found = read_sources(sources)
     check_out(out, found, sources)
-    settings = Settings(detector=detector, model=model, dpi=dpi, cell=cell, timeout=timeout)
+    settings = Settings(detector=detector, model=model, dpi=dpi, cell=cell, decode=decode, timeout=timeout)
     counts = {"done": 0, "failed": 0, "skipped": 0}
     start = time.monotonic()
     console = Console(stderr=True)

@@ -74,8 +74,9 @@ def run(
         "--cell", help="Plan the built ATSG for this robot cell (a cell YAML, or a bundled cell: "
                        f"{', '.join(BUNDLED_CELLS)}), or 'none'.")] = "dual-arm",
     decode: Annotated[bool, typer.Option(
-        "--decode/--no-decode", help="Choose among the detector's candidates the consistent set of highest score "
-                                     "(off by default: on the bundled chair it still costs the exact ATSG).")] = False,
+        "--decode/--no-decode",
+        help="Choose among the detector's candidates (scores down to a floor) the consistent set of highest "
+             "score; --no-decode takes what the detector kept.")] = True,
     allow_outside: Annotated[bool, typer.Option(
         help="Read templates and manifest pages outside the catalog's and manifest's folders.")] = False,
 ) -> None:

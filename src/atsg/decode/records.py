@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..io.run_folder import DECODE_SCHEMA
 from ..model import Detection
 from . import Decoded, Verdict
 
-SCHEMA = "atsg-decode/1"
+SCHEMA = DECODE_SCHEMA
 
 
 def decode_json(decoded: Decoded) -> dict[str, Any]:
@@ -23,6 +24,16 @@ def decode_json(decoded: Decoded) -> dict[str, Any]:
             "rescued": len(decoded.rescued), "fallbacks": list(decoded.fallbacks),
             "repairs": list(decoded.repairs), "reverted": decoded.reverted,
             "images": [{"image": name, "step": steps[name], "candidates": cands} for name, cands in images.items()]}
+
+
+def counts(decoded: Decoded) -> tuple[tuple[str, int | str], ...]:
+    """Return what decoding did, for ``run.json``: candidates in all, taken, refused at or above their
+    threshold, taken below it, images searched greedily, types taken again for pass 2, and why the
+    detector's own choice was kept instead (empty when it was not)."""
+    return (("candidates", len(decoded.verdicts)), ("taken", sum(v.taken for v in decoded.verdicts)),
+            ("refused", len(decoded.refused)), ("taken_below_threshold", len(decoded.rescued)),
+            ("greedy_images", len(decoded.fallbacks)), ("repairs", len(decoded.repairs)),
+            ("reverted", decoded.reverted))
 
 
 def refused_in(decoded: Decoded, image: str) -> tuple[tuple[Detection, ...], tuple[str, ...]]:

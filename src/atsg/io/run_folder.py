@@ -47,6 +47,7 @@ _T = TypeVar("_T")
 
 IMAGES_SCHEMA = "atsg-images/1"
 RUN_SCHEMA = "atsg-run/1"
+DECODE_SCHEMA = "atsg-decode/1"
 _PICTURES = (".png", ".jpg", ".jpeg")
 
 
@@ -166,6 +167,65 @@ def read_images(folder: Path) -> ImageIndex:
     return _read(folder, IMAGES, parse_images)
 
 
+# --- decode.json -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class DecodeNote:
+    """A candidate decoding did not treat as the detector would have: refused at or above its threshold,
+    or taken below it; in instruction image ``image`` (step ``step``), with decoding's reason."""
+
+    step: int
+    image: str
+    label: str
+    score: float
+    threshold: float
+    taken: bool
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class DecodeRecord:
+    """What ``decode.json`` says for a person: the candidates in all and taken, the images searched
+    greedily, the types taken again for pass 2, why the detector's own choice was kept (or empty), and
+    every refused or taken-below-threshold candidate."""
+
+    candidates: int
+    taken: int
+    fallbacks: tuple[str, ...]
+    repairs: tuple[str, ...]
+    reverted: str
+    notes: tuple[DecodeNote, ...]
+
+
+def parse_decode(data: Any) -> DecodeRecord:
+    """Return the :class:`DecodeRecord` of a parsed ``decode.json``; raise if it is not one."""
+    data = check_schema(data, DECODE_SCHEMA, "a decode.json")
+    with _fields_of("a decode.json"):
+        notes: list[DecodeNote] = []
+        total = 0
+        for i, im in enumerate(data["images"]):
+            name, step = _str(im["image"], f"images.{i}.image"), _int(im["step"], f"images.{i}.step")
+            for c in im["candidates"]:
+                total += 1
+                taken, score, limit = c["taken"], float(c["score"]), float(c["threshold"])
+                reason = _str(c["reason"], f"images.{i}.candidates.reason")
+                if not isinstance(taken, bool):
+                    raise TypeError(f"images.{i}.candidates.taken must be true or false")
+                if reason.startswith("refused") or (taken and score < limit):
+                    notes.append(DecodeNote(step, name, _str(c["label"], f"images.{i}.candidates.label"), score,
+                                            limit, taken, reason))
+        return DecodeRecord(total, _int(data["taken"], "taken"),
+                            tuple(_str(f, "fallbacks") for f in data["fallbacks"]),
+                            tuple(_str(r, "repairs") for r in data["repairs"]), _str(data.get("reverted", ""),
+                                                                                      "reverted"), tuple(notes))
+
+
+def read_decode(folder: Path) -> DecodeRecord | None:
+    """Read ``folder/decode.json``, or return None when the run did not decode; faults name the file."""
+    return _read(folder, DECODE, parse_decode) if (folder / DECODE).is_file() else None
+
+
 # --- detections.json, plan.json -------------------------------------------------------------------
 
 
@@ -236,7 +296,8 @@ class StageRecord:
 @dataclass(frozen=True, slots=True)
 class RunRecord:
     """``run.json``: the manual and catalog a run read, its options, the stages it finished in order,
-    and, when a stage could not run, which one and why (``stopped``, ``reason``)."""
+    when a stage could not run, which one and why (``stopped``, ``reason``), and what decoding did
+    (``decoding``: its counts, as :func:`atsg.decode.records.counts` makes them; empty when it did not run)."""
 
     manual: str
     catalog: str
@@ -244,6 +305,7 @@ class RunRecord:
     stages: tuple[StageRecord, ...] = ()
     stopped: str | None = None
     reason: str | None = None
+    decoding: tuple[tuple[str, Scalar], ...] = ()
 
     def files(self) -> tuple[str, ...]:
         """Every file the finished stages wrote, in the order they wrote them."""
@@ -257,6 +319,8 @@ def dump_run(record: RunRecord) -> str:
                              "stages": [{"stage": s.stage, "files": list(s.files)} for s in record.stages]}
     if record.stopped is not None:
         value["stopped"] = {"stage": record.stopped, "reason": record.reason}
+    if record.decoding:
+        value["decoding"] = dict(record.decoding)
     return json.dumps(value, indent=1) + "\n"
 
 
@@ -281,10 +345,14 @@ def parse_run(data: Any) -> RunRecord:
             stages.append(StageRecord(_str(s["stage"], f"stages.{i}.stage"),
                                       tuple(_str(f, f"stages.{i}.files") for f in files)))
         stopped = data.get("stopped")
+        decoding = data.get("decoding", {})
+        if not isinstance(decoding, dict):
+            raise TypeError("decoding must be a mapping")
         return RunRecord(_str(data["manual"], "manual"), _str(data["catalog"], "catalog"),
                          tuple((str(k), _scalar(v, f"options.{k}")) for k, v in options.items()), tuple(stages),
                          None if stopped is None else _str(stopped["stage"], "stopped.stage"),
-                         None if stopped is None else _str(stopped["reason"], "stopped.reason"))
+                         None if stopped is None else _str(stopped["reason"], "stopped.reason"),
+                         tuple((str(k), _scalar(v, f"decoding.{k}")) for k, v in decoding.items()))
 
 
 def read_run_record(folder: Path) -> RunRecord:

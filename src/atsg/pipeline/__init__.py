@@ -83,7 +83,7 @@ class RunOptions:
     cell: str | None = "dual-arm"
     scheduler: str = "cpsat"
     time_limit: float = 10.0
-    decode: bool = False
+    decode: bool = True
 
     def record(self) -> tuple[tuple[str, rf.Scalar], ...]:
         """The options as run.json keeps them (paths as text)."""
@@ -279,7 +279,10 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         decoded = decode_atsg(cat, the_manual, thresholds)
         the_manual = decoded.manual
 
-    folder = _Folder(out, rf.RunRecord(str(manual), str(catalog), options.record()), hooks)
+    from ..decode.records import counts
+
+    folder = _Folder(out, rf.RunRecord(str(manual), str(catalog), options.record(),
+                                       decoding=counts(decoded) if decoded is not None else ()), hooks)
     detected = detection_files(the_manual, images, manual, options.dpi, decoded)
     if reading is not None:
         detected.update({f"catalog/{name}": data for name, data in reading.files.items()})

@@ -243,3 +243,23 @@ def test_the_template_detector_hands_over_its_own_choice_and_weaker_candidates_a
     candidates = [low(im) for im in images]
     assert kept(candidates, thresholds) == own
     assert sum(map(len, candidates)) > sum(map(len, own))  # and weaker ones besides
+
+
+def test_decode_json_reads_back_for_the_report_which_lists_what_decoding_changed() -> None:
+    import json
+
+    from atsg.decode.records import counts, decode_json
+    from atsg.io.run_folder import parse_decode
+    from atsg.report import render
+
+    cands = manual(step(("seat", 0.9), ("leg", 0.15), ("leg", 0.2), ("tag", 0.95)), RING, TRUE.images[2].detections)
+    decoded = decode(STOOL, cands, 0.25)
+    record = parse_decode(json.loads(json.dumps(decode_json(decoded))))
+    assert (record.candidates, record.taken) == (len(decoded.verdicts), sum(v.taken for v in decoded.verdicts))
+    assert [(n.step, n.label, n.score, n.taken) for n in record.notes] == [(1, "leg", 0.2, True),
+                                                                           (1, "tag", 0.95, False)]
+    assert dict(counts(decoded))["refused"] == 1 and dict(counts(decoded))["taken_below_threshold"] == 1
+    page = render(build(STOOL, decoded.manual), decoding=record)
+    assert 'id="tab-decoding"' in page and "Decoding <small>2</small>" in page
+    assert "it would join tag onto seat, which no action rule knows" in page
+    assert 'id="tab-decoding"' not in render(build(STOOL, decoded.manual))

@@ -158,7 +158,7 @@ def report_page(folder: Path) -> str:
         except AtsgError as exc:  # unreadable, not a plan, another version: all named on the page
             problem = str(exc)
     images = rf.find_images(folder / rf.IMAGES_DIR, [im.name for im in graph.images])
-    return render(graph, plan, images, plan_problem=problem)
+    return render(graph, plan, images, plan_problem=problem, decoding=rf.read_decode(folder))
 
 
 def write_report(folder: Path) -> Path:

@@ -16,6 +16,7 @@ from importlib import resources
 from typing import TYPE_CHECKING, Any
 
 from ..model import Atsg, NodeKind
+from .decoding import decoding_tab
 from .gantt import draw_gantt, tool_colours
 from .layout import Layout, layout
 from .manual import Picture, manual_view, picture
@@ -24,6 +25,7 @@ from .svg import draw
 from .tables import corrections, table_ii, table_iii, warnings
 
 if TYPE_CHECKING:
+    from ..io.run_folder import DecodeRecord
     from ..plan.timeline import Plan
 
 # Above this many nodes the page leaves the drawing out: a browser cannot lay out and pan a drawing
@@ -155,12 +157,13 @@ def _plan_tab(plan: PlanView | None, problem: str) -> str:
 
 
 def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | None = None,
-           *, plan_problem: str = "") -> str:
+           *, plan_problem: str = "", decoding: DecodeRecord | None = None) -> str:
     """Return the report page of ``graph``, with its plan and its images (``{image name: PNG or JPEG
     bytes}``, matched to the instruction images by name) when given.
 
     A plan with no step is left out with a note, and so is one that could not be read (``plan_problem``
-    says why); images of no known name are left out.
+    says why); images of no known name are left out. With ``decoding`` (the run's ``decode.json``), a
+    tab lists the candidates decoding refused or took below their threshold, per image, with its reasons.
     """
     view = plan_view(plan, frozenset(u.id for u in graph.units)) if plan is not None else None
     if plan is not None and view is None and not plan_problem:
@@ -176,9 +179,13 @@ def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | 
     tabs = [("images", f"Images <small>{len(graph.images)}</small>"), ("plan", "Plan" if view else "Plan \u2014"),
             ("tables", "Tables II &amp; III"),
             ("warnings", f"Warnings <small>{len(graph.warnings)}</small> \u00b7 corrections <small>{fixes}</small>")]
+    if decoding is not None:
+        tabs.append(("decoding", f"Decoding <small>{len(decoding.notes)}</small>"))
     nav = "".join(f'<button class="tabb" data-tab="{k}" id="tabb-{k}">{label}</button>' for k, label in tabs)
     pics = "".join(f'<script type="text/plain" id="img-{i}">{p.uri}</script>' for i, p in sorted(pictures.items()))
     data = _script_json(_data(graph, lay, view, pictures))
+    decoded = ("" if decoding is None else
+               f'<div class="tab" id="tab-decoding"><div class="decoding">{decoding_tab(decoding)}</div></div>')
     return (
         '<!doctype html><html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
@@ -197,7 +204,7 @@ def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | 
         f'<div class="tab" id="tab-plan">{_plan_tab(view, plan_problem)}</div>'
         f'<div class="tab" id="tab-tables"><div class="tables">{table_ii(graph)}{table_iii(graph)}</div></div>'
         f'<div class="tab" id="tab-warnings"><div class="cols"><div><h3>Warnings</h3>{warnings(graph)}</div>'
-        f'<div><h3>Corrections</h3>{corrections(graph)}</div></div></div></section>'
+        f'<div><h3>Corrections</h3>{corrections(graph)}</div></div></div>{decoded}</section>'
         f'<script type="application/json" id="atsg-data">{data}</script>'
         f'<script type="application/json" id="atsg-bands">{_script_json(drawing.bands if drawing else {})}</script>'
         f'<script type="application/json" id="atsg-plan">{_script_json(_plan_data(view))}</script>'

@@ -591,7 +591,7 @@
     const row = t.closest('.tables tr[data-image]');
     if (row) { gotoBand(+row.dataset.image); showImage(+row.dataset.image); }
   });
-  for (const sel of ['#strip', '.tables', '#corrections']) {
+  for (const sel of ['#strip', '.tables', '#corrections', '.decoding']) {
     const area = $(sel);
     if (!area) continue;
     area.addEventListener('mouseover', (ev) => { const x = ev.target.closest('[data-image]'); if (x) light(+x.dataset.image); });

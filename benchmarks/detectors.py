@@ -36,10 +36,11 @@ from atsg.eval.detection import RunImage, pair_images, score_detections
 from atsg.eval.truth import read_truth
 from atsg.eval.units import compare_units
 from atsg.ingest import PARTS, instruction_images
+from atsg.ingest.model import InstructionImage
 from atsg.ingest.pagekinds import classify
 from atsg.io.catalog import read_catalog
 from atsg.method import build
-from atsg.model import Image, Manual
+from atsg.model import Detection, Image, Manual
 
 ATSG = Path(sys.executable).with_name("atsg")
 MODES = ("template", "template+decoding", "trained", "trained+decoding")
@@ -59,6 +60,9 @@ class Outcome:
     exact: bool
     code: int
     note: str
+    refused: int = 0  # candidates at or above the threshold that decoding refused
+    rescued: int = 0  # candidates below it that decoding took
+    fallbacks: int = 0  # images decoded greedily
 
 
 def synth(product: str, seed: int, folder: Path) -> Path:
@@ -77,16 +81,37 @@ def train(product: str, models: Path, minutes: float) -> None:
                         "--out", str(models / product), "--time-budget", str(minutes)], check=True)
 
 
-def measure(product: str, seed: int, mode: str, manual: Path, model: Path) -> Outcome:
+def detect(mode: str, images: list[InstructionImage], config: DetectorInput,
+           cache: Path | None) -> tuple[list[tuple[Detection, ...]], float, dict[str, float] | float | None]:
+    """Return the detector's detections of ``images`` (its candidates down to the floor, for a decoding
+    mode), the seconds they took, and the thresholds decoding judges them by. With ``cache``, detections
+    are kept there (a file per manual and mode) and read back on a later run, so that decoding can be
+    measured again without detecting again; the seconds are those of the run that detected."""
+    detector = create_template(config) if mode.startswith("template") else create_onnx(config)
+    thresholds = lower(detector) if mode.endswith("+decoding") else None
+    assert config.catalog_path is not None
+    path = None if cache is None else cache / f"{config.catalog_path.parent.name}-{mode}.json"
+    if path is not None and path.is_file():
+        saved = json.loads(path.read_text())
+        found = [tuple(Detection(d[0], d[1], tuple(d[2]) if d[2] else None) for d in im) for im in saved["found"]]
+        return found, saved["seconds"], thresholds
+    t0 = time.perf_counter()
+    found = detect_all(detector, images, 1)
+    seconds = time.perf_counter() - t0
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({"seconds": seconds, "found": [
+            [[d.label, d.score, list(d.box) if d.box else None] for d in im] for im in found]}))
+    return found, seconds, thresholds
+
+
+def measure(product: str, seed: int, mode: str, manual: Path, model: Path, cache: Path | None = None) -> Outcome:
     catalog_path = manual / "catalog.yaml"
     cat = read_catalog(catalog_path)
     images = instruction_images(manual / "manual.pdf", 150)
-    config = DetectorInput(cat, catalog_path, model=model)
-    detector = create_template(config) if mode.startswith("template") else create_onnx(config)
-    decoding = mode.endswith("+decoding")
-    thresholds = lower(detector) if decoding else None
+    found, detecting, thresholds = detect(mode, images, DetectorInput(cat, catalog_path, model=model), cache)
     t0 = time.perf_counter()
-    found = detect_all(detector, images, 1)
+    refused = rescued = fallbacks = 0
     if thresholds is not None:  # page kinds from what the detector keeps, as atsg run does
         ims, _, kinds = classify(images, kept(found, thresholds), cat)
         parts = frozenset(im.page for im, k in zip(ims, kinds, strict=True) if k == PARTS)
@@ -95,8 +120,10 @@ def measure(product: str, seed: int, mode: str, manual: Path, model: Path) -> Ou
         ims, dets, kinds = classify(images, found, cat)
     the_manual = Manual(tuple(Image(im.name, d, k) for im, d, k in zip(ims, dets, kinds, strict=True)))
     if thresholds is not None:
-        the_manual = decode(cat, the_manual, thresholds).manual
-    seconds = time.perf_counter() - t0
+        decoded = decode(cat, the_manual, thresholds)
+        the_manual = decoded.manual
+        refused, rescued, fallbacks = len(decoded.refused), len(decoded.rescued), len(decoded.fallbacks)
+    seconds = detecting + time.perf_counter() - t0
     truth = read_truth(manual / "truth.json")
     run, step = [], 0
     for im, det_image, k in zip(ims, the_manual.images, kinds, strict=True):
@@ -116,7 +143,8 @@ def measure(product: str, seed: int, mode: str, manual: Path, model: Path) -> Ou
         note = exc.message[:60]
     except AtsgError as exc:
         note = exc.message[:60]
-    return Outcome(product, seed, mode, len(images), seconds, tp, fp, fn, exact, code, note)
+    return Outcome(product, seed, mode, len(images), seconds, tp, fp, fn, exact, code, note, refused, rescued,
+                   fallbacks)
 
 
 def training_minutes(models: Path, product: str) -> str:
@@ -161,6 +189,7 @@ def main() -> None:
     ap.add_argument("--models", type=Path, default=Path("out/models"), help="holds PRODUCT/model.onnx")
     ap.add_argument("--train", type=float, default=0.0, help="train missing models first, this many minutes each")
     ap.add_argument("--json", type=Path, help="also write every outcome here")
+    ap.add_argument("--cache", type=Path, help="keep the detections here, and read them back on a later run")
     args = ap.parse_args()
     cv2.setNumThreads(1)
     for product in args.products:
@@ -170,17 +199,19 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for seed in args.seeds:
             for product in args.products:
-                manual = synth(product, seed, Path(tmp))
+                manual = synth(product, seed, args.cache or Path(tmp))
                 for mode in args.modes:
                     model = args.models / product / "model.onnx"
                     if mode.startswith("trained") and not model.is_file():
                         continue
-                    o = measure(product, seed, mode, manual, model)
+                    o = measure(product, seed, mode, manual, model, args.cache)
                     outcomes.append(o)
                     print(f"{product} seed {seed} {mode}: P {o.tp / max(1, o.tp + o.fp):.2f} "
                           f"R {o.tp / max(1, o.tp + o.fn):.2f}, ATSG {'exact' if o.exact else 'differs'}, "
                           f"exit {o.code}, "
-                          f"{o.images / max(1e-9, o.seconds):.2f} images/s" + (f" ({o.note})" if o.note else ""),
+                          f"{o.images / max(1e-9, o.seconds):.2f} images/s"
+                          + (f", decoding refused {o.refused}, rescued {o.rescued}, greedy in {o.fallbacks}"
+                             if mode.endswith("+decoding") else "") + (f" ({o.note})" if o.note else ""),
                           flush=True)
             table(outcomes, args.modes)
     for product in args.products:

@@ -23,6 +23,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 
@@ -85,24 +86,30 @@ def detect(mode: str, images: list[InstructionImage], config: DetectorInput,
            cache: Path | None) -> tuple[list[tuple[Detection, ...]], float, dict[str, float] | float | None]:
     """Return the detector's detections of ``images`` (its candidates down to the floor, for a decoding
     mode), the seconds they took, and the thresholds decoding judges them by. With ``cache``, detections
-    are kept there (a file per manual and mode) and read back on a later run, so that decoding can be
-    measured again without detecting again; the seconds are those of the run that detected."""
-    detector = create_template(config) if mode.startswith("template") else create_onnx(config)
-    thresholds = lower(detector) if mode.endswith("+decoding") else None
+    and thresholds are kept there (a file per manual and mode) and read back on a later run, so that
+    decoding can be measured again without detecting (or calibrating) again; the seconds are those of the
+    run that detected."""
     assert config.catalog_path is not None
     path = None if cache is None else cache / f"{config.catalog_path.parent.name}-{mode}.json"
-    if path is not None and path.is_file():
-        saved = json.loads(path.read_text())
-        found = [tuple(Detection(d[0], d[1], tuple(d[2]) if d[2] else None) for d in im) for im in saved["found"]]
-        return found, saved["seconds"], thresholds
-    t0 = time.perf_counter()
-    found = detect_all(detector, images, 1)
-    seconds = time.perf_counter() - t0
+    saved = json.loads(path.read_text()) if path is not None and path.is_file() else None
+    if saved is not None and "thresholds" in saved:
+        return _found(saved), saved["seconds"], saved["thresholds"]
+    detector = create_template(config) if mode.startswith("template") else create_onnx(config)
+    thresholds = lower(detector) if mode.endswith("+decoding") else None
+    if saved is None:
+        t0 = time.perf_counter()
+        found = detect_all(detector, images, 1)
+        saved = {"seconds": time.perf_counter() - t0, "found": [
+            [[d.label, d.score, list(d.box) if d.box else None] for d in im] for im in found]}
+    saved["thresholds"] = thresholds
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps({"seconds": seconds, "found": [
-            [[d.label, d.score, list(d.box) if d.box else None] for d in im] for im in found]}))
-    return found, seconds, thresholds
+        path.write_text(json.dumps(saved))
+    return _found(saved), saved["seconds"], thresholds
+
+
+def _found(saved: dict[str, Any]) -> list[tuple[Detection, ...]]:
+    return [tuple(Detection(d[0], d[1], tuple(d[2]) if d[2] else None) for d in im) for im in saved["found"]]
 
 
 def measure(product: str, seed: int, mode: str, manual: Path, model: Path, cache: Path | None = None) -> Outcome:

@@ -13,7 +13,7 @@ from atsg.decode import BELOW, TAKEN, decode
 from atsg.errors import AtsgError, MissingActionError
 from atsg.method import build
 from atsg.method.pass1 import read_images
-from atsg.model import Atsg, Detection, Image, Manual
+from atsg.model import Atsg, Detection, Image, ImageKind, Manual
 
 from .corpus import CORPUS, load
 from .strategies import catalogs, manuals
@@ -100,6 +100,12 @@ def test_an_image_where_the_detector_kept_nothing_is_left_empty() -> None:
     assert decoded.manual.images[0].detections == () and not decoded.rescued
 
 
+def test_a_parts_list_keeps_only_what_the_detector_kept() -> None:
+    parts = Image("parts", step(("seat", 0.9), ("leg", 0.1), ("screw", 0.3)), ImageKind.PARTS)
+    decoded = decode(STOOL, Manual((parts, *TRUE.images)), 0.25)
+    assert [(d.label, d.score) for d in decoded.manual.images[0].detections] == [("seat", 0.9), ("screw", 0.3)]
+
+
 def test_no_part_is_rescued_when_every_count_is_used_up() -> None:
     # The last image only turns the stool over: every part is built in, so nothing there can be new.
     cands = Manual((*TRUE.images, Image("step-4", step(("seat", 0.9), ("leg", 0.2), ("screw", 0.1)))))
@@ -152,10 +158,10 @@ def test_decoding_keeps_the_detectors_own_choice_where_its_own_builds_no_consist
     own = decode(STOOL, TRUE, 0.25)
     worse = manual(TRUE.images[0].detections, (), TRUE.images[2].detections)  # no ring, no tag: not consistent
     assert not consistent(STOOL, worse)
-    kept = _never_worse(STOOL, TRUE, Decoded(worse, own.verdicts, ()))
+    kept = _never_worse(STOOL, TRUE, Decoded(worse, own.verdicts, ()), {}, 0.25)
     assert kept.manual == TRUE and kept.reverted == REVERTED
     assert all(v.taken and v.reason == TAKEN for v in kept.verdicts)
-    assert _never_worse(STOOL, TRUE, own) == own  # a consistent decoding stays as it is
+    assert _never_worse(STOOL, TRUE, own, {}, 0.25) == own  # a consistent decoding stays as it is
 
 
 def pass1_facts(catalog: Catalog, manual: Manual) -> tuple[dict[tuple[int, str], int], list[tuple[str, str]]]:
@@ -177,7 +183,8 @@ def test_decoded_manuals_join_only_known_pairs_and_no_image_exceeds_a_count(data
     for before, after in zip(cands.images, decoded.manual.images, strict=True):
         assert set(after.detections) <= set(before.detections)
     made, joins = pass1_facts(catalog, decoded.manual)
-    assert all(n <= catalog[t].count for (_, t), n in made.items())
+    # unless it kept the detector's own choice, which built a consistent ATSG where its own did not
+    assert decoded.reverted or all(n <= catalog[t].count for (_, t), n in made.items())
     for main, part in joins:
         catalog.motion(main, part)  # every join the method makes is one the catalog knows
     assert len(decoded.verdicts) == sum(len(im.detections) for im in cands.steps)

@@ -108,6 +108,11 @@ def ran(cart: Path) -> tuple[Path, int, str, str]:
     return out, code, stdout, stderr
 
 
+# The cart's 13 parts are all its template detector's candidates (none within 0.8 of a threshold besides):
+# decoding takes them as they are.
+DECODED_CART = "decoding: took 13 of 13 candidates, refused 0 above their threshold, took 0 below it\n"
+
+
 def planned(out: Path, product: str, makespan: str) -> str:
     """Return the line ``atsg run`` prints for its cpsat plan on the dual-arm cell: exact, but for the idle
     times, which are the plan's own (cpsat's two threads may settle on another optimal plan)."""
@@ -123,7 +128,8 @@ def test_run_goes_from_pixels_to_the_true_atsg(ran: tuple[Path, int, str, str]) 
     assert (code, stderr) == (0, "")
     assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units (10 from detections, 0 added by "
                       "the count check), consistent; wrote images/, overlays/, "
-                      f"detections.json, atsg.json, report.md to {out}\n") + planned(out, "cart", "87")
+                      f"detections.json, decode.json, atsg.json, report.md to {out}\n{DECODED_CART}"
+                      ) + planned(out, "cart", "87")
     graph = atsg_json.read(out / "atsg.json")
     assert [[u.image, u.motion, u.main, u.part] for u in graph.units] == UNITS
 
@@ -196,8 +202,8 @@ def test_the_run_detections_feed_the_labels_detector_and_give_the_same_atsg(ran:
     assert (code, stderr) == (0, "")  # the image names are the run's own: no warning
     assert stdout == ("cart: 4 images (1 parts list), 18 detections, 10 units (10 from detections, 0 added by "
                       "the count check), consistent; wrote images/, overlays/, "
-                      f"detections.json, atsg.json, report.md to {tmp_path / 'o'}\n") + planned(tmp_path / "o",
-                                                                                                "cart", "87")
+                      f"detections.json, decode.json, atsg.json, report.md to {tmp_path / 'o'}\n{DECODED_CART}"
+                      ) + planned(tmp_path / "o", "cart", "87")
     assert atsg_json.read(tmp_path / "o/atsg.json").units == atsg_json.read(out / "atsg.json").units
 
 
@@ -246,7 +252,9 @@ def test_bundled_office_chair_manual_from_its_pixels(tmp_path: Path) -> None:
                    "--no-render", "--cell", "none") == (
         0, "office-chair: 7 images (1 parts list), 32 detections, 17 units (14 from detections, 3 added by the count "
         "check), consistent; wrote images/, overlays/, "
-        f"detections.json, atsg.json, report.md to {tmp_path / 'o'}\n", "")
+        f"detections.json, decode.json, atsg.json, report.md to {tmp_path / 'o'}\n"
+        # decoding takes what the detector keeps on its own: 25 of its 69 candidates in the step images
+        "decoding: took 25 of 69 candidates, refused 0 above their threshold, took 0 below it\n", "")
     assert run_cli("eval", tmp_path / "o", "--truth", example / "truth.json") == (0, CHAIR_PIXELS_EVAL, "")
 
 

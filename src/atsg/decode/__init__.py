@@ -127,19 +127,25 @@ def decode(catalog: Catalog, manual: Manual, thresholds: Mapping[str, float] | f
         repairs.append(f"{kind} was kept in no image, and pass 2 could only add it onto {main}, which no action "
                        f"rule joins: took its best candidate, in image {step}")
         decoded, replay = again, again_replay
-    return _never_worse(catalog, manual, Decoded(decoded.manual, decoded.verdicts, decoded.fallbacks, tuple(repairs)))
+    return _never_worse(catalog, manual, Decoded(decoded.manual, decoded.verdicts, decoded.fallbacks, tuple(repairs)),
+                        per_type, default)
 
 
 REVERTED = "decoding's choice built no consistent ATSG where the detector's own did: kept the detector's"
 
 
-def _never_worse(catalog: Catalog, candidates: Manual, decoded: Decoded) -> Decoded:
+def _own(im: Image, per_type: Mapping[str, float], default: float) -> Image:
+    """Return ``im`` with the candidates the detector keeps on its own: those at or above their threshold."""
+    return dataclasses.replace(im, detections=tuple(d for d in im.detections if d.score >= per_type.get(d.label,
+                                                                                                       default)))
+
+
+def _never_worse(catalog: Catalog, candidates: Manual, decoded: Decoded, per_type: Mapping[str, float],
+                 default: float) -> Decoded:
     """Return ``decoded``, or the detector's own choice (every candidate at or above its threshold) when
     that builds a consistent ATSG and decoding's does not: the image-by-image search cannot see what
     pass 2 will make of every image together."""
-    limits = iter([v.threshold for v in decoded.verdicts])
-    own = Manual(tuple(dataclasses.replace(im, detections=tuple(d for d in im.detections if d.score >= next(limits)))
-                       if im.kind == "step" else im for im in candidates.images), candidates.source)
+    own = Manual(tuple(_own(im, per_type, default) for im in candidates.images), candidates.source)
     if own == decoded.manual or _consistent(catalog, decoded.manual) or not _consistent(catalog, own):
         return decoded
     verdicts = tuple(dataclasses.replace(v, taken=v.score >= v.threshold, reason=TAKEN if v.score >= v.threshold
@@ -181,7 +187,7 @@ def _decode(catalog: Catalog, manual: Manual, per_type: Mapping[str, float], def
     step = 0
     for im in manual.images:
         if im.kind != "step":
-            images.append(im)
+            images.append(_own(im, per_type, default))  # a parts list: its weak candidates are of no use
             continue
         step += 1
         dets = im.detections

@@ -270,3 +270,16 @@ def test_decode_json_reads_back_for_the_report_which_lists_what_decoding_changed
     assert 'id="tab-decoding"' in page and "Decoding <small>2</small>" in page
     assert "it would join tag onto seat, which no action rule knows" in page
     assert 'id="tab-decoding"' not in render(build(STOOL, decoded.manual))
+
+
+def test_a_detector_lowered_again_keeps_its_own_thresholds() -> None:
+    # A batch makes one detector for all the manuals of a catalog and lowers it for each.
+    from types import SimpleNamespace
+
+    from atsg.decode.floor import FLOOR, SHARE, lower
+
+    one = SimpleNamespace(threshold=0.4)
+    assert lower(one) == lower(one) == 0.4 and one.threshold == FLOOR
+    per_type = SimpleNamespace(thresholds={"seat": 0.5})
+    assert lower(per_type) == lower(per_type) == {"seat": 0.5} and per_type.thresholds == {"seat": 0.5 * SHARE}
+    assert lower(SimpleNamespace(), 0.3) == 0.3

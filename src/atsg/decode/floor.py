@@ -21,11 +21,19 @@ FLOOR = 0.05  # absolute floor of a detector with one threshold (class scores, 0
 SHARE = 0.8  # floor of a detector with per-type thresholds, as a share of each (template match scores)
 
 
+OWN = "decode_own_thresholds"  # where lower() keeps a detector's own thresholds, lowering it once
+
+
 def lower(detector: Any, threshold: float | None = None) -> dict[str, float] | float:
     """Lower ``detector``'s thresholds to the floor, in place; return what they were (per type, or one),
-    or ``threshold`` (the user's) when it has none of its own."""
+    or ``threshold`` (the user's) when it has none of its own. Lowering a detector again (a batch's
+    shared detector, once per manual) changes nothing and returns its own thresholds again."""
+    own = getattr(detector, OWN, None)
+    if own is not None:
+        return dict(own) if isinstance(own, dict) else float(own)
     per_type = getattr(detector, "thresholds", None)
     if isinstance(per_type, dict):
+        own = {str(k): float(v) for k, v in per_type.items()}
         config = getattr(detector, "config", None)
         if isinstance(config, DetectorConfig):
             # The template detector keeps its own choice first and explains the weaker matches away
@@ -35,10 +43,12 @@ def lower(detector: Any, threshold: float | None = None) -> dict[str, float] | f
                                                                                        candidates=SHARE))
         else:
             detector.thresholds = {k: v * SHARE for k, v in per_type.items()}
-        return {str(k): float(v) for k, v in per_type.items()}
+        setattr(detector, OWN, own)
+        return dict(own)
     one = getattr(detector, "threshold", None)
     if isinstance(one, float | int) and not isinstance(one, bool):
         detector.threshold = min(float(one), FLOOR)
+        setattr(detector, OWN, float(one))
         return float(one)
     return DEFAULT_THRESHOLD if threshold is None else threshold
 

@@ -6,6 +6,8 @@
     run.json         RunRecord: what made the folder, and the files each finished stage wrote
                      (schema ``atsg-run/1``)
     plan.json        Plan: through :mod:`atsg.plan.plan_json` (schema ``atsg-plan/1``)
+    sim.json         a simulated run (schema ``atsg-sim/1``, :mod:`atsg.sim.sim_json`), in the folder itself
+                     (``atsg sim``'s output folder) or in its ``sim/``: :func:`find_sim`
     images/, overlays/  PNG files named after the images: :func:`image_file`, :func:`find_images`
 
 A folder is written by :mod:`atsg.pipeline` (``atsg run``) stage by stage; ``atsg eval``, ``atsg report``
@@ -38,6 +40,9 @@ IMAGES = "images.json"
 DETECTIONS = "detections.json"
 RUN = "run.json"
 PLAN = "plan.json"
+SIM = "sim.json"
+SIM_DIR = "sim"
+SIM_SCHEMA = "atsg-sim/1"
 DECODE = "decode.json"  # what decoding took and refused (atsg.decode.records)
 ATSG = "atsg.json"
 IMAGES_DIR = "images"
@@ -180,6 +185,19 @@ def read_plan(folder: Path) -> Plan:
     from ..plan import plan_json
 
     return _read(folder, PLAN, plan_json.load)
+
+
+def find_sim(folder: Path) -> Path | None:
+    """Return the sim.json of ``folder``: its own (an ``atsg sim`` output folder), else ``sim/sim.json``."""
+    for path in (folder / SIM, folder / SIM_DIR / SIM):
+        if path.is_file():
+            return path
+    return None
+
+
+def read_sim(path: Path) -> dict[str, Any]:
+    """Read a sim.json (``path``: :func:`find_sim`'s) as the plain value it is; faults name the file."""
+    return _read(path.parent, path.name, lambda data: check_schema(data, SIM_SCHEMA, "a sim.json"))
 
 
 # --- images/ --------------------------------------------------------------------------------------

@@ -4,7 +4,8 @@
     atsg_outputs      atsg.json, report.md, and the drawings and report.html (``atsg build``'s registry)
     corrected_overlays  the overlays the ATSG corrected, redrawn
     plan_files        plan.json, gantt.png and every export of a plan
-    write_report      report.html from what a folder holds (``atsg report``, and after ``atsg plan``)
+    write_report      report.html from what a folder holds (``atsg report``, and after ``atsg plan``), with
+                      the 3D replay of a simulated run in it or in its sim/
 
 The contents are made by the pure functions of method/, render/, report/ and plan/; only the ``write_``
 functions here touch the folder.
@@ -158,7 +159,22 @@ def report_page(folder: Path) -> str:
         except AtsgError as exc:  # unreadable, not a plan, another version: all named on the page
             problem = str(exc)
     images = rf.find_images(folder / rf.IMAGES_DIR, [im.name for im in graph.images])
-    return render(graph, plan, images, plan_problem=problem)
+    replay, replay_problem = _replay(folder)
+    return render(graph, plan, images, plan_problem=problem, replay=replay, replay_problem=replay_problem)
+
+
+def _replay(folder: Path) -> tuple[dict[str, Any] | None, str]:
+    """The 3D replay's data of the simulated run in ``folder`` (or its ``sim/``), or why there is none:
+    ``(None, "")`` where no run is; a run that cannot be replayed is named on the page, never fatal."""
+    from ..report.replay import replay_data
+
+    path = rf.find_sim(folder)
+    if path is None:
+        return None, ""
+    try:
+        return replay_data(rf.read_sim(path)), ""
+    except AtsgError as exc:
+        return None, f"{path}: {exc.message}"
 
 
 def write_report(folder: Path) -> Path:

@@ -154,13 +154,43 @@ def _plan_tab(plan: PlanView | None, problem: str) -> str:
             f'<div id="plan-now" class="muted"></div><div class="plan-summary">{summary}{skipped}</div>')
 
 
+def _replay_tab(replay: Mapping[str, Any] | None, problem: str) -> str:
+    if replay is None:
+        return f'<p class="muted" id="no-replay">{escape(problem)}</p>'
+    m = replay["metrics"]
+    facts = [("executed", f"{m.get('executed_makespan', 0):g} s"),
+             ("scheduled", f"{m.get('scheduled_makespan', 0):g} s"),
+             ("pose error max",
+              f"{m.get('max_position_error_mm', 0):.2f} mm, {m.get('max_angle_error_deg', 0):.2f}\u00b0"),
+             ("motions", f"{m.get('motions', 0)} ({m.get('motions_first_try', 0)} at the first try)"),
+             ("verified", str(m.get("verified")))]
+    summary = "".join(f"<span><b>{escape(k)}</b> {escape(v)}</span>" for k, v in facts)
+    return (f'<div class="plan-bar"><button id="replay-play" title="Play the simulated run">{ICONS["play"]}</button>'
+            '<input id="replay-time" type="range" min="0" max="1" step="any" value="0">'
+            '<output id="replay-label"></output><select id="replay-speed" title="Playback speed (x real time)">'
+            '<option value="1">1\u00d7</option><option value="5" selected>5\u00d7</option>'
+            '<option value="10">10\u00d7</option><option value="20">20\u00d7</option></select>'
+            f'<div class="plan-summary">{summary}</div></div>'
+            '<div class="replay-main"><div id="replay-view"></div><div id="replay-now"></div></div>')
+
+
+def _replay_scripts(replay: Mapping[str, Any] | None) -> str:
+    if replay is None:
+        return ""
+    return (f'<script type="application/json" id="atsg-replay">{_script_json(replay)}</script>'
+            f'<script>/*! three.js r187 (three, OrbitControls), MIT:\n{_asset("vendor/three.LICENSE")}*/\n'
+            f'{_asset("vendor/three.min.js")}</script><script>{_asset("replay.js")}</script>')
+
+
 def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | None = None,
-           *, plan_problem: str = "") -> str:
+           *, plan_problem: str = "", replay: Mapping[str, Any] | None = None, replay_problem: str = "") -> str:
     """Return the report page of ``graph``, with its plan and its images (``{image name: PNG or JPEG
-    bytes}``, matched to the instruction images by name) when given.
+    bytes}``, matched to the instruction images by name) when given, and the 3D replay of a simulated
+    run (``replay``: :func:`atsg.report.replay.replay_data`'s) when there is one.
 
     A plan with no step is left out with a note, and so is one that could not be read (``plan_problem``
-    says why); images of no known name are left out.
+    says why); images of no known name are left out. A simulated run that cannot be replayed gets its tab
+    with ``replay_problem`` in it; with neither, the page has no 3D tab (and no three.js).
     """
     view = plan_view(plan, frozenset(u.id for u in graph.units)) if plan is not None else None
     if plan is not None and view is None and not plan_problem:
@@ -174,6 +204,7 @@ def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | 
         'drawn. The tables, images and plan below are complete.</p>')
     fixes = len(graph.corrections)
     tabs = [("images", f"Images <small>{len(graph.images)}</small>"), ("plan", "Plan" if view else "Plan \u2014"),
+            *([("replay", "3D replay")] if replay is not None or replay_problem else []),
             ("tables", "Tables II &amp; III"),
             ("warnings", f"Warnings <small>{len(graph.warnings)}</small> \u00b7 corrections <small>{fixes}</small>")]
     nav = "".join(f'<button class="tabb" data-tab="{k}" id="tabb-{k}">{label}</button>' for k, label in tabs)
@@ -195,6 +226,7 @@ def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | 
         '<span class="mk dropped">dropped</span><span class="mk added">added, not drawn</span></div>'
         '<div id="strip"></div></div>'
         f'<div class="tab" id="tab-plan">{_plan_tab(view, plan_problem)}</div>'
+        f'<div class="tab" id="tab-replay">{_replay_tab(replay, replay_problem)}</div>'
         f'<div class="tab" id="tab-tables"><div class="tables">{table_ii(graph)}{table_iii(graph)}</div></div>'
         f'<div class="tab" id="tab-warnings"><div class="cols"><div><h3>Warnings</h3>{warnings(graph)}</div>'
         f'<div><h3>Corrections</h3>{corrections(graph)}</div></div></div></section>'
@@ -206,5 +238,5 @@ def render(graph: Atsg, plan: Plan | None = None, images: Mapping[str, bytes] | 
         f'<i data-icon="pause">{ICONS["pause"]}</i></template>'
         f'<script>/*! svg-pan-zoom 3.6.2, BSD-2-Clause:\n{_asset("vendor/svg-pan-zoom.LICENSE")}*/\n'
         f'{_asset("vendor/svg-pan-zoom.min.js")}</script><script>{_asset("report.js")}</script>'
-        '</body></html>\n'
+        f'{_replay_scripts(replay)}</body></html>\n'
     )

@@ -609,6 +609,13 @@
     if (document.body.classList.contains('folded')) { document.body.classList.remove('folded'); if (pz) { pz.resize(); queueCull(); } }
     if (name === 'images') buildStrip();
     if (name === 'plan') ensurePlan();
+    // the 3D replay (replay.js, on pages with a simulated run) wants the room of a taller dock
+    const tall = name === 'replay';
+    if (document.body.classList.contains('tall') !== tall) {
+      document.body.classList.toggle('tall', tall);
+      if (pz) { pz.resize(); queueCull(); }
+    }
+    document.dispatchEvent(new CustomEvent('atsg:tab', { detail: name }));
   }
   for (const b of $$('.tabb')) b.onclick = () => tab(b.dataset.tab);
   $('#dock-toggle').onclick = () => { document.body.classList.toggle('folded'); if (pz) { pz.resize(); queueCull(); } };

@@ -11,6 +11,7 @@
              error_mm, error_deg}]
     motions: [{arm, what, planner, planning_time, retries, waited}]
     assignment: {instance: slot}
+    scene: {bodies, geoms, sites, meshes}      the cell's model for a 3D viewer (:mod:`.scene3d`)
     metrics: {scheduled_makespan, executed_makespan, max_position_error_mm, max_angle_error_deg, motions,
               motions_first_try, verified, planning_time_median, planning_time_p90, physics_real_time_factor,
               delay, waits}
@@ -28,6 +29,7 @@ from .cellmodel import Prepared
 from .execute import Trajectories
 from .geometry import matrix_to_quat
 from .physics import Executed
+from .scene3d import describe
 from .verify import Verdict, pose_error
 
 SCHEMA = "atsg-sim/1"
@@ -74,6 +76,7 @@ def record(prep: Prepared, plan: Plan, traj: Trajectories, run: Executed, planne
         "motions": list(traj.motions),
         "assignment": {str(k): v for k, v in sorted(prep.assignment.slots.items())},
         "metrics": metrics,
+        "scene": describe(prep.xml),
     }
 
 

@@ -26,6 +26,7 @@ demo: $(STAMP)
 	    --out out/office-chair-manual
 	$(BIN)/atsg eval out/office-chair-manual --truth examples/office-chair-manual/truth.json
 	$(BIN)/atsg sim out/office-chair --geometry examples/office-chair/geometry.yaml --out out/office-chair/sim
+	$(BIN)/atsg report out/office-chair    # again: now with the 3D replay of out/office-chair/sim
 	if [ -f ../shared/real-manuals/Table-lack.pdf ]; then \
 	    $(BIN)/atsg catalog ../shared/real-manuals/Table-lack.pdf --out out/table-lack-catalog; fi
 

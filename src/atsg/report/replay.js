@@ -115,12 +115,16 @@
       }
       world.updateMatrixWorld(true);
     }
+    const slotOf = {};  // a primitive names the ATSG's instance: show the slot it went to
+    for (const [slot, p] of Object.entries(R.parts)) slotOf[p.instance] = slot;
     const doing = (arm) => {
       const rows = R.executed[arm] || [];
       const k = before(rows.length, (i) => rows[i][0], t);
       const e = k >= 0 && t < rows[k][1] ? rows[k] : null;
-      return e ? `${e[2]}${e[3] ? ' \u00b7 ' + e[3] : ''}${e[4] ? ' (' + e[4] + ')' : ''}` : 'idle';
+      return e ? `${e[2]}${e[3] ? ' \u00b7 ' + e[3] : ''}${e[4] ? ' \u00b7 ' + (slotOf[e[4]] || e[4]) : ''}` : 'idle';
     };
+    const joins = R.events.filter((e) => e[1] === 'join');
+    const joined = () => joins.filter((e) => e[0] <= t).length;
     function state() {
       const tcp = {}, parts = {}, now = {};
       const v = new T.Vector3(), q = new T.Quaternion();
@@ -188,7 +192,8 @@
       pose(time);
       slider.value = t;
       label.textContent = `${fmt(t)} / ${fmt(end)} s`;
-      $('#replay-now').innerHTML = arms.map((a) => `<div><b>${esc(a)}</b> <span>${esc(doing(a))}</span> <span class="muted">${esc(toolAt(a, t))}</span></div>`).join('');
+      $('#replay-now').innerHTML = arms.map((a) => `<div><b>${esc(a)}</b> <span>${esc(doing(a))}</span> <span class="muted">${esc(toolAt(a, t))}</span></div>`).join('') +
+        `<div class="muted" id="replay-joined">${joined()} of ${joins.length} parts joined</div>`;
       document.body.dataset.replayTime = t;
       draw();
       return state();

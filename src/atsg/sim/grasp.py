@@ -1,0 +1,144 @@
+"""Grasping and joining: which grasp of a part works at its tray and at its slot, the straight entries,
+and the hand-over of a part from where it lies to the arm (a grasp) and from the arm to its assembly (a join).
+
+The grasp is chosen at the pick among the faces of the part's box and four turns about the tool axis: the
+first that IK reaches collision-free at grasp, approach and insertion, preferring a tool that points down.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import numpy as np
+
+from .cellstate import Span, UnreachableError
+from .coordinate import Coordinated
+from .motion import solve, straight
+from .robot import Array
+
+APPROACH = 0.03  # metres before a grasp, and of a retreat
+CLEARANCE = 0.035  # metres out of the slot where an insertion starts
+LIFT = 0.03
+
+
+class Grasping(Coordinated):
+    """The coordinated motions with the grasps and joins that move parts between trays, tools and assemblies."""
+
+
+    def _grasps(self, root: str) -> Iterator[Array]:
+        """Yield TCP poses relative to the part ``root``: each face of its box, four turns about the tool."""
+        lo, hi = self.prep.geometry.extent(self.prep.geometry.slot(root).type)
+        centre, half = (lo + hi) / 2, (hi - lo) / 2
+        for axis in range(3):
+            for sign in (1.0, -1.0):
+                n = np.zeros(3)
+                n[axis] = sign
+                z = -n  # the tool points into the face
+                x = np.array([0.0, 0.0, 1.0]) if axis != 2 else np.array([1.0, 0.0, 0.0])
+                y = np.cross(z, x)
+                depth = min(float(half[axis]) * 0.5, 0.012)
+                for turn in range(4):
+                    ang = turn * math.pi / 2
+                    xr = math.cos(ang) * x + math.sin(ang) * y
+                    m = np.eye(4)
+                    m[:3, :3] = np.column_stack([xr, np.cross(z, xr), z])
+                    m[:3, 3] = centre + n * (float(half[axis]) - depth)
+                    yield m
+
+    def _choose_grasp(self, arm: str, root: str, t: float) -> tuple[Array, Array, Array]:
+        """Return (grasp relative to the part, joints at the pre-grasp, joints at the grasp)."""
+        a = self.arms[arm]
+        start = self.part_poses(t)[root]
+        target = self.prep.targets[root]
+        axis = self.approach[root]
+        group = self.members[root]
+        parent = self.prep.geometry.slot(root).parent
+        into = self.members.get(parent, set()) if parent else set()
+        ranked = sorted(self._grasps(root), key=lambda g: float((start @ g)[2, 2] + (target @ g)[2, 2]))
+        reasons: list[str] = []
+        for g in ranked:
+            if (start @ g)[2, 2] > 0.35 or (target @ g)[2, 2] > 0.35:
+                continue  # the tool would point up from under the part
+            grasp = start @ g
+            pre = grasp.copy()
+            pre[:3, 3] -= grasp[:3, 2] * APPROACH
+            q_grasp = self._ik(arm, grasp, a.q, t, group)
+            if q_grasp is None:
+                reasons.append(self._unreached(arm, grasp, a.q, t, group, "the grasp"))
+                continue
+            q_pre = self._ik(arm, pre, q_grasp, t, group)
+            if q_pre is None:
+                reasons.append(self._unreached(arm, pre, q_grasp, t, group, "the approach to the grasp"))
+                continue
+            lift = grasp.copy()
+            lift[2, 3] += LIFT
+            if self._entry(arm, pre, grasp, t, group) is None or self._entry(arm, grasp, lift, t, group) is None:
+                reasons.append("the straight approach or lift collides")
+                continue
+            place = target @ g
+            out = place.copy()
+            out[:3, 3] += axis * CLEARANCE
+            held_before = a.held
+            a.held = root
+            self.grasp[arm] = g
+            ok = True
+            for pose, name, touch in ((out, "the approach to the slot", set()), (place, "the slot", into)):
+                if ok and self._ik(arm, pose, q_grasp, t, touch) is None:
+                    reasons.append(self._unreached(arm, pose, q_grasp, t, touch, name))
+                    ok = False
+            a.held = held_before
+            if ok:
+                return g, q_pre, q_grasp
+        raise UnreachableError(f"arm {arm} cannot reach part {root} (instance "
+                               f"{self.prep.assignment.instance(root)}) at its tray and its slot: no grasp works "
+                               f"(the best: {reasons[0] if reasons else 'the tool would point up from under it'})")
+
+    def _entry(self, arm: str, pre: Array, final: Array, t: float, touching: set[str], spin: float = 0.0,
+               near: Array | None = None) -> tuple[Array, tuple[Array, ...]] | None:
+        """Return joints at ``pre`` and the straight path from there to ``final`` (turning by ``spin``),
+        trying each IK branch at ``pre`` (nearest ``near`` first) until the whole path is collision-free
+        but for the other arms; None when no branch is."""
+        place = self.prep.scene.arm(arm)
+        length = self.prep.scene.tools[self.arms[arm].tool]
+        check = self._checker(arm, t, touching)
+        for q in solve(self.robot, place.base, length, pre, self.arms[arm].q if near is None else near):
+            path = straight(self.robot, place.base, length, q, final, spin=spin)
+            if path is None:
+                continue
+            if all(not self._others_out(arm, check(x)) for x in path[::3] + path[-1:]):
+                return q, path
+        return None
+
+    def _unreached(self, arm: str, pose: Array, near: Array, t: float, touching: set[str], name: str) -> str:
+        place = self.prep.scene.arm(arm)
+        sols = solve(self.robot, place.base, self.prep.scene.tools[self.arms[arm].tool], pose, near)
+        if not sols:
+            return f"{name} at {np.round(pose[:3, 3], 3).tolist()} is out of reach"
+        return f"{name} collides: {self._why(arm, t, sols[0], touching)}"
+
+    def _carry(self, arm: str, root: str, t: float, grasp: Array) -> None:
+        a = self.arms[arm]
+        a.held = root
+        self.grasp[arm] = grasp
+        rel_root = np.linalg.inv(grasp)
+        poses = self.part_poses(t)
+        tcp = poses[root] @ grasp
+        for sid in self.members[root]:
+            self.spans[sid][-1].t1 = t
+            self.spans[sid].append(Span(t, math.inf, None, arm, np.linalg.inv(tcp) @ poses[sid]))
+        self.events.append({"t": round(t, 4), "event": "grasp", "slot": root, "arm": arm,
+                            "rel": rel_root.round(6).tolist()})
+
+    def _join(self, arm: str, root: str, t: float) -> None:
+        poses = self.part_poses(t)
+        a = self.arms[arm]
+        parent = self.prep.geometry.slot(root).parent
+        for sid in self.members[root]:
+            self.spans[sid][-1].t1 = t
+            self.spans[sid].append(Span(t, math.inf, poses[sid]))
+        if parent is not None:
+            self.members[parent] |= self.members[root]
+        self.placed |= self.members[root]
+        a.held = None
+        self.events.append({"t": round(t, 4), "event": "join", "slot": root, "to": parent, "arm": arm})

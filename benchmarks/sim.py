@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/sim.py                          # every case
     .venv/bin/python benchmarks/sim.py --cases chair-dual stool-dual
+    .venv/bin/python benchmarks/sim.py --cases chair-dual chair-single --compare   # before/after, one run
 
 Cases: the paper's chair (examples/office-chair, its geometry from the office-chair product) on the
 dual-arm and the single-arm cell, and the generated stool and bookshelf (ATSG from their true
@@ -91,7 +92,7 @@ def _query_time(prep: Any) -> float:
     return (time.perf_counter() - t) / 300
 
 
-def run_case(name: str) -> dict[str, Any]:
+def run_case(name: str, line_first: bool = True) -> dict[str, Any]:
     load, cell_name = CASES[name]
     if load is None:
         return {"case": name, "result": "not measured: no 3D description of this product, so no geometry.yaml"}
@@ -102,7 +103,7 @@ def run_case(name: str) -> dict[str, Any]:
     t0 = time.perf_counter()
     prep = prepare(graph, cell, parse_scene(cell, raw["scene"]), geometry, plan)
     try:
-        traj = Runner(graph, plan, prep).run()
+        traj = Runner(graph, plan, prep, line_first=line_first).run()
     except UnreachableError as exc:
         return {"case": name, "result": f"unreachable: {exc.message}", "wall": round(time.perf_counter() - t0, 1)}
     t1 = time.perf_counter()
@@ -113,10 +114,12 @@ def run_case(name: str) -> dict[str, Any]:
     t3 = time.perf_counter()
     m = value["metrics"]
     query = _query_time(prep)
-    return {"case": name, "cell": cell_name, "units": len(graph.units), "motions": m["motions"],
+    return {"case": name, "cell": cell_name, "line_first": line_first, "units": len(graph.units),
+            "motions": m["motions"],
             "first_try": f"{m['motions_first_try'] / max(1, m['motions']):.0%}",
             "median_ms": round(m["planning_time_median"] * 1000), "p90_ms": round(m["planning_time_p90"] * 1000),
             "median_in_queries": round(m["planning_time_median"] / query),
+            "planning_total_s": round(sum(x["planning_time"] for x in value["motions"]), 1),
             "retries": sum(x["retries"] for x in value["motions"]), "verified": verdict.ok,
             "violation": verdict.violations[0] if verdict.violations else "",
             "error_mm": m["max_position_error_mm"], "error_deg": m["max_angle_error_deg"],
@@ -129,13 +132,16 @@ def run_case(name: str) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
+    parser.add_argument("--compare", action="store_true",
+                        help="run each case also without the straight joint segment tried first (before/after)")
     args = parser.parse_args(argv)
     rows = []
     for case in args.cases:
-        try:
-            rows.append(run_case(case))
-        except AtsgError as exc:  # a cell that lacks what the product needs, say
-            rows.append({"case": case, "result": f"not run: {exc}"})
+        for line_first in ((False, True) if args.compare else (True,)):
+            try:
+                rows.append(run_case(case, line_first))
+            except AtsgError as exc:  # a cell that lacks what the product needs, say
+                rows.append({"case": case, "result": f"not run: {exc}"})
     for row in rows:
         print(" | ".join(f"{k}={v}" for k, v in row.items()))
     return 0 if all(r.get("verified", False) or "result" in r for r in rows) else 1

@@ -24,6 +24,7 @@ from atsg.plan.cell import parse_cell
 from atsg.sim.cellmodel import prepare
 from atsg.sim.execute import Runner, UnreachableError
 from atsg.sim.geometry import GeometryError, parse_geometry
+from atsg.sim.motion import direct
 from atsg.sim.physics import simulate
 from atsg.sim.robot import UR3E, fk, ik, rotation_error
 from atsg.sim.scene import parse_scene
@@ -54,6 +55,21 @@ def test_ik_round_trip(q: tuple[float, ...]) -> None:
         assert np.linalg.norm(got[:3, 3] - pose[:3, 3]) < 1e-6
         assert rotation_error(got, pose) < 1e-6
     assert any(np.allclose(np.mod(s - np.array(q) + math.pi, 2 * math.pi) - math.pi, 0.0, atol=1e-5) for s in sols)
+
+
+def test_the_straight_segment_is_checked_at_the_resolution_and_refused_through_an_obstacle() -> None:
+    start, goal = np.zeros(6), np.array([1.0, 0, 0, 0, 0, 0])
+    seen: list[float] = []
+
+    def free(q: np.ndarray) -> bool:
+        seen.append(float(q[0]))
+        return True
+
+    assert direct(free, start, goal, 0.04)
+    assert len(seen) == 26 and seen[0] == 0.0 and seen[-1] == 1.0 and max(np.diff(seen)) <= 0.04 + 1e-12
+    # an obstacle thinner than the resolution but on a checked state, and one between the checks
+    assert not direct(lambda q: not 0.39 < q[0] < 0.41, start, goal, 0.04)
+    assert direct(lambda q: not 0.41 < q[0] < 0.43, start, goal, 0.04)
 
 
 def test_ik_finds_the_eight_branches_and_respects_limits() -> None:

@@ -85,8 +85,10 @@ class CellState:
     """What a kinematic run of ``plan`` in ``prep``'s cell has planned so far, and the cell's state at any
     time (mutable; :class:`atsg.sim.execute.Runner` is the entry point)."""
 
-    def __init__(self, graph: Atsg, plan: Plan, prep: Prepared, planner: str = "rrtconnect") -> None:
+    def __init__(self, graph: Atsg, plan: Plan, prep: Prepared, planner: str = "rrtconnect",
+                 line_first: bool = True) -> None:
         self.prep, self.plan = prep, plan
+        self.line_first = line_first  # a free motion tries the straight joint segment before the planner
         self.robot = prep.scene.robot
         self.world = World(prep.xml, prep.geometry, prep.cell.arm_names)
         self.world.tolerance = PLAN_TOLERANCE
@@ -178,12 +180,23 @@ class CellState:
     def _conflict(self, arm: str, t0: float, samples: list[tuple[float, Array]],
                   touching: set[str]) -> tuple[float, list[Contact]] | None:
         """Return the first time (relative) at which ``samples`` started at ``t0`` collide with the cell as
-        it moves then (the other arms on their trajectories), and the contacts; or None."""
+        it moves then (the other arms on their trajectories), and the contacts; or None.
+
+        The arm then stands at the last sample: that is checked too, until the other arms' planned
+        motions end (an arm that stops in another's planned sweep would be hit there, and could not
+        plan its next motion out of it)."""
         for t, q in samples:
             hits = self.world.collisions(self.state(t0 + t, {arm: q}), self._moving(arm),
                                          self._allowed(arm, touching), self.placed)
             if hits:
                 return t, hits
+        end, rest = samples[-1]
+        horizon = max((o.busy for o in self.arms.values() if o.name != arm), default=0.0) - t0
+        for k in range(1, math.ceil((horizon - end) / DT) + 1):
+            hits = self.world.collisions(self.state(t0 + end + k * DT, {arm: rest}), self._moving(arm),
+                                         self._allowed(arm, touching), self.placed)
+            if hits:
+                return end, hits
         return None
 
     def _checker(self, arm: str, t: float, touching: set[str],

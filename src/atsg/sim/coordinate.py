@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from .cellstate import DT, CellState, UnreachableError
-from .motion import search_box, solve, timed
+from .motion import direct, search_box, solve, timed
 from .robot import Array
 from .world import Contact
 
@@ -30,7 +30,6 @@ MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by t
 class Coordinated(CellState):
     """The cell's state with the motions that extend it: planned, timed, checked against the other arms."""
 
-
     def _free(self, arm: str, t0: float, goal: Array, what: str, touching: set[str]) -> float:
         """Plan, time and record a free motion to ``goal`` from ``t0``; return its end.
 
@@ -41,11 +40,12 @@ class Coordinated(CellState):
         a = self.arms[arm]
         start = a.q
         waited, retries, fails, t_plan, resolution = 0.0, 0, 0, 0.0, RESOLUTION
+        line = self.line_first  # the straight joint segment first, until one crosses the other arm's path
         for _ in range(WAITS * 6):
             window = 0.0
             while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
                 planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)],
-                                           resolution)
+                                           resolution, line=line and window == 0 and fails == 0)
                 t_plan += took
                 if planned is None and window > 0:
                     break  # no way round the other arm's sweep: wait instead
@@ -77,6 +77,7 @@ class Coordinated(CellState):
                                          "waited": round(waited, 3)})
                     return self._append(arm, t0, samples)
                 retries += 1
+                line = False  # the planner's detours, not the same segment again
                 still = all(o.times[-1] <= t0 + 1e-9 for o in self.arms.values() if o.name != arm)
                 if self._parking or still or self._static(arm, hit):  # missed between checks: check finer
                     resolution /= 2
@@ -144,10 +145,14 @@ class Coordinated(CellState):
 
     def _plan(self, arm: str, t0: float, start: Array, goal: Array, touching: set[str],
               window: float, margin: float = 1.6, resolution: float = 0.04,
-              alone: bool = False) -> tuple[list[Array] | None, float]:
+              alone: bool = False, line: bool = False) -> tuple[list[Array] | None, float]:
         """Return a planner's path against the other arms as they stand at ``t0`` (and, with ``window``,
         at every quarter second of the ``window`` seconds after it where they leave start and goal free),
-        searching ``margin`` radians round start and goal; and the seconds it took."""
+        searching ``margin`` radians round start and goal; and the seconds it took.
+
+        With ``line``, the straight joint segment when it is free: where it is, a search would only add
+        detours for the simplifier to take out again, at hundreds of validity checks.
+        """
         lo, hi = search_box(self.robot, start, goal, margin)
         frozen = [{x.name: x.at(t0 + k * 0.25) for x in self.arms.values() if x.name != arm}
                   for k in range(int(window / 0.25) + 1)]
@@ -160,6 +165,8 @@ class Coordinated(CellState):
             return not any(c(q) for c in checks)
 
         t = time.perf_counter()
+        if line and direct(valid, start, goal, resolution):
+            return [start, goal], time.perf_counter() - t
         planned = self.planner(valid, start, goal, lo, hi, PLAN_TIME * TRY_TIME[MARGINS.index(margin)], resolution)
         return (None if planned is None else list(planned.path)), time.perf_counter() - t
 

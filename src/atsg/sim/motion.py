@@ -85,6 +85,13 @@ def rrt_connect(valid: Valid, start: Array, goal: Array, lower: Array, upper: Ar
     return Planned(path, time.perf_counter() - t0)
 
 
+def direct(valid: Valid, start: Array, goal: Array, resolution: float) -> bool:
+    """Whether the straight joint segment from ``start`` to ``goal`` is valid, checked every ``resolution``
+    of the joint vector's Euclidean distance (as OMPL checks an edge), from start to goal."""
+    n = max(1, math.ceil(float(np.linalg.norm(goal - start)) / resolution))
+    return all(valid(start + (goal - start) * (k / n)) for k in range(n + 1))
+
+
 Planner = Callable[[Valid, Array, Array, Array, Array, float, float], "Planned | None"]
 PLANNERS: dict[str, Planner] = {"rrtconnect": rrt_connect}
 

@@ -11,7 +11,9 @@ description, so no geometry: they are listed as not measured. Each case is plann
 simulated and verified in-process; as the machine is shared, one collision query of the case's cell is
 timed in the same run and the median planning time is also given in those queries. Targets (issue 12):
 >= 95% of motions at the first try, median motion <= 50 ms, the chair in <= 60 s, pose error <= 1 mm,
-executed makespan within 10% of the scheduled one, physics >= 5x real time.
+executed makespan within 10% of the scheduled one, physics >= 5x real time. ``--compare`` runs each case
+also as the executor was before (``Runner(line_first=False, reclaim=False)``: no straight joint segment
+tried before RRT-Connect, every overrun shifting all that follows), so before and after share one run.
 """
 
 from __future__ import annotations
@@ -92,7 +94,7 @@ def _query_time(prep: Any) -> float:
     return (time.perf_counter() - t) / 300
 
 
-def run_case(name: str, line_first: bool = True) -> dict[str, Any]:
+def run_case(name: str, new: bool = True) -> dict[str, Any]:
     load, cell_name = CASES[name]
     if load is None:
         return {"case": name, "result": "not measured: no 3D description of this product, so no geometry.yaml"}
@@ -103,7 +105,7 @@ def run_case(name: str, line_first: bool = True) -> dict[str, Any]:
     t0 = time.perf_counter()
     prep = prepare(graph, cell, parse_scene(cell, raw["scene"]), geometry, plan)
     try:
-        traj = Runner(graph, plan, prep, line_first=line_first).run()
+        traj = Runner(graph, plan, prep, line_first=new, reclaim=new).run()
     except UnreachableError as exc:
         return {"case": name, "result": f"unreachable: {exc.message}", "wall": round(time.perf_counter() - t0, 1)}
     t1 = time.perf_counter()
@@ -114,7 +116,7 @@ def run_case(name: str, line_first: bool = True) -> dict[str, Any]:
     t3 = time.perf_counter()
     m = value["metrics"]
     query = _query_time(prep)
-    return {"case": name, "cell": cell_name, "line_first": line_first, "units": len(graph.units),
+    return {"case": name, "cell": cell_name, "executor": "new" if new else "before", "units": len(graph.units),
             "motions": m["motions"],
             "first_try": f"{m['motions_first_try'] / max(1, m['motions']):.0%}",
             "median_ms": round(m["planning_time_median"] * 1000), "p90_ms": round(m["planning_time_p90"] * 1000),
@@ -133,13 +135,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", nargs="*", default=list(CASES), choices=list(CASES))
     parser.add_argument("--compare", action="store_true",
-                        help="run each case also without the straight joint segment tried first (before/after)")
+                        help="run each case also as before (no straight joint segment first, no slack reclaimed)")
     args = parser.parse_args(argv)
     rows = []
     for case in args.cases:
-        for line_first in ((False, True) if args.compare else (True,)):
+        for new in ((False, True) if args.compare else (True,)):
             try:
-                rows.append(run_case(case, line_first))
+                rows.append(run_case(case, new))
             except AtsgError as exc:  # a cell that lacks what the product needs, say
                 rows.append({"case": case, "result": f"not run: {exc}"})
     for row in rows:

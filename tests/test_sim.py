@@ -143,6 +143,8 @@ def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]
     assert verdict.max_position_error_mm < 1.0 and verdict.max_angle_error_deg < 1.0
     kinds = [e["kind"] for e in value["executed"]["arm"]]
     assert kinds == [p.kind.value for p in plan.lanes[0].primitives]
+    # a primitive starts at its scheduled start or later, never ahead of the plan
+    assert all(e["start"] >= e["scheduled"][0] - 1e-9 for e in value["executed"]["arm"])
     assert value["metrics"]["motions"] >= 3
 
 

@@ -86,9 +86,11 @@ class CellState:
     time (mutable; :class:`atsg.sim.execute.Runner` is the entry point)."""
 
     def __init__(self, graph: Atsg, plan: Plan, prep: Prepared, planner: str = "rrtconnect",
-                 line_first: bool = True) -> None:
+                 line_first: bool = True, reclaim: bool = True) -> None:
         self.prep, self.plan = prep, plan
         self.line_first = line_first  # a free motion tries the straight joint segment before the planner
+        self.reclaim = reclaim  # a primitive starts when its arm and the schedule's order allow (else: shifted)
+        self.finished: list[tuple[float, float, str]] = []  # (scheduled end, executed end, arm) of each primitive
         self.robot = prep.scene.robot
         self.world = World(prep.xml, prep.geometry, prep.cell.arm_names)
         self.world.tolerance = PLAN_TOLERANCE
@@ -182,21 +184,25 @@ class CellState:
         """Return the first time (relative) at which ``samples`` started at ``t0`` collide with the cell as
         it moves then (the other arms on their trajectories), and the contacts; or None.
 
-        The arm then stands at the last sample: that is checked too, until the other arms' planned
-        motions end (an arm that stops in another's planned sweep would be hit there, and could not
-        plan its next motion out of it)."""
-        for t, q in samples:
+        The path is checked at the instants physics records (every ``DT`` from 0; the verifier checks
+        those), between the samples as the actuators follow them (linearly), and at its ends. The arm then
+        stands at the last sample: that is checked too, until the other arms' planned motions end (an arm
+        that stops in another's planned sweep would be hit there, and could not plan its next motion out
+        of it)."""
+        ts = np.array([t for t, _ in samples])
+        qs = np.array([q for _, q in samples])
+        end, rest = float(ts[-1]), qs[-1]
+        horizon = max([end, *(o.busy - t0 for o in self.arms.values() if o.name != arm)])
+        grid = [k * DT - t0 for k in range(math.floor(t0 / DT + 1e-9) + 1, math.floor((t0 + horizon) / DT) + 1)]
+        points = [(0.0, qs[0])]
+        points += [(g, np.array([np.interp(g, ts, qs[:, j]) for j in range(qs.shape[1])]) if g < end else rest)
+                   for g in grid]
+        points.append((end, rest))
+        for t, q in sorted(points, key=lambda x: x[0]):
             hits = self.world.collisions(self.state(t0 + t, {arm: q}), self._moving(arm),
                                          self._allowed(arm, touching), self.placed)
             if hits:
-                return t, hits
-        end, rest = samples[-1]
-        horizon = max((o.busy for o in self.arms.values() if o.name != arm), default=0.0) - t0
-        for k in range(1, math.ceil((horizon - end) / DT) + 1):
-            hits = self.world.collisions(self.state(t0 + end + k * DT, {arm: rest}), self._moving(arm),
-                                         self._allowed(arm, touching), self.placed)
-            if hits:
-                return end, hits
+                return min(t, end), hits
         return None
 
     def _checker(self, arm: str, t: float, touching: set[str],

@@ -25,6 +25,7 @@ PLAN_TIME = 0.5  # seconds a free motion may search at its first try (TRY_TIME t
 TRY_TIME = (1, 4, 10)  # RRT-Connect stops on time, so a loaded machine needs the longer tries
 RESOLUTION = 0.04  # radians between the checks along a planned edge (halved when the timed path collides)
 MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by try
+SEARCHES = 3  # times the widest search (with the other arm, by way of home, alone) may fail before giving up
 
 
 class Coordinated(CellState):
@@ -39,13 +40,14 @@ class Coordinated(CellState):
         """
         a = self.arms[arm]
         start = a.q
-        waited, retries, fails, t_plan, resolution = 0.0, 0, 0, 0.0, RESOLUTION
+        waited, retries, fails, t_plan, resolution, lost = 0.0, 0, 0, 0.0, RESOLUTION, 0
         line = self.line_first  # the straight joint segment first, until one crosses the other arm's path
         for _ in range(WAITS * 6):
             window = 0.0
             while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
+                use_line = line and window == 0 and fails == 0
                 planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)],
-                                           resolution, line=line and window == 0 and fails == 0)
+                                           resolution, line=use_line)
                 t_plan += took
                 if planned is None and window > 0:
                     break  # no way round the other arm's sweep: wait instead
@@ -65,7 +67,11 @@ class Coordinated(CellState):
                         alone, took = self._plan(arm, t0, start, goal, touching, 0.0, MARGINS[-1], resolution, True)
                         t_plan += took
                         if alone is None:
-                            raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+                            lost += 1
+                            if lost == SEARCHES:
+                                raise UnreachableError(f"arm {arm}: no collision-free path found for {what}")
+                            fails = len(MARGINS) - 1  # a search's failure is no proof: search the widest again
+                            continue
                         fails = 1  # a way exists without the other arm: wait for it to move on
                         break
                     continue
@@ -76,8 +82,10 @@ class Coordinated(CellState):
                                          "planning_time": round(t_plan, 4), "retries": retries,
                                          "waited": round(waited, 3)})
                     return self._append(arm, t0, samples)
+                if use_line:  # crossed something between its checks: the planner now (not a retry: no search failed)
+                    line = False
+                    continue
                 retries += 1
-                line = False  # the planner's detours, not the same segment again
                 still = all(o.times[-1] <= t0 + 1e-9 for o in self.arms.values() if o.name != arm)
                 if self._parking or still or self._static(arm, hit):  # missed between checks: check finer
                     resolution /= 2

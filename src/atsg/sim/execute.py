@@ -11,13 +11,14 @@ the order of their scheduled start. Each primitive becomes motions:
   screw's axis while it advances; then the part is joined (welded) to its assembly;
 - ``release``: the tool lets go and retreats 4 cm along its axis.
 
-The grasp is chosen at the pick among the faces of the part's box and four turns about the tool axis: the
-first that IK reaches collision-free at grasp, approach and insertion, preferring a tool that points
-down. Free motions are planned by a planner of :data:`~atsg.sim.motion.PLANNERS` against the other arm
-where it stands; every timed motion is then checked against the other arm's trajectory over the same
-time, and a conflict is resolved by waiting (0.2 s at a time) and, after that, by planning again against
-all the poses the other arm takes meanwhile. A primitive that takes longer than its slot in the plan
-delays everything after it (a global shift: every order of the schedule is kept); the delays are reported.
+The grasp is chosen at the pick among the faces of the part's box and four turns about the tool axis
+(:mod:`.grasp`). Free motions are planned and coordinated with the other arm by :mod:`.coordinate`.
+
+A primitive starts at its scheduled start, or later: when its arm is done with the one before, and when
+every primitive of the other arms that the plan ends before it starts has ended. So a primitive that
+takes longer than its slot delays only what follows it in the schedule's order, and the slack of those
+done faster takes the delay up (``reclaim=False``: every overrun shifts everything after it, as before).
+The delays are reported.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ class Runner(Grasping):
 
     def primitive(self, arm: str, p: Primitive) -> None:
         a = self.arms[arm]
-        start = max(a.t, seconds(p.start) + self.delay)
+        start = max(a.t, self._ready(arm, p))
         self._hold(arm, start)
         t = start
         what = f"{p.kind.value} of {p.unit}"
@@ -115,15 +116,27 @@ class Runner(Grasping):
             t = self._go(arm, t, list(path), True, touching, what)
         else:
             raise AtsgError(f"{what}: atsg sim does not simulate {p.kind.value!r} primitives (holding: arm)")
-        end = max(t, seconds(p.end) + self.delay)
-        self._hold(arm, end)
-        if t > seconds(p.end) + self.delay + 1e-9:
-            self.delay += t - (seconds(p.end) + self.delay)
-        a.t = max(t, seconds(p.end) + self.delay)
+        if self.reclaim:
+            a.t = t
+        else:
+            if t > seconds(p.end) + self.delay + 1e-9:
+                self.delay += t - (seconds(p.end) + self.delay)
+            a.t = max(t, seconds(p.end) + self.delay)
         self._hold(arm, a.t)
+        self.finished.append((seconds(p.end), a.t, arm))
         self.executed[arm].append({"kind": p.kind.value, "unit": p.unit, "part_instance": p.part_instance,
                                    "scheduled": [seconds(p.start), seconds(p.end)], "start": round(start, 4),
                                    "end": round(a.t, 4), "busy_until": round(t, 4)})
+
+    def _ready(self, arm: str, p: Primitive) -> float:
+        """Return the earliest start of ``p``: its scheduled start, or later once every primitive of the other
+        arms that the plan ends before ``p`` starts has ended (a delay reaches only what comes after it in
+        the schedule's order, and the slack of primitives done faster than planned takes it up); without
+        ``reclaim``, its scheduled start shifted by every overrun so far (a global shift)."""
+        s = seconds(p.start)
+        if not self.reclaim:
+            return s + self.delay
+        return max([s, *(end for planned, end, who in self.finished if who != arm and planned <= s + 1e-9)])
 
     def run(self) -> Trajectories:
         # A task's pick, move, motion and release are planned together: an arm is never left holding a

@@ -154,6 +154,12 @@ def test_the_slider_moves_the_arm_and_a_carried_part_with_the_gripper(replay: Pa
     value = json.loads((sim_run / "sim.json").read_text())
     grasp = next(e for e in value["events"] if e["event"] == "grasp" and e["slot"] == "block.0")
     join = next(e for e in value["events"] if e["event"] == "join" and e["slot"] == "block.0")
+    slot_of = value["assignment"]
+
+    def doing(t: float) -> str:  # what sim.json says the arm does at t
+        e = next((e for e in value["executed"]["arm"] if e["start"] <= t < e["end"]), None)
+        return "idle" if e is None else f"{e['kind']} \u00b7 {e['unit']} \u00b7 {slot_of[str(e['part_instance'])]}"
+
     slider = replay.page.locator("#replay-time")
     seen = []
     for f in (0.25, 0.5, 0.75):
@@ -161,13 +167,14 @@ def test_the_slider_moves_the_arm_and_a_carried_part_with_the_gripper(replay: Pa
         slider.evaluate("(el, t) => { el.value = t; el.dispatchEvent(new Event('input')); }", t)
         assert float(replay.page.locator("body").get_attribute("data-replay-time") or -1) == pytest.approx(t)
         state = replay.js("atsgReplay.state()")
+        assert state["now"]["arm"] == doing(t), t
         seen.append((np.array(state["tcp"]["arm"]), np.array(state["parts"]["block.0"][:3]), state["now"]["arm"]))
-    tcps, parts, doing = zip(*seen, strict=True)
+    tcps, parts, now = zip(*seen, strict=True)
     assert np.linalg.norm(tcps[0] - tcps[2]) > 0.01  # the arm moved, and the block with it
     assert np.linalg.norm(parts[0] - parts[2]) > 0.01
     gaps = [float(np.linalg.norm(p - c)) for p, c in zip(parts, tcps, strict=True)]
     assert max(gaps) - min(gaps) < 5e-4, gaps  # held: at one distance from the tool centre point
-    assert all(d != "idle" for d in doing), doing
+    assert any(d.startswith(("move", "motion")) for d in now), now
     assert "arm" in replay.text("#replay-now")
     shoot(replay.page, shots, "replay-carry.png")
     before = replay.js("atsgReplay.state()")["t"]

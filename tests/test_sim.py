@@ -148,6 +148,26 @@ def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]
     assert value["metrics"]["motions"] >= 3
 
 
+def test_a_primitive_waits_only_for_what_the_schedule_ends_before_it() -> None:
+    from types import SimpleNamespace
+
+    from atsg.plan.timeline import Kind, Primitive
+
+    def ready(reclaim: bool, start_s: float) -> float:
+        # the other arm's primitives: scheduled to end at 10 s (done at 14 s) and at 20 s (done at 21 s);
+        # this arm's own (done at 30 s) never holds it back: its arm being free does
+        runner = SimpleNamespace(reclaim=reclaim, delay=4.0,
+                                 finished=[(10.0, 14.0, "right"), (20.0, 21.0, "right"), (12.0, 30.0, "left")])
+        p = Primitive(Kind.PICK, int(start_s * 1000), int(start_s * 1000) + 1500, "u1", "gripper")
+        return float(Runner._ready(runner, "left", p))  # type: ignore[arg-type]
+
+    assert ready(True, 5.0) == 5.0  # nothing ends before it: its scheduled start
+    assert ready(True, 12.0) == 14.0  # after the 10 s primitive, done late
+    assert ready(True, 20.0) == 21.0  # and after the 20 s one
+    assert ready(True, 25.0) == 25.0  # the overruns are taken up by then: never before its scheduled start
+    assert ready(False, 25.0) == 29.0  # the global shift: the scheduled start plus every overrun so far
+
+
 def test_verifier_catches_a_misplaced_part(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:
     prep, plan, value = tiny_run
     moved = json.loads(json.dumps(value))

@@ -30,7 +30,8 @@ def _sim(**changes: Any) -> dict[str, Any]:
         "schema": "atsg-sim/1", "times": times, "arms": [{"arm": "a", "q": [[t, 0, 0, 0, 0, 0] for t in times]}],
         "parts": [{"slot": "p.0", "type": "p", "instance": "o1", "track": track, "final": track[-1][1:]}],
         "tools": {"a": [[0.0, "gripper"]]}, "events": [{"t": 0.2, "event": "grasp", "slot": "p.0"}],
-        "executed": {"a": [{"kind": "pick", "unit": "u1", "part_instance": "o1", "start": 0.1, "end": 0.5}]},
+        "executed": {"a": [{"kind": "pick", "unit": "u1", "part_instance": "o1", "start": 0.1, "end": 0.5,
+                            "scheduled": [0.0, 0.3]}]},
         "metrics": {"executed_makespan": 1.0}, "scene": {"bodies": [], "geoms": [], "sites": [], "meshes": []},
     }
     value.update(changes)
@@ -54,7 +55,7 @@ def test_replay_data_thins_to_the_frame_rate_and_keeps_every_pose_it_had() -> No
     assert track[0, 0] == 0.0 and track[1, 0] == 0.2  # the pause before the grasp is kept whole
     assert np.allclose(track[1:, 1], 0.1 + (track[1:, 0] - 0.2))
     assert track[-1, 0] == 0.4 and data["parts"]["p.0"]["final"] == [0.3, 0.0, 0.0, 1, 0, 0, 0]
-    assert data["executed"]["a"] == [[0.1, 0.5, "pick", "u1", "o1"]]
+    assert data["executed"]["a"] == [[0.1, 0.5, "pick", "u1", "o1", 0.0, 0.3]]
 
 
 def test_a_run_that_stopped_or_has_no_scene_is_refused_with_why() -> None:
@@ -168,6 +169,10 @@ def test_the_slider_moves_the_arm_and_a_carried_part_with_the_gripper(replay: Pa
         assert float(replay.page.locator("body").get_attribute("data-replay-time") or -1) == pytest.approx(t)
         state = replay.js("atsgReplay.state()")
         assert state["now"]["arm"] == doing(t), t
+        # the plan's Gantt chart and the graph follow, at the plan's time of the primitive being done
+        unit = next((e["unit"] for e in value["executed"]["arm"] if e["start"] <= t < e["end"]), None)
+        if unit is not None:
+            assert unit in (replay.page.locator("body").get_attribute("data-current") or "").split(), (t, unit)
         seen.append((np.array(state["tcp"]["arm"]), np.array(state["parts"]["block.0"][:3]), state["now"]["arm"]))
     tcps, parts, now = zip(*seen, strict=True)
     assert np.linalg.norm(tcps[0] - tcps[2]) > 0.01  # the arm moved, and the block with it

@@ -123,6 +123,19 @@
       const e = k >= 0 && t < rows[k][1] ? rows[k] : null;
       return e ? `${e[2]}${e[3] ? ' \u00b7 ' + e[3] : ''}${e[4] ? ' \u00b7 ' + (slotOf[e[4]] || e[4]) : ''}` : 'idle';
     };
+    // The plan's time at executed time `time`, for the Gantt chart and the graph: the scheduled span of
+    // the primitive that started last, mapped onto its executed span (after its end, time runs on).
+    function planTime(time) {
+      let last = null;
+      for (const arm of arms) {
+        const rows = R.executed[arm] || [];
+        const k = before(rows.length, (i) => rows[i][0], time);
+        if (k >= 0 && (!last || rows[k][0] > last[0])) last = rows[k];
+      }
+      if (!last) return time;
+      const [e0, e1, , , , s0, s1] = last;
+      return time >= e1 ? s1 + (time - e1) : s0 + (time - e0) / Math.max(e1 - e0, 1e-9) * (s1 - s0);
+    }
     const joins = R.events.filter((e) => e[1] === 'join');
     const joined = () => joins.filter((e) => e[0] <= t).length;
     function state() {
@@ -195,6 +208,7 @@
       $('#replay-now').innerHTML = arms.map((a) => `<div><b>${esc(a)}</b> <span>${esc(doing(a))}</span> <span class="muted">${esc(toolAt(a, t))}</span></div>`).join('') +
         `<div class="muted" id="replay-joined">${joined()} of ${joins.length} parts joined</div>`;
       document.body.dataset.replayTime = t;
+      if (window.atsgReport) window.atsgReport.setTime(planTime(t), false);  // the Gantt chart and the graph follow
       draw();
       return state();
     }
@@ -216,6 +230,6 @@
     };
     slider.addEventListener('input', () => { stop(); apply(+slider.value); });
     apply(0);
-    return { apply, state, resize, stop, end };
+    return { apply, state, resize, stop, end, planTime };
   }
 })();

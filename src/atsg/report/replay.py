@@ -34,7 +34,8 @@ def _round(row: Sequence[float], digits: int) -> list[float]:
 def replay_data(sim: Mapping[str, Any], fps: float = FPS) -> dict[str, Any]:
     """Return the replay's data from sim.json's value ``sim``: the scene, each arm's joints on one time grid
     (``q[arm]``: six angles per time, flat), each part's track (eight numbers per sample, flat: t, position,
-    quaternion w x y z) and final pose, the tools mounted, each arm's executed primitives and the metrics.
+    quaternion w x y z) and final pose, the tools mounted, each arm's executed primitives (start, end, kind,
+    unit, part instance, scheduled start and end) and the metrics.
 
     Raises :class:`FileFormatError` when ``sim`` is not a finished run with its scene (an unreachable part
     stops a run before physics; sim.json of an older atsg has no scene).
@@ -55,7 +56,8 @@ def replay_data(sim: Mapping[str, Any], fps: float = FPS) -> dict[str, Any]:
             parts[p["slot"]] = {"type": p["type"], "instance": p["instance"], "final": _round(p["final"], 5),
                                 "track": [x for k in kept for x in _round(track[k], 5)]}
         executed = {arm: [[round(float(e["start"]), 3), round(float(e["end"]), 3), e["kind"], e["unit"],
-                           e["part_instance"]] for e in rows] for arm, rows in sim["executed"].items()}
+                           e["part_instance"], *(round(float(x), 3) for x in e["scheduled"])] for e in rows]
+                    for arm, rows in sim["executed"].items()}
         return {
             "times": [round(times[k], 3) for k in keep],
             "q": {arm: [x for k in keep for x in _round(q[k], 4)] for arm, q in arms.items()},

@@ -24,6 +24,7 @@ from atsg.plan.cell import parse_cell
 from atsg.sim.cellmodel import prepare
 from atsg.sim.execute import Runner, UnreachableError
 from atsg.sim.geometry import GeometryError, parse_geometry
+from atsg.sim.motion import direct
 from atsg.sim.physics import simulate
 from atsg.sim.robot import UR3E, fk, ik, rotation_error
 from atsg.sim.scene import parse_scene
@@ -54,6 +55,21 @@ def test_ik_round_trip(q: tuple[float, ...]) -> None:
         assert np.linalg.norm(got[:3, 3] - pose[:3, 3]) < 1e-6
         assert rotation_error(got, pose) < 1e-6
     assert any(np.allclose(np.mod(s - np.array(q) + math.pi, 2 * math.pi) - math.pi, 0.0, atol=1e-5) for s in sols)
+
+
+def test_the_straight_segment_is_checked_at_the_resolution_and_refused_through_an_obstacle() -> None:
+    start, goal = np.zeros(6), np.array([1.0, 0, 0, 0, 0, 0])
+    seen: list[float] = []
+
+    def free(q: np.ndarray) -> bool:
+        seen.append(float(q[0]))
+        return True
+
+    assert direct(free, start, goal, 0.04)
+    assert len(seen) == 26 and seen[0] == 0.0 and seen[-1] == 1.0 and max(np.diff(seen)) <= 0.04 + 1e-12
+    # an obstacle thinner than the resolution but on a checked state, and one between the checks
+    assert not direct(lambda q: not 0.39 < q[0] < 0.41, start, goal, 0.04)
+    assert direct(lambda q: not 0.41 < q[0] < 0.43, start, goal, 0.04)
 
 
 def test_ik_finds_the_eight_branches_and_respects_limits() -> None:
@@ -127,7 +143,29 @@ def test_tiny_product_runs_and_verifies(tiny_run: tuple[Any, Any, dict[str, Any]
     assert verdict.max_position_error_mm < 1.0 and verdict.max_angle_error_deg < 1.0
     kinds = [e["kind"] for e in value["executed"]["arm"]]
     assert kinds == [p.kind.value for p in plan.lanes[0].primitives]
+    # a primitive starts at its scheduled start or later, never ahead of the plan
+    assert all(e["start"] >= e["scheduled"][0] - 1e-9 for e in value["executed"]["arm"])
     assert value["metrics"]["motions"] >= 3
+
+
+def test_a_primitive_waits_only_for_what_the_schedule_ends_before_it() -> None:
+    from types import SimpleNamespace
+
+    from atsg.plan.timeline import Kind, Primitive
+
+    def ready(reclaim: bool, start_s: float) -> float:
+        # the other arm's primitives: scheduled to end at 10 s (done at 14 s) and at 20 s (done at 21 s);
+        # this arm's own (done at 30 s) never holds it back: its arm being free does
+        runner = SimpleNamespace(reclaim=reclaim, delay=4.0,
+                                 finished=[(10.0, 14.0, "right"), (20.0, 21.0, "right"), (12.0, 30.0, "left")])
+        p = Primitive(Kind.PICK, int(start_s * 1000), int(start_s * 1000) + 1500, "u1", "gripper")
+        return float(Runner._ready(runner, "left", p))  # type: ignore[arg-type]
+
+    assert ready(True, 5.0) == 5.0  # nothing ends before it: its scheduled start
+    assert ready(True, 12.0) == 14.0  # after the 10 s primitive, done late
+    assert ready(True, 20.0) == 21.0  # and after the 20 s one
+    assert ready(True, 25.0) == 25.0  # the overruns are taken up by then: never before its scheduled start
+    assert ready(False, 25.0) == 29.0  # the global shift: the scheduled start plus every overrun so far
 
 
 def test_verifier_catches_a_misplaced_part(tiny_run: tuple[Any, Any, dict[str, Any]]) -> None:

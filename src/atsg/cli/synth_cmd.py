@@ -44,12 +44,8 @@ def synth(
     prod = read_product(product)
     extra = {} if text_layer is None else {"text_layer": text_layer}
     manual = LAYOUTS[layout](prod, seed=seed, dpi=dpi, **extra)
-    # The 3D walk of a product does not yet play repeated steps ("2x"): such a product gets no geometry.
-    repeated = any(s.repeat > 1 for s in prod.steps)
-    geometry = {} if repeated else {name: text.encode() for name, text in geometry_files(prod).items()}
+    geometry = {name: text.encode() for name, text in geometry_files(prod).items()}
     written = write_manual(manual, out, geometry)
-    if repeated:
-        typer.echo("note: no geometry.yaml: atsg sim does not yet play a product's repeated steps", err=True)
     steps = sum(1 for im in manual.images if im.kind == "step")
     typer.echo(f"{manual.product}: {len(manual.pages)} pages, {steps} steps, {len(manual.units)} units; "
                f"wrote {len(written)} files to {out}")

@@ -82,24 +82,26 @@ def assign(graph: Atsg, geometry: Geometry) -> Assignment:
 
 
 def by_arm(assignment: Assignment, geometry: Geometry, worker: Mapping[int, Array], targets: Mapping[str, Array],
-           order: Sequence[int]) -> Assignment:
-    """Return ``assignment`` with interchangeable slots (one type, one parent, neither roots an assembly)
-    dealt again: taking the instances in ``order`` (of their picks), each gets the free slot of its group
-    nearest the base of the arm that picks it (``worker``: the arm base's position). The joins stay as
-    they were; the arms stop reaching across each other for identical parts."""
+           order: Sequence[int], batch: Mapping[int, int]) -> Assignment:
+    """Return ``assignment`` with interchangeable slots (one type, one parent, neither roots an assembly, and
+    joined in one image: ``batch`` gives each instance's) dealt again: taking the instances in ``order`` (of
+    their picks), each gets the free slot of its group nearest the base of the arm that picks it (``worker``:
+    the arm base's position). The joins stay as they were; the arms stop reaching across each other for
+    identical parts. Slots stay with their image: the bolts of a rack's bottom shelf are not put in the
+    holes of its top shelf, which is placed later."""
     parents = {s.parent for s in geometry.slots}
     group = {s.id: (s.type, s.parent) for s in geometry.slots if s.id not in parents}
-    free: dict[tuple[str, str | None], list[str]] = {}
+    free: dict[tuple[str, str | None, int], list[str]] = {}
     for inst in order:
         sid = assignment.slots[inst]
         if sid in group:
-            free.setdefault(group[sid], []).append(sid)
+            free.setdefault((*group[sid], batch.get(inst, 0)), []).append(sid)
     out = dict(assignment.slots)
     for inst in order:
         sid = assignment.slots[inst]
         if sid not in group or inst not in worker:
             continue
-        pool = free[group[sid]]
+        pool = free[(*group[sid], batch.get(inst, 0))]
         best = min(pool, key=lambda x: float(np.linalg.norm(targets[x][:2, 3] - worker[inst][:2])))
         pool.remove(best)
         out[inst] = best

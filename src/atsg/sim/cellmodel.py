@@ -67,9 +67,11 @@ def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Pla
     targets = target_poses(geometry, stations)
     if plan is not None:
         worker, order = _pickers(plan, scene)
-        assignment = by_arm(assignment, geometry, worker, targets, order)
+        batch = {u.part_root: u.image for u in graph.units}
+        assignment = by_arm(assignment, geometry, worker, targets, order, batch)
     waiting = [s.id for s in geometry.slots if s.id not in stations]
-    lay = layout(geometry, scene, stations, targets, waiting)
+    gripped = frozenset(u.part for u in graph.units if u.hand == "gripper")
+    lay = layout(geometry, scene, stations, targets, waiting, gripped)
     tools = {a.name: a.tools for a in cell.arms}
     xml = build_mjcf(scene, tools, geometry, lay)
     finals = finished_poses(geometry, stations)

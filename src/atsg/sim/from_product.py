@@ -8,12 +8,15 @@ drives in from above with the seat upside down are driven so in the cell too). E
 every primitive of a part (but drawn holes) becomes one mesh, collided as its convex hull: a convex
 decomposition by construction (a star base is its hub and five legs, not one disc).
 Products are in millimetres; lengths are written in metres, with ``scale`` chosen so that the product's
-largest extent is at most :data:`REACH_EXTENT` (a pseudo model a UR3e can handle, as the paper printed).
+largest extent is at most :data:`REACH_EXTENT` (a pseudo model a UR3e can handle, as the paper printed) and
+every part that waits on a tray fits :data:`TRAY_FIT` as it lies there (in the orientation it is joined in:
+a rack's post lies along x, a ring lies flat).
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -28,6 +31,9 @@ from .robot import Array
 
 MM = 0.001
 REACH_EXTENT = 0.22  # metres: a product scaled to this sits between two UR3e arms with room for trays
+# metres: a loose part's footprint (x, y in the cell) at most this, so that it fits the narrowest tray region
+# of the bundled cells (0.21 x 0.095 m) with room to spare; the trays are rows along y, filled along x.
+TRAY_FIT = (0.19, 0.09)
 DECALS = frozenset({"hole"})  # drawn marks, not material
 
 
@@ -57,11 +63,13 @@ def _walk(product: Product) -> tuple[list[_Member], dict[str, Array]]:
 
     for step in product.steps:
         main = next((a for a in reversed(live) if a[0].type == step.main), None)
+        fresh = main is None
         if main is None:
             main = [new(step.main, np.eye(4), np.array([0.0, 0.0, 1.0]), None)]
             live.append(main)
         root = main[0].slot
         builds.setdefault(root, pose(rot=step.pose)[:3, :3])
+        drawn = len(main)
         for item in step.add:
             if item.assembly is not None:
                 other = next(a for a in reversed(live) if a[0].type == item.assembly and a is not main)
@@ -79,7 +87,34 @@ def _walk(product: Product) -> tuple[list[_Member], dict[str, Array]]:
                 main.append(new(item.part, place, _axis(item, place), root))
         live.remove(main)
         live.append(main)
+        if step.repeat > 1:
+            _repeat(step.repeat, fresh, main, main[drawn:], live, new, builds, pose(rot=step.pose)[:3, :3])
     return live[-1], builds
+
+
+def _repeat(n: int, fresh: bool, main: list[_Member], added: list[_Member], live: list[list[_Member]],
+            new: Callable[[str, Array, Array, str | None], _Member], builds: dict[str, Array], build: Array) -> None:
+    """Do a step marked "``n``x" again ``n - 1`` times, as :func:`atsg.synth.scene.play` does (and the method
+    reads the mark): (a) a main new in the step is built again, each copy an assembly of its own; (b) with
+    ``n`` live assemblies of the main's type, the step is done on each other one, the most recent first;
+    (c) otherwise the ``added`` parts join the same main again, each copy turned a further 360/n degrees
+    about its z axis ("the other side"). Every copy's parts get slots of their own."""
+    same = [a for a in reversed(live) if a[0].type == main[0].type and a is not main]
+    for k in range(2, n + 1):
+        turn = np.eye(4)
+        if fresh:
+            target = [new(main[0].type, np.eye(4), np.array([0.0, 0.0, 1.0]), None)]
+            builds.setdefault(target[0].slot, build)
+            live.append(target)
+        elif len(same) >= n - 1:
+            target = same[k - 2]
+            live.remove(target)
+            live.append(target)
+        else:
+            target = main
+            turn = pose(rot=(0.0, 0.0, 360.0 * (k - 1) / n))
+        for m in added:
+            target.append(new(m.type, turn @ m.pose, turn[:3, :3] @ m.axis, target[0].slot))
 
 
 def components(mesh: Mesh) -> list[Array]:
@@ -132,9 +167,15 @@ def _boxes(shapes: tuple[Shape, ...], at: Array) -> list[tuple[Array, Array]]:
     return out
 
 
+def _overlap(la: Array, ha: Array, lb: Array, hb: Array, tol: float) -> bool:
+    need = np.minimum(tol, np.minimum(ha - la, hb - lb) / 2)
+    return bool(np.all(np.minimum(ha, hb) - np.maximum(la, lb) > need))
+
+
 def _mates(members: list[_Member], parts: dict[str, tuple[Shape, ...]], tol: float) -> frozenset[frozenset[str]]:
-    """Return the slot pairs whose pieces' boxes overlap by more than ``tol`` metres: a superset of the
-    pairs whose hulls overlap (a box holds its hull), so the designed product never reads as colliding."""
+    """Return the slot pairs whose pieces' boxes overlap by more than ``tol`` metres (or, along an axis where
+    one piece is thinner than ``2 tol``, by more than half of it: a nail sunk in a panel's edge): a superset
+    of the pairs whose hulls overlap (a box holds its hull), so the designed product never reads as colliding."""
     boxes = {}
     for m in members:
         at = m.pose.copy()
@@ -144,8 +185,7 @@ def _mates(members: list[_Member], parts: dict[str, tuple[Shape, ...]], tol: flo
     names = list(boxes)
     for i, a in enumerate(names):
         for b in names[i + 1:]:
-            if any(bool(np.all(np.minimum(ha, hb) - np.maximum(la, lb) > tol))
-                   for la, ha in boxes[a] for lb, hb in boxes[b]):
+            if any(_overlap(la, ha, lb, hb, tol) for la, ha in boxes[a] for lb, hb in boxes[b]):
                 out.add(frozenset((a, b)))
     return frozenset(out)
 
@@ -168,9 +208,27 @@ def product_geometry(product: Product) -> tuple[Geometry, dict[str, str]]:
         at[:3, 3] *= MM
         corners.extend(c for box in _boxes(parts[m.type], at) for c in box)
     extent = float((np.max(corners, axis=0) - np.min(corners, axis=0)).max())
-    scale = 1.0 if extent <= REACH_EXTENT else float(np.floor(REACH_EXTENT / extent * 100) / 100)
+    fit = min([REACH_EXTENT / extent, *_tray_fits(members, parts, builds)])
+    scale = 1.0 if fit >= 1.0 else float(np.floor(fit * 100) / 100)
     mates = _mates(members, parts, tol=0.0005 / scale)
     return scaled(Geometry(product.name, scale, parts, tuple(slots), mates)), files
+
+
+def _tray_fits(members: list[_Member], parts: dict[str, tuple[Shape, ...]], builds: dict[str, Array]) -> list[float]:
+    """Return, per part that waits on a tray (one that roots no assembly), the largest scale at which its
+    footprint fits :data:`TRAY_FIT`: it lies there as it is joined, its parent's build turning its pose."""
+    roots = {m.parent for m in members} | {m.slot for m in members if m.parent is None}
+    poses = {m.slot: m.pose for m in members}
+    out = []
+    for m in members:
+        if m.slot in roots or m.parent is None:
+            continue
+        at = np.eye(4)
+        at[:3, :3] = builds.get(m.parent, np.eye(3)) @ poses[m.parent][:3, :3].T @ m.pose[:3, :3]
+        lows, highs = zip(*_boxes(parts[m.type], at), strict=True)
+        size = np.max(highs, axis=0) - np.min(lows, axis=0)
+        out += [TRAY_FIT[0] / max(float(size[0]), 1e-9), TRAY_FIT[1] / max(float(size[1]), 1e-9)]
+    return out
 
 
 def scaled(g: Geometry) -> Geometry:

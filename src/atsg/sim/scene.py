@@ -17,8 +17,8 @@
 
 :func:`parse_scene` validates it against the cell. :func:`layout` assigns every assembly a station and
 lays out the trays from the parts' sizes: each part waits in the orientation it is joined in, resting on a
-pad of the tray, packed by type (the largest first) in rows along y inside the regions in turn; regions
-too small are an error naming the part.
+pad of the tray, packed by type (the largest first) in rows along y inside the regions in turn (a board
+standing on its edge with room of half its height around it); regions too small are an error naming the part.
 """
 
 from __future__ import annotations
@@ -36,6 +36,9 @@ from ..plan.cell import Cell
 from ..validation import describe
 from .geometry import Geometry
 from .robot import ROBOTS, ArmModel, Array
+
+EDGE = 0.01  # metres: a part thinner than this across the tray, and taller, stands on its edge
+GRIP_REACH = 0.028  # metres from the tool centre to a gripper finger's outer face (mjcf: 0.027), and a margin
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,43 +186,60 @@ def _corners(geometry: Geometry, part: str) -> list[Array]:
 
 
 def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targets: Mapping[str, Array],
-           waiting: Sequence[str]) -> Layout:
+           waiting: Sequence[str], gripped: frozenset[str] = frozenset()) -> Layout:
     """Lay out the trays: each slot in ``waiting`` gets a start pose in the orientation of ``targets[slot]``
-    (its world pose once joined), resting on a tray of its type; rows along y, types in the given order.
-    Raises :class:`CellError` naming the part that does not fit in the region."""
+    (its world pose once joined), resting on a tray of its type; rows along y, types in the given order
+    (``gripped``: the types a gripper picks, whose neighbours stay beyond its fingers).
+    A part goes to the region being filled, else to the next one with room, else back to room left in an
+    earlier one (a small part after a large one that moved on). Raises :class:`CellError` naming the part
+    that fits nowhere."""
     regions = list(scene.tray_regions)
-    (x0, y0), (x1, y1) = regions.pop(0)
     gap, top = scene.tray_gap, scene.tray_height
+    fill = [(r[0][0], r[0][1], 0.0) for r in regions]  # per region: column x, next y, column width
+    current = 0
     starts: dict[str, Array] = {}
     trays: list[Tray] = []
-    x, y, row = x0, y0, 0.0
     by_type: dict[str, list[str]] = {}
     for sid in waiting:
         by_type.setdefault(geometry.slot(sid).type, []).append(sid)
+
     def footprint(kind: str) -> float:
         lo, hi = geometry.extent(kind)
         return -float((hi[0] - lo[0]) * (hi[1] - lo[1]))
+
+    def fit(i: int, w: float, d: float) -> tuple[float, float, float] | None:
+        (_, y0), (x1, y1) = regions[i]
+        x, y, row = fill[i]
+        if y + d > y1:  # next row
+            x, y, row = x + row + gap, y0, 0.0
+        return None if x + w > x1 or y + d > y1 else (x, y, row)
 
     for kind in sorted(by_type, key=footprint):  # the largest first, while the rows are empty
         for sid in by_type[kind]:
             rot = targets[sid][:3, :3]
             pts = np.array([rot @ c for c in _corners(geometry, kind)])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
+            # A board standing on its edge (a drawer side, a back panel) gets room of half its height before and
+            # after its faces, so that the wrist of an arm picking a neighbour clears it.
+            # A small part a gripper picks keeps its neighbours out of reach of the gripper's fingers.
             w, d = hi[0] - lo[0], hi[1] - lo[1]
-            if y + d > y1:  # next row
-                x, y, row = x + row + gap, y0, 0.0
-            while x + w > x1 and regions:
-                (x0, y0), (x1, y1) = regions.pop(0)
-                x, y, row = x0, y0, 0.0
-            if x + w > x1 or y + d > y1:
+            room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if min(w, d) < EDGE else 0.0
+            rx, ry = (room, 0.0) if w < d else (0.0, room)
+            if kind in gripped:
+                rx, ry = max(rx, GRIP_REACH - gap - w / 2), max(ry, GRIP_REACH - gap - d / 2)
+            w, d = w + 2 * rx, d + 2 * ry
+            order = [*range(current, len(regions)), *range(current)]
+            spot = next(((i, at) for i in order if (at := fit(i, w, d)) is not None), None)
+            if spot is None:
                 raise CellError(f"scene.trays.regions: no room left for {sid} ({w:.3f} x {d:.3f} m) after "
                                 f"{len(starts)} parts; make the region larger")
+            i, (x, y, row) = spot
+            current = max(current, i)
             m = np.eye(4)
             m[:3, :3] = rot
-            m[:3, 3] = (x - lo[0], y - lo[1], top - lo[2])
+            m[:3, 3] = (x + rx - lo[0], y + ry - lo[1], top - lo[2])
             starts[sid] = m
             rim = gap / 3  # each part rests on a pad of its own, a little larger than it
-            trays.append(Tray(kind, (x - rim, y - rim, 0.0), (x + w + rim, y + d + rim, top)))
-            y += d + gap
-            row = max(row, w)
+            trays.append(Tray(kind, (x + rx - rim, y + ry - rim, 0.0), (x + w - rx + rim, y + d - ry + rim, top)))
+            fill[i] = (x, y + d + gap, max(row, w))
     return Layout(dict(stations), starts, tuple(trays))

@@ -179,7 +179,7 @@ def play(product: Product) -> Play:
 
     Raises :class:`ProductError` for steps that cannot be assembled as written: an assembly joined
     that is not live, a step whose main is outranked by what joins it, a count that does not match,
-    a new part of a type a live assembly is named after, or steps that leave more than one assembly.
+    a new part of a type another live assembly is named after, or steps that leave more than one assembly.
     """
     parts = product.parts
     live: list[_Assembly] = []  # most recently changed last
@@ -225,7 +225,9 @@ def play(product: Product) -> Play:
                 continue
             assert item.part is not None
             spec = parts[item.part]
-            if any(a.type == item.part for a in live):
+            # A new part of the main's own type (a second shelf onto the rack) is read as new once the main's
+            # detection is matched to the main; beside another live assembly of its type, it would be matched there.
+            if any(a.type == item.part and a is not main for a in live):
                 raise ProductError(f"{loc}.part: a new {item.part!r} would be read as the live {item.part!r} "
                                    "assembly; give it a part type of its own")
             ids: list[int] = []

@@ -26,4 +26,6 @@ scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres 
   tool_changer: {arm: [-0.05, -0.25, 0.12]}
   tools: {gripper: 0.10, wrench: 0.11, screwdriver: 0.12, driver: 0.12, hex_key: 0.10, mallet: 0.11, hammer: 0.11}
   stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]   # x, y, pedestal height; the product's root first
-  trays: {regions: [[[0.12, 0.165], [0.33, 0.27]], [[0.12, -0.27], [0.33, -0.175]]], height: 0.03, gap: 0.025}
+  # Filled in turn; the last two, farther out, for products with many parts (all within the arm's reach).
+  trays: {regions: [[[0.12, 0.165], [0.33, 0.27]], [[0.12, -0.27], [0.33, -0.175]],
+                    [[0.02, 0.285], [0.33, 0.38]], [[0.12, -0.38], [0.33, -0.285]]], height: 0.03, gap: 0.025}

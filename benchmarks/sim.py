@@ -3,10 +3,11 @@
     .venv/bin/python benchmarks/sim.py                          # every case
     .venv/bin/python benchmarks/sim.py --cases chair-dual stool-dual
 
-Cases: the paper's chair (examples/office-chair, its geometry from the office-chair product) on the
-dual-arm and the single-arm cell, and the generated stool and bookshelf (ATSG from their true
-detections, geometry from their 3D description). The steel rack and the colour box have no 3D
-description, so no geometry: they are listed as not measured. Each case is planned (``list`` scheduler),
+Cases: the paper's three examples, each from its catalog and detections with the geometry.yaml beside
+them (the chair's from the office-chair product, the steel rack's and the colour box's from theirs), on
+the dual-arm and the single-arm cell; and generated products (ATSG from their true detections, geometry
+from their 3D description): the stool, the bookshelf, the side table (a repeated "2x" step) and the tall
+rack (61 units, the large case). Each case is planned (``list`` scheduler),
 simulated and verified in-process; as the machine is shared, one collision query of the case's cell is
 timed in the same run and the median planning time is also given in those queries. Targets (issue 12):
 >= 95% of motions at the first try, median motion <= 50 ms, the chair in <= 60 s, pose error <= 1 mm,
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -43,16 +45,19 @@ from atsg.sim.verify import verify  # noqa: E402
 from atsg.sim.world import State, World  # noqa: E402
 
 
-def _chair() -> tuple[atsg.Atsg, Geometry]:
-    base = ROOT / "examples" / "office-chair"
-    catalog = atsg.load_catalog(base / "catalog.yaml")
-    graph = atsg.build(catalog, atsg.load_detections(base / "detections-yolo.json", catalog))
+def _example(name: str, detections: str = "detections.json") -> Callable[[], tuple[atsg.Atsg, Geometry]]:
+    def load() -> tuple[atsg.Atsg, Geometry]:
+        base = ROOT / "examples" / name
+        catalog = atsg.load_catalog(base / "catalog.yaml")
+        graph = atsg.build(catalog, atsg.load_detections(base / detections, catalog))
 
-    def mesh(name: str) -> tuple[tuple[float, float, float], ...]:
-        rows = [line.split() for line in (base / name).read_text().splitlines()]
-        return tuple((float(r[1]), float(r[2]), float(r[3])) for r in rows if r and r[0] == "v")
+        def mesh(path: str) -> tuple[tuple[float, float, float], ...]:
+            rows = [line.split() for line in (base / path).read_text().splitlines()]
+            return tuple((float(r[1]), float(r[2]), float(r[3])) for r in rows if r and r[0] == "v")
 
-    return graph, parse_geometry(yaml.safe_load((base / "geometry.yaml").read_text()), mesh)
+        return graph, parse_geometry(yaml.safe_load((base / "geometry.yaml").read_text()), mesh)
+
+    return load
 
 
 def _generated(name: str) -> Callable[[], tuple[atsg.Atsg, Geometry]]:
@@ -67,13 +72,18 @@ def _generated(name: str) -> Callable[[], tuple[atsg.Atsg, Geometry]]:
     return load
 
 
-CASES: dict[str, tuple[Callable[[], tuple[atsg.Atsg, Geometry]] | None, str]] = {
+_chair = _example("office-chair", "detections-yolo.json")
+CASES: dict[str, tuple[Callable[[], tuple[atsg.Atsg, Geometry]], str]] = {
     "chair-dual": (_chair, "dual-arm"),
     "chair-single": (_chair, "single-arm"),
+    "steel-rack-dual": (_example("steel-rack"), "dual-arm"),
+    "steel-rack-single": (_example("steel-rack"), "single-arm"),
+    "color-box-dual": (_example("color-box"), "dual-arm"),
+    "color-box-single": (_example("color-box"), "single-arm"),
     "stool-dual": (_generated("stool"), "dual-arm"),
     "bookshelf-dual": (_generated("bookshelf"), "dual-arm"),
-    "steel-rack": (None, "dual-arm"),
-    "color-box": (None, "dual-arm"),
+    "side-table-dual": (_generated("side-table"), "dual-arm"),
+    "tall-rack-dual": (_generated("tall-rack"), "dual-arm"),
 }
 
 
@@ -93,8 +103,6 @@ def _query_time(prep: Any) -> float:
 
 def run_case(name: str) -> dict[str, Any]:
     load, cell_name = CASES[name]
-    if load is None:
-        return {"case": name, "result": "not measured: no 3D description of this product, so no geometry.yaml"}
     graph, geometry = load()
     raw = yaml.safe_load((ROOT / "cells" / f"{cell_name}.yaml").read_text())
     cell = parse_cell(raw)
@@ -104,7 +112,8 @@ def run_case(name: str) -> dict[str, Any]:
     try:
         traj = Runner(graph, plan, prep).run()
     except UnreachableError as exc:
-        return {"case": name, "result": f"unreachable: {exc.message}", "wall": round(time.perf_counter() - t0, 1)}
+        return {"case": name, "units": len(graph.units), "result": f"unreachable: {exc.message}",
+                "wall": round(time.perf_counter() - t0, 1), "load": round(os.getloadavg()[0], 1)}
     t1 = time.perf_counter()
     executed = simulate(prep, traj)
     t2 = time.perf_counter()
@@ -123,7 +132,8 @@ def run_case(name: str) -> dict[str, Any]:
             "physics_x": m["physics_real_time_factor"], "scheduled": m["scheduled_makespan"],
             "executed": m["executed_makespan"],
             "over": f"{m['executed_makespan'] / m['scheduled_makespan'] - 1:+.0%}",
-            "plan_s": round(t1 - t0, 1), "physics_s": round(t2 - t1, 1), "verify_s": round(t3 - t2, 1)}
+            "plan_s": round(t1 - t0, 1), "physics_s": round(t2 - t1, 1), "verify_s": round(t3 - t2, 1),
+            "load": round(os.getloadavg()[0], 1)}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -33,4 +33,4 @@ scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres 
   # Tray regions, filled in turn: the first two beside the stations, two more behind them for products
   # with many parts (the steel rack, the colour box); every one within both arms' reach.
   trays: {regions: [[[0.15, 0.165], [0.35, 0.28]], [[0.15, -0.28], [0.35, -0.175]],
-                    [[0.10, 0.295], [0.40, 0.37]], [[0.10, -0.37], [0.40, -0.295]]], height: 0.03, gap: 0.025}
+                    [[0.10, 0.295], [0.40, 0.385]], [[0.10, -0.385], [0.40, -0.295]]], height: 0.03, gap: 0.025}

@@ -41,7 +41,7 @@ slots:
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: null
-  build: [0.707107, 0.0, -0.707107, 0.0]
+  build: [1.0, 0.0, 0.0, 0.0]
 - id: dowel.0
   type: dowel
   pos: [-0.0045, -0.1, 0.1125]
@@ -80,15 +80,15 @@ slots:
   parent: side_panel.0
 - id: cam_lock.0
   type: cam_lock
-  pos: [0.03, 0.0, 0.12]
+  pos: [0.03, -0.09, 0.12]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: side_panel.0
 - id: cam_lock.1
   type: cam_lock
-  pos: [0.03, 0.0, -0.12]
-  quat: [0.0, 1.0, 0.0, 0.0]
-  axis: [0.0, -0.0, -1.0]
+  pos: [0.03, 0.09, 0.12]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, 1.0]
   parent: side_panel.0
 - id: dowel.4
   type: dowel
@@ -122,15 +122,15 @@ slots:
   parent: side_panel.0
 - id: cam_lock.2
   type: cam_lock
-  pos: [0.315, 0.0, 0.12]
+  pos: [0.315, -0.09, 0.12]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, 1.0]
   parent: side_panel.0
 - id: cam_lock.3
   type: cam_lock
-  pos: [0.315, 0.0, -0.12]
-  quat: [0.0, 1.0, 0.0, 0.0]
-  axis: [0.0, -0.0, -1.0]
+  pos: [0.315, 0.09, 0.12]
+  quat: [1.0, 0.0, 0.0, 0.0]
+  axis: [0.0, 0.0, 1.0]
   parent: side_panel.0
 - id: back_panel.0
   type: back_panel
@@ -280,8 +280,6 @@ mates:
 - [back_panel.0, nail.5]
 - [back_panel.0, nail.6]
 - [back_panel.0, nail.7]
-- [bottom_board.0, cam_lock.1]
-- [bottom_board.0, cam_lock.3]
 - [bottom_board.0, dowel.2]
 - [bottom_board.0, dowel.3]
 - [bottom_board.0, dowel.6]
@@ -289,7 +287,9 @@ mates:
 - [bottom_board.0, nail.6]
 - [bottom_board.0, nail.7]
 - [cam_lock.0, top_board.0]
+- [cam_lock.1, top_board.0]
 - [cam_lock.2, top_board.0]
+- [cam_lock.3, top_board.0]
 - [dowel.0, side_panel.0]
 - [dowel.0, top_board.0]
 - [dowel.1, side_panel.0]

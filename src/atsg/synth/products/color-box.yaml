@@ -1,5 +1,5 @@
 # The paper's colour box (examples/color-box): a small storage box with one drawer, in the steps of its
-# manual, the box built lying on its left side panel (its inner face up) and the drawer standing:
+# manual, the box and the drawer built standing (the cam locks in the top board's upper face):
 #   1 4 dowels pressed into the left side panel      2 top and bottom boards onto them, 2 cam locks
 #   3 4 dowels pressed into the boards' other ends    4 the right side panel, 2 cam locks
 #   5 the two drawer sides onto the drawer front, 4 screws   6 the drawer bottom slid into its grooves, the
@@ -107,7 +107,6 @@ actions:
   - {main: drawer_front, part: drawer_bottom, motion: slide}
 steps:
   - main: side_panel
-    pose: [0, -90, 0]
     view: [-60, 40]
     add:
       - part: dowel
@@ -116,15 +115,12 @@ steps:
         backoff: 60
     inset: dowel
   - main: side_panel
-    pose: [0, -90, 0]
     view: [-60, 34]
     add:
       - {part: top_board, explode: [160, 0, 0]}
       - {part: bottom_board, explode: [160, 0, 0]}
-      - {part: cam_lock, at: [30, 0, 120], backoff: 50}
-      - {part: cam_lock, at: [30, 0, -120], rot: [180, 0, 0], backoff: 50}
+      - {part: cam_lock, at: [[30, -90, 120], [30, 90, 120]], backoff: 50}
   - main: side_panel
-    pose: [0, -90, 0]
     view: [-50, 40]
     add:
       - part: dowel
@@ -133,12 +129,10 @@ steps:
         backoff: 60
     focus: [dowel, top_board]
   - main: side_panel
-    pose: [0, -90, 0]
     view: [-55, 30]
     add:
       - {part: side_panel, at: [345, 0, 0], explode: [160, 0, 0]}
-      - {part: cam_lock, at: [315, 0, 120], backoff: 50}
-      - {part: cam_lock, at: [315, 0, -120], rot: [180, 0, 0], backoff: 50}
+      - {part: cam_lock, at: [[315, -90, 120], [315, 90, 120]], backoff: 50}
   - main: drawer_front
     view: [-35, 30]
     add:
@@ -159,7 +153,6 @@ steps:
       - {part: screw, at: [[-45, -153, 100], [45, -153, 100]], rot: [90, 0, 0], backoff: 50}
     inset: screw
   - main: side_panel
-    pose: [0, -90, 0]
     view: [40, 30]
     add:
       - {part: back_panel, explode: [0, 140, 0]}

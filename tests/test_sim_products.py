@@ -154,3 +154,20 @@ def test_the_steel_rack_is_planned_simulated_and_verified(tmp_path: Path) -> Non
         (base / "geometry.yaml").read_text())["slots"]}
     again = runner.invoke(app, ["sim", "--verify", str(out)])
     assert again.exit_code == 0, again.output
+
+
+def test_a_ring_is_collided_as_sectors_that_leave_its_hole_free() -> None:
+    """One hull of a torus would be a solid disc: the stool's legs, which pass through its foot ring, would
+    collide with it wherever it is along them. Each sector's box stays off the ring's axis."""
+    from atsg.sim.from_product import sectors
+    from atsg.synth.shapes import torus
+
+    mesh = torus(radius=140, thickness=14)[0][0]
+    pieces = sectors(mesh.vertices)
+    assert len(pieces) == 12
+    assert sum(len(p) for p in pieces) >= len(mesh.vertices)  # every vertex in a sector (the edges in two)
+    for p in pieces:
+        lo, hi = p.min(axis=0), p.max(axis=0)
+        assert not (lo[0] <= 0 <= hi[0] and lo[1] <= 0 <= hi[1])
+    geometry, _ = product_geometry(read_product("stool"))
+    assert len(geometry.parts["ring"]) == 12

@@ -86,7 +86,7 @@ def _edit(path: str, value: Any) -> dict[str, Any]:
     ("steps.1.inset", "glide", "steps.1.inset: step 2 shows no 'glide'"),
     ("steps.2.tighten", "screw", None),  # the seat holds screws by then: fine
     ("steps.0.tighten", "screw", "steps.0.tighten: the 'seat' assembly holds no 'screw'"),
-    ("steps.0.add.0.part", "seat", "a new 'seat' would be read as the live 'seat' assembly"),
+    ("steps.1", {"main": "ring", "add": [{"part": "seat"}]}, "a new 'seat' would be read as the live 'seat' assembly"),
     ("steps.3", {"main": "leg"}, "steps: 2 assemblies remain at the end (seat, leg)"),
     ("steps.1.ad", [], "steps.1.ad: Extra inputs are not permitted"),
     ("actions.0", {"main": "seat", "part": "leg"}, "actions.0: a rule has exactly the keys main, part, motion"),
@@ -227,9 +227,9 @@ def test_the_cli_writes_a_manual_that_atsg_build_reads(tmp_path: Path) -> None:
     out = tmp_path / "stool"
     result = CliRunner().invoke(app, ["synth", "stool", "--out", str(out), "--dpi", "80", "--seed", "1"])
     assert (result.exit_code, result.stderr) == (0, ""), result.output
-    assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 21 files to {out}\n"
+    assert result.stdout == f"stool: 3 pages, 4 steps, 13 units; wrote 32 files to {out}\n"
     names = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
-    assert len(names) == 22  # the 21 files it names and the .atsg marker of a folder atsg wrote
+    assert len(names) == 33  # the 32 files it names and the .atsg marker of a folder atsg wrote
     assert {"manual.pdf", "catalog.yaml", "truth.json", "truth-detections.json", "pages/page-001.png",
             "pages/page-003.png", "templates/leg.png", "templates/screw.png"} <= names
     catalog = atsg.load_catalog(out / "catalog.yaml")

@@ -24,7 +24,7 @@ import numpy as np
 from ..io.guard import file_name
 from ..synth.geometry import Mesh, merge, pose
 from ..synth.product import Item, Product
-from ..synth.scene import places
+from ..synth.scene import copy_targets, places
 from ..synth.shapes import BUILDERS
 from .geometry import Geometry, Shape, Slot, matrix_to_quat
 from .robot import Array
@@ -34,7 +34,8 @@ REACH_EXTENT = 0.22  # metres: a product scaled to this sits between two UR3e ar
 # metres: a loose part's footprint (x, y in the cell) at most this, so that it fits the narrowest tray region
 # of the bundled cells (0.21 x 0.095 m) with room to spare; the trays are rows along y, filled along x.
 TRAY_FIT = (0.19, 0.09)
-DECALS = frozenset({"hole"})  # drawn marks, not material
+DECALS = frozenset({"hole"})
+RINGS = frozenset({"torus"})  # collided as sectors: one hull would fill the ring's hole  # drawn marks, not material
 
 
 @dataclass(slots=True)
@@ -99,20 +100,13 @@ def _repeat(n: int, fresh: bool, main: list[_Member], added: list[_Member], live
     ``n`` live assemblies of the main's type, the step is done on each other one, the most recent first;
     (c) otherwise the ``added`` parts join the same main again, each copy turned a further 360/n degrees
     about its z axis ("the other side"). Every copy's parts get slots of their own."""
+    def built_again() -> list[_Member]:
+        root = new(main[0].type, np.eye(4), np.array([0.0, 0.0, 1.0]), None)
+        builds.setdefault(root.slot, build)
+        return [root]
+
     same = [a for a in reversed(live) if a[0].type == main[0].type and a is not main]
-    for k in range(2, n + 1):
-        turn = np.eye(4)
-        if fresh:
-            target = [new(main[0].type, np.eye(4), np.array([0.0, 0.0, 1.0]), None)]
-            builds.setdefault(target[0].slot, build)
-            live.append(target)
-        elif len(same) >= n - 1:
-            target = same[k - 2]
-            live.remove(target)
-            live.append(target)
-        else:
-            target = main
-            turn = pose(rot=(0.0, 0.0, 360.0 * (k - 1) / n))
+    for target, turn in copy_targets(n, fresh, main, live, same, built_again):
         for m in added:
             target.append(new(m.type, turn @ m.pose, turn[:3, :3] @ m.axis, target[0].slot))
 
@@ -140,6 +134,21 @@ def components(mesh: Mesh) -> list[Array]:
     return [mesh.vertices[idx] for idx in groups.values() if len(idx) >= 4]
 
 
+def sectors(vertices: Array, n: int = 12) -> list[Array]:
+    """Return the vertices of ``n`` equal sectors about z of a ring (a torus): each collided as its hull, so
+    that what passes through the ring (a stool's legs) does not meet a solid disc."""
+    angle = np.mod(np.arctan2(vertices[:, 1], vertices[:, 0]), 2 * np.pi)
+    angle[angle > 2 * np.pi - 1e-6] = 0.0
+    step = 2 * np.pi / n
+    out = []
+    for k in range(n):
+        inside = (angle >= k * step - 1e-6) & (angle <= (k + 1) * step + 1e-6)
+        if k == n - 1:
+            inside |= angle <= 1e-6  # the last sector closes onto the first
+        out.append(vertices[inside])
+    return [v for v in out if len(v) >= 4]
+
+
 def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, str]]:
     parts: dict[str, tuple[Shape, ...]] = {}
     files: dict[str, str] = {}
@@ -148,9 +157,11 @@ def _meshes(product: Product) -> tuple[dict[str, tuple[Shape, ...]], dict[str, s
         for k, prim in enumerate(spec.shape):
             if prim.kind in DECALS:
                 continue
-            mesh = merge([m for m, _ in BUILDERS[prim.kind](**dict(prim.params))]).transformed(pose(prim.at, prim.rot))
-            for c, piece in enumerate(components(mesh)):
-                verts = np.unique(np.round(piece * MM, 6), axis=0)
+            mesh = merge([m for m, _ in BUILDERS[prim.kind](**dict(prim.params))])
+            at = pose(prim.at, prim.rot)
+            pieces = sectors(mesh.vertices) if prim.kind in RINGS else components(mesh)
+            for c, piece in enumerate(pieces):
+                verts = np.unique(np.round((piece @ at[:3, :3].T + at[:3, 3]) * MM, 6), axis=0)
                 path = f"meshes/{file_name(name, f'-{k}-{c}.obj')}"  # a part's name is no path (io.guard)
                 files[path] = "".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in verts)
                 points = tuple((float(x), float(y), float(z)) for x, y, z in verts)

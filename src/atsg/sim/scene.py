@@ -221,11 +221,11 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
             lo, hi = pts.min(axis=0), pts.max(axis=0)
             # A board standing on its edge (a drawer side, a back panel) gets room of half its height before and
             # after its faces, so that the wrist of an arm picking a neighbour clears it.
-            # A small part a gripper picks keeps its neighbours out of reach of the gripper's fingers.
+            # A small part a gripper picks (smaller than its open fingers) keeps its neighbours beyond them.
             w, d = hi[0] - lo[0], hi[1] - lo[1]
             room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if min(w, d) < EDGE else 0.0
             rx, ry = (room, 0.0) if w < d else (0.0, room)
-            if kind in gripped:
+            if kind in gripped and max(w, d) < 2 * GRIP_REACH:
                 rx, ry = max(rx, GRIP_REACH - gap - w / 2), max(ry, GRIP_REACH - gap - d / 2)
             w, d = w + 2 * rx, d + 2 * ry
             order = [*range(current, len(regions)), *range(current)]

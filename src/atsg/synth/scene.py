@@ -10,8 +10,9 @@ It is also where a product that cannot be assembled as written is refused, namin
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -22,6 +23,7 @@ from .product import Item, PartSpec, Product
 from .shapes import BUILDERS, HEADED
 
 Unit = tuple[str, str, str]  # (motion, main type, joined type)
+A = TypeVar("A")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -137,6 +139,27 @@ def _catalog(product: Product, counts: Mapping[str, int]) -> Catalog:
         raise ProductError(exc.message) from None
 
 
+def copy_targets(n: int, fresh: bool, main: A, live: list[A], same: list[A],
+                 built_again: Callable[[], A]) -> Iterator[tuple[A, Array]]:
+    """Yield, for copies 2..``n`` of a step marked "``n``x", the assembly the copy is done on and the turn
+    that places the copy's parts on it, keeping ``live`` (most recently changed last) as the method does:
+    (a) a main new in the step (``fresh``) is built again (``built_again``), each copy live on its own;
+    (b) with ``n - 1`` other live assemblies of the main's type (``same``, the most recent first), the step
+    is done on each; (c) otherwise on ``main`` again, turned a further 360/n degrees about z."""
+    for k in range(2, n + 1):
+        if fresh:
+            target = built_again()
+            live.append(target)
+            yield target, np.eye(4)
+        elif len(same) >= n - 1:
+            target = same[k - 2]
+            live.remove(target)
+            live.append(target)
+            yield target, np.eye(4)
+        else:
+            yield main, pose(rot=(0.0, 0.0, 360.0 * (k - 1) / n))
+
+
 def _copies(n: int, fresh: bool, main: _Assembly, live: list[_Assembly],
             joins: list[tuple[tuple[bool, int], int, str, list[_Member], _Assembly | None]],
             new: Callable[[str], int], where: str, joins_assembly: bool) -> list[Unit]:
@@ -154,18 +177,8 @@ def _copies(n: int, fresh: bool, main: _Assembly, live: list[_Assembly],
                                                      else 0, j))
     same = [a for a in reversed(live) if a.type == main.type and a is not main]
     units: list[Unit] = []
-    for k in range(2, n + 1):
-        turn = np.eye(4)
-        if fresh:
-            target = _Assembly([_Member(new(main.type), main.type, np.eye(4))])
-            live.append(target)
-        elif len(same) >= n - 1:
-            target = same[k - 2]
-            live.remove(target)
-            live.append(target)
-        else:
-            target = main
-            turn = pose(rot=(0.0, 0.0, 360.0 * (k - 1) / n))
+    for target, turn in copy_targets(n, fresh, main, live, same,
+                                     lambda: _Assembly([_Member(new(main.type), main.type, np.eye(4))])):
         for j in order:
             _, _, kind, members, _ = joins[j]
             target.members.extend(_Member(new(m.type), m.type, turn @ m.pose) for m in members)

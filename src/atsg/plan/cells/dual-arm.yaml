@@ -30,7 +30,8 @@ scene:                  # the cell in 3D, for atsg sim (atsg.sim.scene): metres 
   tool_changer: {left: [-0.05, -0.25, 0.12], right: [0.55, 0.25, 0.12]}
   tools: {gripper: 0.10, wrench: 0.11, screwdriver: 0.12, driver: 0.12, hex_key: 0.10, mallet: 0.11, hammer: 0.11}
   stations: [[0.25, -0.08, 0.09], [0.25, 0.08, 0.14]]   # x, y, pedestal height; the product's root first
-  # Tray regions, filled in turn: the first two beside the stations, two more behind them for products
-  # with many parts (the steel rack, the colour box); every one within both arms' reach.
+  # Tray regions, filled in turn: the first two beside the stations, then for products of many parts (the
+  # steel rack, the colour box) two behind them and two beside the arms; every one within both arms' reach.
   trays: {regions: [[[0.15, 0.165], [0.35, 0.28]], [[0.15, -0.28], [0.35, -0.175]],
-                    [[0.10, 0.295], [0.40, 0.385]], [[0.10, -0.385], [0.40, -0.295]]], height: 0.03, gap: 0.025}
+                    [[0.15, 0.295], [0.35, 0.40]], [[0.15, -0.40], [0.35, -0.295]],
+                    [[0.355, 0.10], [0.465, 0.28]], [[0.035, -0.28], [0.145, -0.10]]], height: 0.03, gap: 0.025}

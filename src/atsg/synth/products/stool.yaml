@@ -24,7 +24,7 @@ parts:
     rank: 2
     hand: gripper
     shape:
-      - {kind: torus, radius: 158, thickness: 14}
+      - {kind: torus, radius: 140, thickness: 14}   # inside the legs, which it touches where they splay
   glide:
     role: body
     rank: 1

@@ -1,7 +1,7 @@
-# A taller steel rack for the simulation benchmark (about 60 units): the steel rack's parts (same sizes,
-# same frame), six shelves, two bolts at each corner of a shelf, the rack lying on its back:
-#   1 the bottom shelf takes the four posts and 8 bolts    2 four foot caps
-#   3 the top shelf, 8 bolts    4-7 the middle shelves from the bottom up, 8 bolts each
+# A taller rack of the steel rack's kind for the simulation benchmark (57 units): the steel rack's parts
+# (same sizes, same frame), ten shelves 110 mm apart (a shoe rack's tiers), the rack lying on its back:
+#   1 the bottom shelf takes the four posts and 4 bolts    2 four foot caps
+#   3 the top shelf, 4 bolts    4-11 the middle shelves from the bottom up, 4 bolts each
 product: tall-rack
 steps_per_page: 2
 parts:
@@ -45,10 +45,8 @@ steps:
     add:
       - {part: post, at: [[-296, -128, -540], [296, -128, -540], [-296, 128, -540], [296, 128, -540]],
          explode: [0, 0, 250]}
-      - {part: bolt, at: [[311, -128, -463], [311, -128, -447], [311, 128, -463], [311, 128, -447]],
-         rot: [0, 90, 0], backoff: 60}
-      - {part: bolt, at: [[-311, -128, -463], [-311, -128, -447], [-311, 128, -463], [-311, 128, -447]],
-         rot: [0, -90, 0], backoff: 60}
+      - {part: bolt, at: [[311, -128, -455], [311, 128, -455]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, -455], [-311, 128, -455]], rot: [0, -90, 0], backoff: 60}
     inset: bolt
   - main: shelf
     pose: [-90, 0, -90]
@@ -62,43 +60,61 @@ steps:
     view: [-58, 30]
     add:
       - {part: shelf, at: [0, 0, 990], explode: [0, -220, 0]}
-      - {part: bolt, at: [[311, -128, 527], [311, -128, 543], [311, 128, 527], [311, 128, 543]],
-         rot: [0, 90, 0], backoff: 60}
-      - {part: bolt, at: [[-311, -128, 527], [-311, -128, 543], [-311, 128, 527], [-311, 128, 543]],
-         rot: [0, -90, 0], backoff: 60}
+      - {part: bolt, at: [[311, -128, 535], [311, 128, 535]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, 535], [-311, 128, 535]], rot: [0, -90, 0], backoff: 60}
   - main: shelf
     pose: [-90, 0, -90]
     view: [-58, 30]
     add:
-      - {part: shelf, at: [0, 0, 200], explode: [0, -220, 0]}
-      - {part: bolt, at: [[311, -128, -263], [311, -128, -247], [311, 128, -263], [311, 128, -247]],
-         rot: [0, 90, 0], backoff: 60}
-      - {part: bolt, at: [[-311, -128, -263], [-311, -128, -247], [-311, 128, -263], [-311, 128, -247]],
-         rot: [0, -90, 0], backoff: 60}
+      - {part: shelf, at: [0, 0, 110], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, -345], [311, 128, -345]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, -345], [-311, 128, -345]], rot: [0, -90, 0], backoff: 60}
   - main: shelf
     pose: [-90, 0, -90]
     view: [-58, 30]
     add:
-      - {part: shelf, at: [0, 0, 400], explode: [0, -220, 0]}
-      - {part: bolt, at: [[311, -128, -63], [311, -128, -47], [311, 128, -63], [311, 128, -47]],
-         rot: [0, 90, 0], backoff: 60}
-      - {part: bolt, at: [[-311, -128, -63], [-311, -128, -47], [-311, 128, -63], [-311, 128, -47]],
-         rot: [0, -90, 0], backoff: 60}
+      - {part: shelf, at: [0, 0, 220], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, -235], [311, 128, -235]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, -235], [-311, 128, -235]], rot: [0, -90, 0], backoff: 60}
   - main: shelf
     pose: [-90, 0, -90]
     view: [-58, 30]
     add:
-      - {part: shelf, at: [0, 0, 600], explode: [0, -220, 0]}
-      - {part: bolt, at: [[311, -128, 137], [311, -128, 153], [311, 128, 137], [311, 128, 153]],
-         rot: [0, 90, 0], backoff: 60}
-      - {part: bolt, at: [[-311, -128, 137], [-311, -128, 153], [-311, 128, 137], [-311, 128, 153]],
-         rot: [0, -90, 0], backoff: 60}
+      - {part: shelf, at: [0, 0, 330], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, -125], [311, 128, -125]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, -125], [-311, 128, -125]], rot: [0, -90, 0], backoff: 60}
   - main: shelf
     pose: [-90, 0, -90]
     view: [-58, 30]
     add:
-      - {part: shelf, at: [0, 0, 800], explode: [0, -220, 0]}
-      - {part: bolt, at: [[311, -128, 337], [311, -128, 353], [311, 128, 337], [311, 128, 353]],
-         rot: [0, 90, 0], backoff: 60}
-      - {part: bolt, at: [[-311, -128, 337], [-311, -128, 353], [-311, 128, 337], [-311, 128, 353]],
-         rot: [0, -90, 0], backoff: 60}
+      - {part: shelf, at: [0, 0, 440], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, -15], [311, 128, -15]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, -15], [-311, 128, -15]], rot: [0, -90, 0], backoff: 60}
+  - main: shelf
+    pose: [-90, 0, -90]
+    view: [-58, 30]
+    add:
+      - {part: shelf, at: [0, 0, 550], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, 95], [311, 128, 95]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, 95], [-311, 128, 95]], rot: [0, -90, 0], backoff: 60}
+  - main: shelf
+    pose: [-90, 0, -90]
+    view: [-58, 30]
+    add:
+      - {part: shelf, at: [0, 0, 660], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, 205], [311, 128, 205]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, 205], [-311, 128, 205]], rot: [0, -90, 0], backoff: 60}
+  - main: shelf
+    pose: [-90, 0, -90]
+    view: [-58, 30]
+    add:
+      - {part: shelf, at: [0, 0, 770], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, 315], [311, 128, 315]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, 315], [-311, 128, 315]], rot: [0, -90, 0], backoff: 60}
+  - main: shelf
+    pose: [-90, 0, -90]
+    view: [-58, 30]
+    add:
+      - {part: shelf, at: [0, 0, 880], explode: [0, -220, 0]}
+      - {part: bolt, at: [[311, -128, 425], [311, 128, 425]], rot: [0, 90, 0], backoff: 60}
+      - {part: bolt, at: [[-311, -128, 425], [-311, 128, 425]], rot: [0, -90, 0], backoff: 60}

@@ -1,10 +1,12 @@
 # The paper's colour box (examples/color-box): a small storage box with one drawer, in the steps of its
-# manual, the box and the drawer built standing (the cam locks in the top board's upper face):
+# manual, the box and the drawer built upside down (so that the bottom board, placed after the top one, and
+# the cam locks, in the bottom board's outer face, come from above; the manual draws the drawer's steps 6 and
+# 7 the right way up, which changes nothing in 3D: an assembly is built as its first step shows it):
 #   1 4 dowels pressed into the left side panel      2 top and bottom boards onto them, 2 cam locks
 #   3 4 dowels pressed into the boards' other ends    4 the right side panel, 2 cam locks
 #   5 the two drawer sides onto the drawer front, 4 screws   6 the drawer bottom slid into its grooves, the
 #   drawer back, 2 screws   7 the handle, 2 screws     8 the back panel, 8 nails    9 the drawer slid in
-# Sizes: 15 mm boards, a box 360 x 300 x 240 mm outside, a 4 mm hardboard back, 8 x 30 dowels, 15 mm cam
+# Sizes: 15 mm boards, a box 360 x 300 x 180 mm outside, a 4 mm hardboard back, 8 x 30 dowels, 15 mm cam
 # locks, 3.5 mm screws, 1.6 x 20 nails.
 # Frames: the box's is the left side panel's: its centre, x into the box, y to the back, z up. The drawer's
 # is its own centre, its front towards -y, z = 0 the front's lower edge.
@@ -17,38 +19,38 @@ parts:
     hand: gripper
     aliases: ["SidePanel"]
     shape:
-      - {kind: box, size: [15, 300, 240], at: [0, 0, -120]}
+      - {kind: box, size: [15, 300, 180], at: [0, 0, -90]}
   top_board:
     role: body
     rank: 8
     hand: gripper
     shape:
-      - {kind: box, size: [330, 300, 15], at: [172.5, 0, 105]}
+      - {kind: box, size: [330, 300, 15], at: [172.5, 0, 75]}
   bottom_board:
     role: body
     rank: 7
     hand: gripper
     shape:
-      - {kind: box, size: [330, 300, 15], at: [172.5, 0, -120]}
+      - {kind: box, size: [330, 300, 15], at: [172.5, 0, -90]}
   back_panel:
     role: body
     rank: 6
     hand: gripper
     shape:
-      - {kind: box, size: [360, 4, 240], at: [172.5, 152, -120]}
+      - {kind: box, size: [360, 4, 180], at: [172.5, 152, -90]}
   drawer_front:
     role: body
     rank: 5
     hand: gripper
     aliases: ["DF"]
     shape:
-      - {kind: box, size: [296, 16, 200], at: [0, -127, 0]}
+      - {kind: box, size: [296, 16, 140], at: [0, -127, 0]}
   drawer_side:
     role: body
     rank: 4
     hand: gripper
     shape:
-      - {kind: box, size: [15, 270, 160], at: [0, 0, 20]}
+      - {kind: box, size: [15, 270, 100], at: [0, 0, 20]}
   drawer_bottom:
     role: body
     rank: 3
@@ -60,13 +62,13 @@ parts:
     rank: 2
     hand: gripper
     shape:
-      - {kind: box, size: [296, 15, 150], at: [0, 127.5, 30]}
+      - {kind: box, size: [296, 15, 90], at: [0, 127.5, 30]}
   handle:
     role: body
     rank: 1
     hand: gripper
     shape:
-      - {kind: box, size: [120, 18, 20], at: [0, -144, 90]}
+      - {kind: box, size: [120, 18, 20], at: [0, -144, 60]}
   dowel:
     role: fastener
     rank: 4
@@ -107,62 +109,69 @@ actions:
   - {main: drawer_front, part: drawer_bottom, motion: slide}
 steps:
   - main: side_panel
+    pose: [180, 0, 0]
     view: [-60, 40]
     add:
       - part: dowel
-        at: [[-4.5, -100, 112.5], [-4.5, 100, 112.5], [-4.5, -100, -112.5], [-4.5, 100, -112.5]]
+        at: [[-4.5, -100, 82.5], [-4.5, 100, 82.5], [-4.5, -100, -82.5], [-4.5, 100, -82.5]]
         rot: [0, 90, 0]
         backoff: 60
     inset: dowel
   - main: side_panel
+    pose: [180, 0, 0]
     view: [-60, 34]
     add:
       - {part: top_board, explode: [160, 0, 0]}
       - {part: bottom_board, explode: [160, 0, 0]}
-      - {part: cam_lock, at: [[30, -90, 120], [30, 90, 120]], backoff: 50}
+      - {part: cam_lock, at: [[30, -90, -90], [30, 90, -90]], rot: [180, 0, 0], backoff: 50}
   - main: side_panel
+    pose: [180, 0, 0]
     view: [-50, 40]
     add:
       - part: dowel
-        at: [[319.5, -100, 112.5], [319.5, 100, 112.5], [319.5, -100, -112.5], [319.5, 100, -112.5]]
+        at: [[319.5, -100, 82.5], [319.5, 100, 82.5], [319.5, -100, -82.5], [319.5, 100, -82.5]]
         rot: [0, 90, 0]
         backoff: 60
     focus: [dowel, top_board]
   - main: side_panel
-    view: [-55, 30]
+    pose: [180, 0, 0]
+    view: [-70, 40]
     add:
       - {part: side_panel, at: [345, 0, 0], explode: [160, 0, 0]}
-      - {part: cam_lock, at: [[315, -90, 120], [315, 90, 120]], backoff: 50}
+      - {part: cam_lock, at: [[315, -90, -90], [315, 90, -90]], rot: [180, 0, 0], backoff: 50}
   - main: drawer_front
+    pose: [180, 0, 0]
     view: [-35, 30]
     add:
-      - {part: drawer_side, at: [[-155.5, 0, 0], [155.5, 0, 0]], explode: [0, 0, 140]}
-      - {part: screw, at: [[163, -127, 60], [163, -127, 140]], rot: [0, 90, 0], backoff: 50}
-      - {part: screw, at: [[-163, -127, 60], [-163, -127, 140]], rot: [0, -90, 0], backoff: 50}
+      - {part: drawer_side, at: [[-155.5, 0, 0], [155.5, 0, 0]], explode: [0, 0, -140]}
+      - {part: screw, at: [[163, -127, 45], [163, -127, 95]], rot: [0, 90, 0], backoff: 50}
+      - {part: screw, at: [[-163, -127, 45], [-163, -127, 95]], rot: [0, -90, 0], backoff: 50}
   - main: drawer_front
     view: [-90, 55]
     add:
       - {part: drawer_bottom, explode: [0, 260, 0]}
-      - {part: drawer_back, explode: [0, 0, 140]}
-      - {part: screw, at: [163, 127.5, 105], rot: [0, 90, 0], backoff: 50}
-      - {part: screw, at: [-163, 127.5, 105], rot: [0, -90, 0], backoff: 50}
+      - {part: drawer_back, explode: [0, 0, -140]}
+      - {part: screw, at: [163, 127.5, 75], rot: [0, 90, 0], backoff: 50}
+      - {part: screw, at: [-163, 127.5, 75], rot: [0, -90, 0], backoff: 50}
   - main: drawer_front
     view: [-150, 20]
     add:
       - {part: handle, explode: [0, -90, 0]}
-      - {part: screw, at: [[-45, -153, 100], [45, -153, 100]], rot: [90, 0, 0], backoff: 50}
+      - {part: screw, at: [[-45, -153, 70], [45, -153, 70]], rot: [90, 0, 0], backoff: 50}
     inset: screw
   - main: side_panel
+    pose: [180, 0, 0]
     view: [40, 30]
     add:
       - {part: back_panel, explode: [0, 140, 0]}
       - part: nail
-        at: [[0, 154, -60], [0, 154, 60], [345, 154, -60], [345, 154, 60], [90, 154, 112.5], [255, 154, 112.5],
-             [90, 154, -112.5], [255, 154, -112.5]]
+        at: [[0, 154, -45], [0, 154, 45], [345, 154, -45], [345, 154, 45], [90, 154, 82.5], [255, 154, 82.5],
+             [90, 154, -82.5], [255, 154, -82.5]]
         rot: [-90, 0, 0]
         backoff: 50
     inset: nail
   - main: side_panel
+    pose: [180, 0, 0]
     view: [-60, 24]
     add:
-      - {assembly: drawer_front, at: [172.5, -15, -100], explode: [0, -260, 0]}
+      - {assembly: drawer_front, at: [172.5, -15, -70], explode: [0, -260, 0]}

@@ -44,25 +44,25 @@ slots:
   build: [0.0, 1.0, 0.0, 0.0]
 - id: dowel.0
   type: dowel
-  pos: [-0.0045, -0.1, 0.0825]
+  pos: [-0.177, -0.1, 0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
 - id: dowel.1
   type: dowel
-  pos: [-0.0045, 0.1, 0.0825]
+  pos: [-0.177, 0.1, 0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
 - id: dowel.2
   type: dowel
-  pos: [-0.0045, -0.1, -0.0825]
+  pos: [-0.177, -0.1, -0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
 - id: dowel.3
   type: dowel
-  pos: [-0.0045, 0.1, -0.0825]
+  pos: [-0.177, 0.1, -0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
@@ -80,37 +80,37 @@ slots:
   parent: side_panel.0
 - id: cam_lock.0
   type: cam_lock
-  pos: [0.03, -0.09, -0.09]
+  pos: [-0.1425, -0.09, -0.09]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, -0.0, -1.0]
   parent: side_panel.0
 - id: cam_lock.1
   type: cam_lock
-  pos: [0.03, 0.09, -0.09]
+  pos: [-0.1425, 0.09, -0.09]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, -0.0, -1.0]
   parent: side_panel.0
 - id: dowel.4
   type: dowel
-  pos: [0.3195, -0.1, 0.0825]
+  pos: [0.147, -0.1, 0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
 - id: dowel.5
   type: dowel
-  pos: [0.3195, 0.1, 0.0825]
+  pos: [0.147, 0.1, 0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
 - id: dowel.6
   type: dowel
-  pos: [0.3195, -0.1, -0.0825]
+  pos: [0.147, -0.1, -0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
 - id: dowel.7
   type: dowel
-  pos: [0.3195, 0.1, -0.0825]
+  pos: [0.147, 0.1, -0.0825]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: side_panel.0
@@ -122,13 +122,13 @@ slots:
   parent: side_panel.0
 - id: cam_lock.2
   type: cam_lock
-  pos: [0.315, -0.09, -0.09]
+  pos: [0.1425, -0.09, -0.09]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, -0.0, -1.0]
   parent: side_panel.0
 - id: cam_lock.3
   type: cam_lock
-  pos: [0.315, 0.09, -0.09]
+  pos: [0.1425, 0.09, -0.09]
   quat: [0.0, 1.0, 0.0, 0.0]
   axis: [0.0, -0.0, -1.0]
   parent: side_panel.0
@@ -140,134 +140,134 @@ slots:
   parent: side_panel.0
 - id: nail.0
   type: nail
-  pos: [0.0, 0.154, -0.045]
+  pos: [-0.1725, 0.154, -0.045]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.1
   type: nail
-  pos: [0.0, 0.154, 0.045]
+  pos: [-0.1725, 0.154, 0.045]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.2
   type: nail
-  pos: [0.345, 0.154, -0.045]
+  pos: [0.1725, 0.154, -0.045]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.3
   type: nail
-  pos: [0.345, 0.154, 0.045]
+  pos: [0.1725, 0.154, 0.045]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.4
   type: nail
-  pos: [0.09, 0.154, 0.0825]
+  pos: [-0.0825, 0.154, 0.0825]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.5
   type: nail
-  pos: [0.255, 0.154, 0.0825]
+  pos: [0.0825, 0.154, 0.0825]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.6
   type: nail
-  pos: [0.09, 0.154, -0.0825]
+  pos: [-0.0825, 0.154, -0.0825]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: nail.7
   type: nail
-  pos: [0.255, 0.154, -0.0825]
+  pos: [0.0825, 0.154, -0.0825]
   quat: [0.707107, -0.707107, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: side_panel.0
 - id: drawer_front.0
   type: drawer_front
-  pos: [0.1725, -0.015, -0.07]
+  pos: [0.0, -0.015, -0.07]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, -1.0, 0.0]
   parent: side_panel.0
   build: [0.0, 1.0, 0.0, 0.0]
 - id: drawer_side.0
   type: drawer_side
-  pos: [0.017, -0.015, -0.07]
+  pos: [-0.1555, -0.015, -0.07]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: drawer_front.0
 - id: drawer_side.1
   type: drawer_side
-  pos: [0.328, -0.015, -0.07]
+  pos: [0.1555, -0.015, -0.07]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: drawer_front.0
 - id: screw.0
   type: screw
-  pos: [0.3355, -0.142, -0.025]
+  pos: [0.163, -0.142, -0.025]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: drawer_front.0
 - id: screw.1
   type: screw
-  pos: [0.3355, -0.142, 0.025]
+  pos: [0.163, -0.142, 0.025]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: drawer_front.0
 - id: screw.2
   type: screw
-  pos: [0.0095, -0.142, -0.025]
+  pos: [-0.163, -0.142, -0.025]
   quat: [0.707107, 0.0, -0.707107, 0.0]
   axis: [-1.0, 0.0, 0.0]
   parent: drawer_front.0
 - id: screw.3
   type: screw
-  pos: [0.0095, -0.142, 0.025]
+  pos: [-0.163, -0.142, 0.025]
   quat: [0.707107, 0.0, -0.707107, 0.0]
   axis: [-1.0, 0.0, 0.0]
   parent: drawer_front.0
 - id: drawer_bottom.0
   type: drawer_bottom
-  pos: [0.1725, -0.015, -0.07]
+  pos: [0.0, -0.015, -0.07]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 1.0, 0.0]
   parent: drawer_front.0
 - id: drawer_back.0
   type: drawer_back
-  pos: [0.1725, -0.015, -0.07]
+  pos: [0.0, -0.015, -0.07]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, 0.0, -1.0]
   parent: drawer_front.0
 - id: screw.4
   type: screw
-  pos: [0.3355, 0.1125, 0.005]
+  pos: [0.163, 0.1125, 0.005]
   quat: [0.707107, 0.0, 0.707107, 0.0]
   axis: [1.0, 0.0, 0.0]
   parent: drawer_front.0
 - id: screw.5
   type: screw
-  pos: [0.0095, 0.1125, 0.005]
+  pos: [-0.163, 0.1125, 0.005]
   quat: [0.707107, 0.0, -0.707107, 0.0]
   axis: [-1.0, 0.0, 0.0]
   parent: drawer_front.0
 - id: handle.0
   type: handle
-  pos: [0.1725, -0.015, -0.07]
+  pos: [0.0, -0.015, -0.07]
   quat: [1.0, 0.0, 0.0, 0.0]
   axis: [0.0, -1.0, 0.0]
   parent: drawer_front.0
 - id: screw.6
   type: screw
-  pos: [0.1275, -0.168, 0.0]
+  pos: [-0.045, -0.168, 0.0]
   quat: [0.707107, 0.707107, 0.0, 0.0]
   axis: [0.0, -1.0, 0.0]
   parent: drawer_front.0
 - id: screw.7
   type: screw
-  pos: [0.2175, -0.168, 0.0]
+  pos: [0.045, -0.168, 0.0]
   quat: [0.707107, 0.707107, 0.0, 0.0]
   axis: [0.0, -1.0, 0.0]
   parent: drawer_front.0

@@ -8,8 +8,9 @@
 #   drawer back, 2 screws   7 the handle, 2 screws     8 the back panel, 8 nails    9 the drawer slid in
 # Sizes: 15 mm boards, a box 360 x 300 x 180 mm outside, a 4 mm hardboard back, 8 x 30 dowels, 15 mm cam
 # locks, 3.5 mm screws, 1.6 x 20 nails.
-# Frames: the box's is the left side panel's: its centre, x into the box, y to the back, z up. The drawer's
-# is its own centre, its front towards -y, z = 0 the front's lower edge.
+# Frames: the box's is the left side panel's, at the box's centre (so that the box stands centred on its
+# fixture): x towards the right panel, y to the back, z up. The drawer's is its own centre, its front
+# towards -y, z = 0 the front's lower edge.
 product: color-box
 steps_per_page: 2
 parts:
@@ -19,25 +20,25 @@ parts:
     hand: gripper
     aliases: ["SidePanel"]
     shape:
-      - {kind: box, size: [15, 300, 180], at: [0, 0, -90]}
+      - {kind: box, size: [15, 300, 180], at: [-172.5, 0, -90]}
   top_board:
     role: body
     rank: 8
     hand: gripper
     shape:
-      - {kind: box, size: [330, 300, 15], at: [172.5, 0, 75]}
+      - {kind: box, size: [330, 300, 15], at: [0, 0, 75]}
   bottom_board:
     role: body
     rank: 7
     hand: gripper
     shape:
-      - {kind: box, size: [330, 300, 15], at: [172.5, 0, -90]}
+      - {kind: box, size: [330, 300, 15], at: [0, 0, -90]}
   back_panel:
     role: body
     rank: 6
     hand: gripper
     shape:
-      - {kind: box, size: [360, 4, 180], at: [172.5, 152, -90]}
+      - {kind: box, size: [360, 4, 180], at: [0, 152, -90]}
   drawer_front:
     role: body
     rank: 5
@@ -113,7 +114,7 @@ steps:
     view: [-60, 40]
     add:
       - part: dowel
-        at: [[-4.5, -100, 82.5], [-4.5, 100, 82.5], [-4.5, -100, -82.5], [-4.5, 100, -82.5]]
+        at: [[-177, -100, 82.5], [-177, 100, 82.5], [-177, -100, -82.5], [-177, 100, -82.5]]
         rot: [0, 90, 0]
         backoff: 60
     inset: dowel
@@ -123,13 +124,13 @@ steps:
     add:
       - {part: top_board, explode: [160, 0, 0]}
       - {part: bottom_board, explode: [160, 0, 0]}
-      - {part: cam_lock, at: [[30, -90, -90], [30, 90, -90]], rot: [180, 0, 0], backoff: 50}
+      - {part: cam_lock, at: [[-142.5, -90, -90], [-142.5, 90, -90]], rot: [180, 0, 0], backoff: 50}
   - main: side_panel
     pose: [180, 0, 0]
     view: [-50, 40]
     add:
       - part: dowel
-        at: [[319.5, -100, 82.5], [319.5, 100, 82.5], [319.5, -100, -82.5], [319.5, 100, -82.5]]
+        at: [[147, -100, 82.5], [147, 100, 82.5], [147, -100, -82.5], [147, 100, -82.5]]
         rot: [0, 90, 0]
         backoff: 60
     focus: [dowel, top_board]
@@ -138,7 +139,7 @@ steps:
     view: [-70, 40]
     add:
       - {part: side_panel, at: [345, 0, 0], explode: [160, 0, 0]}
-      - {part: cam_lock, at: [[315, -90, -90], [315, 90, -90]], rot: [180, 0, 0], backoff: 50}
+      - {part: cam_lock, at: [[142.5, -90, -90], [142.5, 90, -90]], rot: [180, 0, 0], backoff: 50}
   - main: drawer_front
     pose: [180, 0, 0]
     view: [-35, 30]
@@ -165,8 +166,8 @@ steps:
     add:
       - {part: back_panel, explode: [0, 140, 0]}
       - part: nail
-        at: [[0, 154, -45], [0, 154, 45], [345, 154, -45], [345, 154, 45], [90, 154, 82.5], [255, 154, 82.5],
-             [90, 154, -82.5], [255, 154, -82.5]]
+        at: [[-172.5, 154, -45], [-172.5, 154, 45], [172.5, 154, -45], [172.5, 154, 45], [-82.5, 154, 82.5],
+             [82.5, 154, 82.5], [-82.5, 154, -82.5], [82.5, 154, -82.5]]
         rot: [-90, 0, 0]
         backoff: 50
     inset: nail
@@ -174,4 +175,4 @@ steps:
     pose: [180, 0, 0]
     view: [-60, 24]
     add:
-      - {assembly: drawer_front, at: [172.5, -15, -70], explode: [0, -260, 0]}
+      - {assembly: drawer_front, at: [0, -15, -70], explode: [0, -260, 0]}

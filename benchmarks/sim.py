@@ -84,6 +84,7 @@ CASES: dict[str, tuple[Callable[[], tuple[atsg.Atsg, Geometry]], str]] = {
     "bookshelf-dual": (_generated("bookshelf"), "dual-arm"),
     "side-table-dual": (_generated("side-table"), "dual-arm"),
     "tall-rack-dual": (_generated("tall-rack"), "dual-arm"),
+    "tall-rack-single": (_generated("tall-rack"), "single-arm"),
 }
 
 

@@ -367,3 +367,12 @@ def test_cli_unreachable_exits_1_with_what_was_done(tmp_path: Path) -> None:
     assert "arm arm cannot reach part block.0" in result.output
     value = json.loads((out / "sim.json").read_text())
     assert value["metrics"]["verified"] is False and "cannot reach" in value["error"]
+    # the stopped run is said to be one, not verified (it crashed on the missing joint trajectory once)
+    again = CliRunner().invoke(app, ["sim", "--verify", str(out)])
+    assert again.exit_code == 1
+    assert again.output.startswith(f"atsg: error: {out / 'sim.json'}: the run stopped before its end (arm arm ")
+    del value["error"]
+    (out / "sim.json").write_text(json.dumps(value))
+    bad = CliRunner().invoke(app, ["sim", "--verify", str(out)])
+    assert (bad.exit_code, bad.output) == (2, f"atsg: error: {out / 'sim.json'}: not a run written by atsg sim: "
+                                              "no times, arms, parts, tools, assignment\n")

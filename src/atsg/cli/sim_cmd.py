@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 import yaml
 
-from ..errors import AtsgError, InputError, PlanViolationError
+from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
 from ..io.files import read_json, read_text, read_yaml, write_atomically
 from ..plan.cell import read_cell, read_cell_data
@@ -30,6 +30,10 @@ if TYPE_CHECKING:
     from ..sim.cellmodel import Prepared
 
 PLANNER_NAMES = "rrtconnect"  # atsg.sim.motion.PLANNERS, written out: the help must not import OMPL
+
+
+# What a finished run's sim.json holds, and the verifier reads.
+_RUN_KEYS = ("times", "arms", "parts", "tools", "events", "executed", "assignment")
 
 
 def _obj(path: Path) -> tuple[tuple[float, float, float], ...]:
@@ -136,6 +140,12 @@ def sim(
 
     if check is not None:
         rec = read_json(check / "sim.json")
+        if isinstance(rec, dict) and "error" in rec:
+            raise fail(f"{check / 'sim.json'}: the run stopped before its end ({rec['error']}): there is no "
+                       "executed run to verify", EXIT_INCONSISTENT)
+        lack = [k for k in _RUN_KEYS if k not in rec] if isinstance(rec, dict) else ["object"]
+        if lack:
+            raise FileFormatError(f"not a run written by atsg sim: no {', '.join(lack)}", check / "sim.json")
         _, plan, prep, _ = _prepare(check / "atsg.json", check / "plan.json", check / "geometry.yaml",
                                     str(check / "cell.yaml"), False)
         verdict = verify(prep, plan, rec)

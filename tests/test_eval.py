@@ -30,3 +30,19 @@ def test_misses_false_detections_and_hidden_parts() -> None:
     assert (none.total.tp, none.total.fp, none.total.fn) == (0, 0, 1)
     wrong = score_detections(TRUTH, run(Detection("wheel", 0.9, HIDDEN), Detection("seat", 0.9, WHEEL)))
     assert (wrong.total.tp, wrong.total.fp, wrong.total.fn) == (0, 1, 1)  # on a hidden part: neither way
+
+
+def test_callout_evidence_is_matched_by_count_and_tallied_apart() -> None:
+    # Two wheels drawn, one found by the detector; the callouts add two boxless wheels: one takes the
+    # wheel the detector missed, the other the hidden one (neither way), and a third would be false.
+    truth = Truth(150, (TruthImage("step-1", 1, (0, 0, 300, 200), "step", (
+        TruthObject("wheel", WHEEL), TruthObject("wheel", (60.0, 10.0, 100.0, 50.0)),
+        TruthObject("wheel", REPEAT, inset=True), TruthObject("wheel", HIDDEN, False))),), ())
+    called = [Detection("wheel", 1.0, None, "callout") for _ in range(3)]
+    got = score_detections(truth, run(Detection("wheel", 0.9, WHEEL), *called))
+    assert (got.total.tp, got.total.fp, got.total.fn) == (2, 1, 0)
+    by = {t.label: (t.tp, t.fp, t.fn) for t in got.by_origin}
+    assert by == {"detector": (1, 0, 1), "callout": (1, 1, 1)}
+    # a boxless detection of another origin is no evidence: a false positive
+    other = score_detections(truth, run(Detection("wheel", 0.9, WHEEL), Detection("wheel", 1.0, None)))
+    assert (other.total.tp, other.total.fp, other.total.fn) == (1, 1, 1)

@@ -264,3 +264,58 @@ def test_overlay_lists_callout_detections_apart() -> None:
     graph = build(cat, Manual((Image("a", steps),)))
     _, lines = marks_for(graph, 1, steps)
     assert "from callouts: 2 x screw" in lines
+
+
+def test_an_article_printed_just_outside_a_circles_rim_is_that_circles() -> None:
+    from atsg.read.callouts import step_callouts
+
+    circle = Container(CIRCLE, (250.0, 250.0, 510.0, 510.0), (380.0, 380.0), 130.0)
+    # by the circle's lower right, outside its outline (1.3 radii from its centre) but within 8 mm of it
+    words = [count(4, 245, 470), article("150494", 470, 500)]
+    step, p = _manual(words, (circle,))
+    got = step_callouts(step, p.words, p.containers, DPI, W)
+    assert [(c.count, c.article, c.container) for c in got] == [(4, "150494", circle)]
+    # farther out it is no article of the circle's (and too far from the count to be taken loose)
+    step, p = _manual([count(4, 245, 470), article("150494", 620, 640)], (circle,))
+    assert [(c.count, c.article) for c in step_callouts(step, p.words, p.containers, DPI, W)] == [(4, None)]
+
+
+def _repeat_page(words: list[Word], containers: tuple[Container, ...] = ()) -> tuple[Step, PageText]:
+    return Step(3, 5, (100.0, 90.0, 135.0, 140.0), (0, 0, W, 860)), text_page(5, [number(3, 100, 90), *words],
+                                                                               containers)
+
+
+def test_a_count_by_the_step_number_in_white_space_is_its_repeat_mark() -> None:
+    from atsg.read.repeats import with_repeats
+
+    blank = grey(page((W, H)))
+    step, p = _repeat_page([count(2, 100, 400), count(4, 700, 300), article("101350", 760, 340)])
+    (read,) = with_repeats([step], [p] * 5, [blank] * 5, DPI)
+    assert (read.repeat, read.repeat_mark) == (2, (100, 400, 140, 424))
+    # beside it on its row, too
+    step, p = _repeat_page([count(3, 200, 100)])
+    assert with_repeats([step], [p] * 5, [blank] * 5, DPI)[0].repeat == 3
+
+
+@pytest.mark.parametrize("why", ["container", "article", "ink", "column", "above"])
+def test_a_count_that_labels_something_is_no_repeat_mark(why: str) -> None:
+    from PIL import ImageDraw
+
+    from atsg.read.repeats import with_repeats
+
+    canvas = page((W, H))
+    mark = count(2, 100, 400)
+    words: list[Word] = [mark]
+    containers: tuple[Container, ...] = ()
+    if why == "container":  # the zoom circle it labels
+        containers = (Container(CIRCLE, (150.0, 380.0, 410.0, 640.0), (280.0, 510.0), 130.0),)
+    elif why == "article":  # a callout whose circle was not found: its article is near
+        words.append(article("106553", 180, 440))
+    elif why == "ink":  # printed on a panel's frame line, which breaks around it (Table-lack's step 5)
+        ImageDraw.Draw(canvas).line((120, 300, 120, 400 - 0.6 * 24), fill=0, width=2)
+    elif why == "column":  # far right of the number's column
+        words = [count(2, 600, 400)]
+    else:  # above the number
+        words = [count(2, 100, 20)]
+    step, p = _repeat_page(words, containers)
+    assert with_repeats([step], [p] * 5, [grey(canvas)] * 5, DPI)[0].repeat == 1

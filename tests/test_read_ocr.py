@@ -67,6 +67,20 @@ def test_glyph_lines_take_only_their_own_ink() -> None:
     assert box[0] <= x1 and x2 <= box[2] and box[1] <= y1 and y2 <= box[3]
 
 
+@pytest.mark.parametrize(("text", "angle"), [("174606", 30.0), ("108271", 30.0), ("151093", -35.0)])
+def test_small_turned_digits_that_touch_are_one_line(recognizer: Recognizer, text: str, angle: float) -> None:
+    # 1.5 mm digits turned 30 degrees touch at the ink threshold ("4606" is one blob, twice a digit's size):
+    # the blob is linked by its thickness, so the article is read whole. (That a screw's thread crests
+    # across an article printed along its shank stay out of its line is held on a real manual:
+    # test_read_real, Chair-agam's 106553.)
+    from atsg.synth.pictograms import text as print_text
+
+    canvas = page((400, 300))
+    print_text(canvas, (150, 120), text, 12.0, angle=angle)
+    words = read_words(grey(canvas), DPI, recognizer)
+    assert [(w.kind, w.value) for w in words] == [(ARTICLE, text)]
+
+
 def test_a_missing_model_is_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(ocr, "_MODULE", "no_such_module_here")
     with pytest.raises(ocr.OcrUnavailable, match="pip install --no-deps"):

@@ -192,3 +192,21 @@ def test_the_cli_draws_the_ikea_layout_and_refuses_what_it_does_not_know(tmp_pat
                         (["--text-layer"], "--text-layer: only the ikea layout")):
         bad = CliRunner().invoke(app, ["synth", "stool", "--out", str(tmp_path / "x"), *args])
         assert bad.exit_code == 2 and fault in bad.output and not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize(("name", "seed"), [("trestle-stool", 0), ("office-chair", 3), ("bookshelf", 2)])
+def test_labels_sit_where_real_manuals_print_them(name: str, seed: int) -> None:
+    # A framed callout's article lies inside its frame (never across its outline); an inventory count
+    # lies under its own drawing; no article is printed smaller than 1.5 mm (the real ones: 2.0-2.3 mm).
+    m = manual(name, seed)
+    assert m.record is not None
+    for s in m.record.steps:
+        for c in s.callouts:
+            if c.shape == "box" and c.article_box is not None:
+                assert inside(c.article_box, c.box), (s.number, c)
+    for it in m.record.inventory:
+        assert it.count_box[0] < it.box[2] and it.count_box[2] > it.box[0] - 0.15 * (it.box[2] - it.box[0])
+        assert it.count_box[1] >= it.box[3]
+    boxes = [c.article_box for s in m.record.steps for c in s.callouts if c.article_box is not None]
+    boxes += [it.article_box for it in m.record.inventory]
+    assert min(min(b[2] - b[0], b[3] - b[1]) for b in boxes) >= 1.5 * m.dpi / 25.4 - 1

@@ -182,10 +182,11 @@ class Reading:
 
         return step_images(self.rgb, self.read)
 
-    def step_page(self, image: InstructionImage) -> tuple[int | None, int | None]:
-        """Return the printed step number and the page of an instruction image."""
+    def printed(self, image: InstructionImage) -> tuple[int, int | None, int | None]:
+        """Return how many times an instruction image's step is done (its "2x" mark), its printed step
+        number and its page."""
         s = self._steps.get(image.name)
-        return (s.number, s.page) if s is not None else (None, image.page)
+        return (s.repeat, s.number, s.page) if s is not None else (1, None, image.page)
 
     def with_callouts(self, images: list[InstructionImage], found: list[tuple[Detection, ...]],
                       types: frozenset[str]) -> list[tuple[Detection, ...]]:

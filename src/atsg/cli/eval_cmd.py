@@ -33,6 +33,7 @@ def as_json(ev: Evaluation) -> dict[str, Any]:
 
     return {
         "detection": {"iou": 0.5, "classes": [tally(c) for c in d.classes], "all": tally(d.total),
+                      "by_origin": [tally(t) for t in d.by_origin],
                       "inset_hits": d.inset_hits, "unpaired_truth_images": list(d.unpaired_truth),
                       "unpaired_run_images": list(d.unpaired_run)},
         "atsg": {"exact": u.exact, "same_units_per_image": u.same_units, "consistent": u.consistent,
@@ -53,6 +54,14 @@ def print_evaluation(ev: Evaluation, console: Console) -> None:
         table.add_row(t.label, str(t.tp), str(t.fp), str(t.fn), f"{t.precision:.2f}", f"{t.recall:.2f}",
                       style="bold" if t.label == "all" else None)
     console.print(table)
+    if any(t.label != "detector" for t in ev.detection.by_origin):
+        # Callouts' evidence apart from what was drawn: recall is the share of true parts each found.
+        by = Table(title="By origin (drawn detections, callouts' evidence)")
+        for col in ("origin", "TP", "FP", "precision", "recall"):
+            by.add_column(col, justify="left" if col == "origin" else "right")
+        for t in ev.detection.by_origin:
+            by.add_row(t.label, str(t.tp), str(t.fp), f"{t.precision:.2f}", f"{t.recall:.2f}")
+        console.print(by)
     u = ev.units
     verdict = "[green]exact match[/]" if u.exact else (
         "[yellow]same units per image, other order[/]" if u.same_units else "[red]differs[/]")

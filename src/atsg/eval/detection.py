@@ -7,6 +7,12 @@ a visible true object in an image no run image pairs with is missed. Detections 
 invisible true object (a part hidden behind another) count neither way, and neither do those that fall
 on an inset's repeat of a part (a callout), which are counted apart: it is a drawing of a part, but no
 part of its own, so a detector that leaves it out (the template detector does) misses nothing.
+
+Detections of origin ``callout`` (added because a callout's "Nx" names the hardware a step uses; they
+have no box) are matched by count, after the drawn ones: each takes a true object of its type that no
+detection matched (a visible one first; one hidden behind a part counts neither way), else it is a false
+positive. The score also tallies each origin apart (``by_origin``): a drawn detection and a callout's
+evidence are not equally sure, and a run that tops up most hardware from callouts should say so.
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from ..model import Box, Detection, ImageKind
 from .truth import Truth, TruthImage
 
 Region = tuple[int, int, int, int]
+CALLOUT = "callout"  # the origin of a detection a callout added (atsg.read.evidence)
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,6 +70,8 @@ class DetectionScore:
     unpaired_truth: tuple[int, ...]
     unpaired_run: tuple[int, ...]
     inset_hits: int
+    by_origin: tuple[Tally, ...] = ()  # per origin (label: ``detector``, ``callout``): its true and false
+    # positives, and as misses the true objects it did not find (its recall: the share it found)
 
 
 def _fbox(r: Region) -> Box:
@@ -112,10 +121,13 @@ def score_detections(truth: Truth, run: Sequence[RunImage], *, threshold: float 
     default: the parts list is where the templates were cut, so it says little)."""
     pairs = pair_images(truth.images, run)
     tallies: dict[str, list[int]] = {}
+    origins: dict[str, list[int]] = {}
     inset_hits = 0
 
-    def tally(label: str, k: int) -> None:
+    def tally(label: str, k: int, origin: str | None = None) -> None:
         tallies.setdefault(label, [0, 0, 0])[k] += 1
+        if origin is not None:
+            origins.setdefault(origin, [0, 0, 0])[k] += 1
 
     paired_t = {i for i, _ in pairs}
     paired_r = {j for _, j in pairs}
@@ -127,17 +139,16 @@ def score_detections(truth: Truth, run: Sequence[RunImage], *, threshold: float 
     for j, r in enumerate(run):
         if j not in paired_r and r.kind in kinds:
             for d in r.detections:
-                tally(d.label, 1)
+                tally(d.label, 1, d.origin)
     for i, j in pairs:
         t, r = truth.images[i], run[j]
         if t.kind not in kinds:
             continue
         objs = [(o, _on_page(o.box, t.region)) for o in t.objects]
         taken: set[int] = set()
-        for d in sorted(r.detections, key=lambda d: -d.score):
-            if d.box is None:
-                tally(d.label, 1)
-                continue
+        drawn = [d for d in r.detections if d.box is not None]
+        for d in sorted(drawn, key=lambda d: -d.score):
+            assert d.box is not None
             box = _on_page(d.box, r.region)
             best, best_k = threshold, -1
             for k, (o, ob) in enumerate(objs):
@@ -147,18 +158,32 @@ def score_detections(truth: Truth, run: Sequence[RunImage], *, threshold: float 
                 if v >= best:
                     best, best_k = v, k
             if best_k < 0:
-                tally(d.label, 1)
+                tally(d.label, 1, d.origin)
                 continue
             taken.add(best_k)
             o = objs[best_k][0]
             if o.inset:
                 inset_hits += 1  # a drawing of a part, but no part of its own: counted apart
             elif o.visible:
-                tally(d.label, 0)
+                tally(d.label, 0, d.origin)
+        for d in r.detections:
+            if d.box is not None:
+                continue
+            free = [k for k, (o, _) in enumerate(objs) if k not in taken and not o.inset and o.label == d.label
+                    and d.origin == CALLOUT]
+            if not free:
+                tally(d.label, 1, d.origin)
+                continue
+            k = min(free, key=lambda k: not objs[k][0].visible)  # a visible one first
+            taken.add(k)
+            if objs[k][0].visible:
+                tally(d.label, 0, d.origin)
         for k, (o, _) in enumerate(objs):
             if o.visible and not o.inset and k not in taken:
                 tally(o.label, 2)
     classes = tuple(Tally(label, *v) for label, v in sorted(tallies.items()))
     total = Tally("all", sum(c.tp for c in classes), sum(c.fp for c in classes), sum(c.fn for c in classes))
+    found = total.tp + total.fn
+    by_origin = tuple(Tally(origin, tp, fp, found - tp) for origin, (tp, fp, _) in sorted(origins.items()))
     return DetectionScore(classes, total, tuple(pairs), tuple(sorted(set(range(len(truth.images))) - paired_t)),
-                          tuple(sorted(set(range(len(run))) - paired_r)), inset_hits)
+                          tuple(sorted(set(range(len(run))) - paired_r)), inset_hits, by_origin)

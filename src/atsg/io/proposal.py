@@ -67,7 +67,8 @@ def reading_json(read: ManualText, source: str) -> str:
                    "words": [{"kind": w.kind, "value": w.value, "box": [round(v, 1) for v in w.box],
                               "score": round(w.score, 3), "source": w.source} for w in p.words]}
                   for k, p in zip(read.kinds, read.pages, strict=True)],
-        "steps": [{"step": s.number, "page": s.page, "region": list(s.region)} for s in read.steps],
+        "steps": [{"step": s.number, "page": s.page, "region": list(s.region),
+                   **({"repeat": s.repeat} if s.repeat > 1 else {})} for s in read.steps],
         "inventory": [{"page": it.page, "count": it.count, "article": it.article, "tool": it.tool,
                        "box": [round(v, 1) for v in it.box]} for it in read.items],
         "callouts": [{"step": c.step, "page": c.page, "count": c.count, "article": c.article,

@@ -193,7 +193,7 @@ class ManualReading(Protocol):
 
     def images(self) -> list[InstructionImage]: ...  # one per printed step, cut by the step numbers
 
-    def step_page(self, image: InstructionImage) -> tuple[int | None, int | None]: ...
+    def printed(self, image: InstructionImage) -> tuple[int, int | None, int | None]: ...  # repeat, step, page
 
     def with_callouts(self, images: list[InstructionImage], found: list[tuple[Detection, ...]],
                       types: frozenset[str]) -> list[tuple[Detection, ...]]: ...
@@ -214,8 +214,8 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
     manuals of a catalog); ``detect`` runs it over the images (default: ``detect_all`` in ``jobs``
     processes; a Ray batch fans the images of a large manual out as tasks of their own). ``reading`` is
     what :mod:`atsg.read` read of the print: its step images replace the gutter split, each image carries
-    its printed step and page, its callouts add evidence of the hardware a step uses, and the proposed
-    catalog is written into ``out/catalog/`` with the detection stage.
+    its printed step, page and repeat mark ("2x": ``repeat``), its callouts add evidence of the hardware a
+    step uses, and the proposed catalog is written into ``out/catalog/`` with the detection stage.
     """
     from ..plan.cell import read_cell
     from ..plan.needs import lacks
@@ -270,7 +270,7 @@ def run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions = Run
         images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
     if reading is not None:  # the print's callouts (see atsg.read.evidence)
         found = reading.with_callouts(images, found, frozenset(cat.names))
-    the_manual = Manual(tuple(Image(im.name, dets, kind, 1, *(reading.step_page(im) if reading else (None, None)))
+    the_manual = Manual(tuple(Image(im.name, dets, kind, *(reading.printed(im) if reading else (1, None, None)))
                               for im, dets, kind in zip(images, found, kinds, strict=True)), str(manual))
     decoded = None
     if thresholds is not None:

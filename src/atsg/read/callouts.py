@@ -2,7 +2,8 @@
 
 A count label outside the inventory labels the zoom circle or frame next to it: the container whose
 outline its centre lies nearest to (at most :data:`NEAR_MM` outside it, or inside it); the articles
-printed inside that container are what it counts. One count with several articles in one circle (a
+printed inside that container (or just outside it, by a zoom circle's rim, within :data:`BESIDE_MM`,
+when no outline holds them) are what it counts. One count with several articles in one circle (a
 screw and the bracket it fixes, both "2x") is one callout per article; several counts in one
 container take the articles nearest to them. Articles in a container with no count (a do/don't inset)
 are no callout. A count whose container was not found (a circle broken by the part drawn across it)
@@ -23,6 +24,7 @@ from .words import ARTICLE, COUNT, Word
 NEAR_MM = 12.0
 LOOSE_MM = 40.0  # about a zoom circle's diameter
 HOLD = 1.15  # an article printed on a circle's rim (its number runs past it) is held by it
+BESIDE_MM = 8.0  # an article no outline holds, this near to one (outside it), belongs to it
 NOTE_WIDTH = 0.6  # a frame at least this share of the page wide is a note panel: its counts are no callouts
 
 
@@ -43,18 +45,30 @@ def step_callouts(step: Step, words: Sequence[Word], containers: Sequence[Contai
     counts = [w for w in mine if w.kind == COUNT and not any(k.holds(w.centre) for k in notes)]
     articles = [w for w in mine if w.kind == ARTICLE]
     near = NEAR_MM * dpi / 25.4
+    inner = [k for k in containers if _inside(step.region, k.centre)]
+    # An article no outline holds, printed just outside one (by a zoom circle's rim), is that one's.
+    beside: dict[int, Container] = {}
+    for a in articles:
+        if not any(k.holds(a.centre, HOLD) for k in containers):
+            gaps = sorted((k.gap(a.box), id(k), k) for k in inner)
+            if gaps and gaps[0][0] <= BESIDE_MM * dpi / 25.4:
+                beside[id(a)] = gaps[0][2]
+
+    def holds(k: Container, a: Word) -> bool:
+        return k.holds(a.centre, HOLD) or beside.get(id(a)) is k
+
     held: dict[int, list[Word]] = {}
     label_of: dict[int, Container | None] = {}
     for i, c in enumerate(counts):
-        options = sorted((k.gap(c.box), id(k), k) for k in containers
-                         if k.gap(c.box) <= near and _inside(step.region, k.centre))
+        options = sorted((k.gap(c.box), id(k), k) for k in inner if k.gap(c.box) <= near)
         # The nearest outline that holds an article is what the count labels; an empty one is not.
-        label_of[i] = next((k for _, _, k in options if any(k.holds(a.centre, HOLD) for a in articles)), None)
-        if label_of[i] is not None:
-            held[i] = [a for a in articles if label_of[i].holds(a.centre, HOLD)]  # type: ignore[union-attr]
+        label = next((k for _, _, k in options if any(holds(k, a) for a in articles)), None)
+        label_of[i] = label
+        if label is not None:
+            held[i] = [a for a in articles if holds(label, a)]
         else:
             loose = [a for a in articles if _distance(a, c) <= LOOSE_MM * dpi / 25.4
-                     and not any(k.kind == FRAME and k.holds(a.centre) for k in containers)]
+                     and not any(k.kind == FRAME and holds(k, a) for k in containers)]
             held[i] = [min(loose, key=lambda a: _distance(a, c))] if loose else []
     out: list[Callout] = []
     for i, c in enumerate(counts):

@@ -32,6 +32,9 @@ _UPRIGHT = 8.0  # degrees: a line this close to level is read level only
 _SHORT_UPRIGHT = 25.0  # the same for runs of up to three glyphs
 _LINK = 1.25  # centre distance, in glyph sizes, that links two glyphs
 _ALIKE = 1.8  # largest size ratio of two linked glyphs
+_RUN = 1.25  # a blob this many times longer than thick may be glyphs touching (linked by its thickness)
+_SAME = 1.35  # largest ratio of such a blob's thickness to its neighbour glyph's height
+_ALONG = math.cos(math.radians(25.0))  # and its neighbour lies within this angle of its length
 _MARGIN = 0.15  # of the glyph size, around a crop (more and a lone bold glyph reads as nothing)
 
 
@@ -62,7 +65,16 @@ def _glyphs(ink: npt.NDArray[np.uint8], dpi: float) -> tuple[npt.NDArray[np.int3
     return np.asarray(labels, np.int32), np.asarray(stats, np.int32), keep
 
 
-def _link(stats: npt.NDArray[np.int32], keep: list[int]) -> list[list[int]]:
+def _thickness(labels: npt.NDArray[np.int32], stats: npt.NDArray[np.int32], i: int) -> tuple[float, float, float]:
+    """Return the short and long side of component ``i``'s smallest turned rectangle, and the long side's
+    direction (radians)."""
+    x, y, w, h = (int(v) for v in stats[i, :4])
+    ys, xs = np.nonzero(labels[y:y + h, x:x + w] == i)
+    (_, _), (a, b), turn = cv2.minAreaRect(np.column_stack([xs, ys]).astype(np.float32))
+    return min(a, b) + 1.0, max(a, b) + 1.0, math.radians(turn if a >= b else turn + 90.0)
+
+
+def _link(labels: npt.NDArray[np.int32], stats: npt.NDArray[np.int32], keep: list[int]) -> list[list[int]]:
     centres = np.array([[stats[i, 0] + stats[i, 2] / 2, stats[i, 1] + stats[i, 3] / 2] for i in keep], np.float32)
     sizes = np.array([max(stats[i, 2], stats[i, 3]) for i in keep], np.float32)
     parent = list(range(len(keep)))
@@ -72,6 +84,24 @@ def _link(stats: npt.NDArray[np.int32], keep: list[int]) -> list[list[int]]:
             parent[a] = parent[parent[a]]
             a = parent[a]
         return a
+
+    sides: dict[int, tuple[float, float, float]] = {}
+
+    def side(k: int) -> tuple[float, float, float]:
+        if k not in sides:
+            sides[k] = _thickness(labels, stats, keep[k])
+        return sides[k]
+
+    def merged(k: int, other: int) -> bool:
+        # Small turned digits touch at the ink threshold: "4606" at 30 degrees is one blob, longer than
+        # thick, as thick as its neighbour glyph is tall, and that neighbour lies along its length (a
+        # screw's thread crests beside an article printed along the shank lie across it).
+        thick, long, turn = side(k)
+        glyph = side(other)[1]
+        if long < _RUN * thick or glyph > _SAME * thick or thick > _SAME * glyph:
+            return False
+        dx, dy = (float(v) for v in centres[other] - centres[k])
+        return abs(dx * math.cos(turn) + dy * math.sin(turn)) >= _ALONG * math.hypot(dx, dy)
 
     cell = float(sizes.max()) * _LINK if len(keep) else 1.0
     grid: dict[tuple[int, int], list[int]] = {}
@@ -84,7 +114,7 @@ def _link(stats: npt.NDArray[np.int32], keep: list[int]) -> list[list[int]]:
                 if b <= a:
                     continue
                 big, small = max(sizes[a], sizes[b]), min(sizes[a], sizes[b])
-                if big > _ALIKE * small:
+                if big > _ALIKE * small and not (merged(a, b) if sizes[a] >= sizes[b] else merged(b, a)):
                     continue
                 if float(np.hypot(*(centres[a] - centres[b]))) <= _LINK * big:
                     parent[root(a)] = root(b)
@@ -138,7 +168,7 @@ def find_lines(grey: Grey, dpi: float) -> list[Line]:
     if not keep:
         return []
     lines: list[Line] = []
-    for group in _link(stats, keep):
+    for group in _link(labels, stats, keep):
         if len(group) > MAX_GLYPHS:
             continue
         x1 = min(int(stats[i, 0]) for i in group)

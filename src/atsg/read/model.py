@@ -32,12 +32,15 @@ class PageKind:
 
 @dataclass(frozen=True, slots=True)
 class Step:
-    """A printed step: its number, page, the number's box and the step's region (x1, y1, x2, y2)."""
+    """A printed step: its number, page, the number's box, the step's region (x1, y1, x2, y2), and how
+    many times it is done (``repeat``, from the "2x" beside it, whose box is ``repeat_mark``)."""
 
     number: int
     page: int
     mark: Box
     region: tuple[int, int, int, int]
+    repeat: int = 1
+    repeat_mark: Box | None = None
 
 
 @dataclass(frozen=True, slots=True)

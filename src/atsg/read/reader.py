@@ -15,6 +15,7 @@ from .inventory import items
 from .model import INVENTORY, ManualText, PageText
 from .ocr import Recognizer
 from .pages import page_kinds
+from .repeats import with_repeats
 from .steps import find_steps, footer_top
 from .words import Word, classify, read_words
 
@@ -51,7 +52,7 @@ def read_manual(greys: Sequence[Grey], dpi: float, recognizer: Recognizer,
         bottoms.append(bottom)
         if page_done is not None:
             page_done()
-    steps = find_steps(pages, bottoms)
+    steps = with_repeats(find_steps(pages, bottoms), pages, greys, dpi)
     kinds = page_kinds(pages, steps)
     found = []
     for p, k, g in zip(pages, kinds, greys, strict=True):
@@ -60,5 +61,7 @@ def read_manual(greys: Sequence[Grey], dpi: float, recognizer: Recognizer,
     calls = []
     for s in steps:
         p = pages[s.page - 1]
-        calls.extend(step_callouts(s, p.words, p.containers, dpi, p.size[0]))
+        # The repeat mark ("2x" beside the step) is no callout.
+        words = [w for w in p.words if s.repeat_mark is None or w.box != s.repeat_mark]
+        calls.extend(step_callouts(s, words, p.containers, dpi, p.size[0]))
     return ManualText(tuple(pages), tuple(kinds), tuple(steps), tuple(found), tuple(calls), dpi)

@@ -30,7 +30,10 @@ def reading_overlay(pixels: npt.NDArray[np.uint8], read: ManualText, page: int) 
     for s in read.steps:
         if s.page == page:
             draw.rectangle(s.region, outline=REGION, width=4)
-            draw.text((s.region[0] + 6, s.region[1] + 4), f"step {s.number}", fill=REGION, font=font)
+            draw.text((s.region[0] + 6, s.region[1] + 4),
+                      f"step {s.number}" + (f", done {s.repeat} times" if s.repeat > 1 else ""), fill=REGION, font=font)
+            if s.repeat_mark is not None:
+                draw.rectangle(s.repeat_mark, outline=REGION, width=3)
     for k in p.containers:
         if k.kind == CIRCLE:
             draw.ellipse(k.box, outline=CONTAINER, width=3)

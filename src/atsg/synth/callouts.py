@@ -43,13 +43,30 @@ class DoDont:
     article_boxes: tuple[tuple[str, Box], ...] = ()  # each printed article and its box
 
 
-def article_text(page: Image.Image, xy: tuple[float, float], article: str, k: float,
-                 rng: random.Random) -> Box:
-    """Print an article number at ``xy``: mostly small and upright, sometimes tiny, sometimes turned."""
+# Font sizes in pixels at 150 dpi: digits about 2 mm tall, the tiny ones 1.5 mm. The three real manuals
+# print theirs 2.0-2.3 mm tall (12-13.5 px at 150 dpi); 1 mm digits (6 px), which this layout once drew,
+# are printed by none and cannot be read at 150 dpi by anyone.
+ARTICLE_SIZE, TINY_ARTICLE_SIZE = 16.0, 12.0
+
+
+def article_style(rng: random.Random) -> tuple[float, float]:
+    """Return an article number's font size (pixels at 150 dpi) and angle: mostly upright, sometimes
+    tiny, sometimes turned."""
     style = rng.random()
-    size = 9 * k if style < 0.2 else 14 * k
+    size = TINY_ARTICLE_SIZE if style < 0.2 else ARTICLE_SIZE
     angle = rng.choice((90.0, -90.0, 30.0, -35.0)) if 0.2 <= style < 0.4 else 0.0
-    return pictograms.text(page, xy, article, size, angle=angle)
+    return size, angle
+
+
+def article_text(page: Image.Image, xy: tuple[float, float], article: str, k: float,
+                 rng: random.Random, anchor: tuple[float, float] = (0.0, 0.0)) -> Box:
+    """Print an article number (:func:`article_style`) with the point of its ink box at ``anchor``
+    (fractions of its width and height: (0, 0) its top left, (1, 1) its bottom right) at ``xy``; return
+    its ink box."""
+    size, angle = article_style(rng)
+    ink = pictograms.text_ink(article, size * k, angle=angle)
+    at = (xy[0] - ink[0] - anchor[0] * (ink[2] - ink[0]), xy[1] - ink[1] - anchor[1] * (ink[3] - ink[1]))
+    return pictograms.text(page, at, article, size * k, angle=angle)
 
 
 def draw_callout(page: Image.Image, drawing: tuple[Image.Image, Box], type_: str, count: int | None,
@@ -75,10 +92,10 @@ def draw_callout(page: Image.Image, drawing: tuple[Image.Image, Box], type_: str
         at = ((outline[0] - 4 * k, outline[3] - 22 * k) if shape == "circle"
               else (outline[0] + 8 * k, outline[1] + 6 * k))
         count_box = pictograms.text(page, at, f"{count}x", 20 * k, bold=True)
-    if article is not None:
-        at = ((outline[2] - 58 * k, outline[3] - 20 * k) if shape == "box"
-              else (outline[2] - 40 * k, outline[3] - 4 * k))
-        article_box = article_text(page, at, article, k, rng)
+    if article is not None:  # inside the box's lower right (never across its outline), or by the circle's
+        article_box = (article_text(page, (outline[2] - 8 * k, outline[3] - 6 * k), article, k, rng, (1.0, 1.0))
+                       if shape == "box" else article_text(page, (outline[2] - 40 * k, outline[3] - 4 * k), article,
+                                                           k, rng))
     return Callout(type_, count, article, shape, outline, part_box, count_box, article_box)
 
 

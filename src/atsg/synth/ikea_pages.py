@@ -102,9 +102,15 @@ def inventory(page: Image.Image, page_no: int, box: Box, items: list[Hardware], 
         drawn = (px + pbox[0], py + pbox[1], px + pbox[2], py + pbox[3])
         label_y = drawn[3] + rng.uniform(8, 24) * k
         label = f"{it.count}x"  # printed, and in the text layer and the truth, as one string
-        count_box = pictograms.text(page, (cx1 + 0.1 * cw, label_y), label, 24 * k, bold=True)
-        art_at = (count_box[2] + rng.uniform(14, 40) * k, label_y + rng.uniform(2, 10) * k)
-        article_box = article_text(page, art_at, it.article, k, rng)
+        # Under its drawing, as manuals print it (never off at the cell's edge, nearer another drawing).
+        label_x = max(cx1, drawn[0] + rng.uniform(-0.15, 0.35) * (drawn[2] - drawn[0]))
+        count_box = pictograms.text(page, (label_x, label_y), label, 24 * k, bold=True)
+        if rng.random() < 0.5:  # after the count
+            article_box = article_text(page, (count_box[2] + rng.uniform(14, 40) * k, label_y + rng.uniform(2, 10) * k),
+                                       it.article, k, rng)
+        else:  # beside the drawing's foot, as the real inventories print it
+            article_box = article_text(page, (drawn[2] + rng.uniform(4, 12) * k, drawn[3]), it.article, k, rng,
+                                       (0.0, 1.0))
         runs += [TextRun(label, count_box), TextRun(it.article, article_box)]
         out.append(InventoryItem(it.type, it.what, it.count, it.article, it.fastener, page_no, drawn, count_box,
                                  article_box))

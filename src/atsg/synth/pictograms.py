@@ -175,6 +175,15 @@ def text(page: Image.Image, xy: tuple[float, float], s: str, size: float, *, bol
     return ink_of(turned, (x, y))
 
 
+def text_ink(s: str, size: float, *, bold: bool = False, angle: float = 0.0) -> Box:
+    """Return the box of the ink :func:`text` prints, relative to the ``xy`` it is given."""
+    probe = Image.new("L", (1, 1), WHITE)
+    *_, x2, y2 = _print(ImageDraw.Draw(probe), (0, 0), s, size, bold)
+    side = 2 * math.ceil(x2 + y2) + 8
+    x1, y1, x2, y2 = text(Image.new("L", (side, side), WHITE), (0, 0), s, size, bold=bold, angle=angle)
+    return x1, y1, x2, y2
+
+
 def darken(page: Image.Image, img: Image.Image, at: tuple[float, float]) -> tuple[int, int]:
     """Lay line art ``img`` on ``page`` at ``at`` (top left), keeping the darker pixel (white is
     see-through) and cutting what falls off the page; return where it went."""

@@ -184,6 +184,10 @@ def test_the_proposed_catalog_reads_back_with_its_guesses() -> None:
                                        "templates/part-1.png"}
     # the count label is cut out of the screw's template
     assert proposal.templates["templates/a115980.png"].min() == 0
+    # hardware is looked for 2.75-11 times smaller than the inventory draws it: its template says so by
+    # its resolution; a body's is cut from a step at the page's
+    assert proposal.template_dpi["templates/a115980.png"] == 5.5 * DPI
+    assert proposal.template_dpi["templates/part-1.png"] == DPI
 
 
 def test_catalog_keys_article_tools_guessed() -> None:

@@ -193,3 +193,35 @@ def test_a_page_turned_a_quarter_is_read_turned_back(tmp_path: Path) -> None:
     assert "page 3 is turned" in result.stderr
     reading = json.loads((tmp_path / "c" / "reading.json").read_text())
     assert [(s["step"], s["page"]) for s in reading["steps"]] == [(1, 2), (2, 3)]
+
+
+def _long_manual(path: Path, pages: int) -> None:
+    """Write Table-lack with its step pages repeated until it has ``pages`` pages."""
+    import pypdfium2 as pdfium
+
+    src = pdfium.PdfDocument(str(REAL / "Table-lack.pdf"))
+    doc = pdfium.PdfDocument.new()
+    doc.import_pages(src)
+    while len(doc) < pages:
+        doc.import_pages(src, [3 + (len(doc) - 3) % 4])  # pages 4-7: steps
+    doc.save(str(path))
+
+
+def test_a_long_manual_is_read_in_bounded_memory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The pages are kept compressed: reading 48 more pages adds a few MB, not their 48 x 2.9 MB of pixels
+    # (at 100 dpi). The child's own peak (VmHWM), as the hostile tests measure it.
+    from . import hostile
+    from .hostile import atsg
+
+    monkeypatch.setattr(hostile, "TIMEOUT_S", 600.0)  # a minute of OCR, more on a loaded machine
+
+    peaks = {}
+    for n in (16, 64):
+        pdf = tmp_path / f"long-{n}.pdf"
+        _long_manual(pdf, n)
+        r = atsg("catalog", pdf, "--out", tmp_path / f"out-{n}", "--dpi", "100", preexec=None)
+        assert r.code in (0, 1), r.err
+        assert f"{n} pages:" in r.out
+        peaks[n] = r.max_rss_kb
+    raw = 48 * 827 * 1169 * 3 / 1024  # kB of the 48 pages' pixels
+    assert peaks[64] - peaks[16] < 0.3 * raw, peaks

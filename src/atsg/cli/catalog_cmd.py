@@ -21,10 +21,10 @@ from ..errors import ManualError
 from .common import EXIT_INCONSISTENT, handled
 
 if TYPE_CHECKING:
-    import numpy as np
-    import numpy.typing as npt
+    from rich.progress import Progress
 
     from ..ingest.model import InstructionImage
+    from ..ingest.packed import PackedPages
     from ..model import Detection
     from ..read.model import ManualText
     from ..read.propose import Proposal
@@ -33,21 +33,30 @@ NO_INVENTORY = ("no inventory found (no page before the first printed step has c
                 "atsg run --catalog takes a hand-made catalog instead")
 
 
-def read_file(manual: Path, dpi: float, page_done: Callable[[], None] | None = None,
-              ) -> tuple[list[npt.NDArray[np.uint8]], ManualText]:
-    """Return a manual's pages (RGB) and what they say; the PDF's text layer is used inside each page."""
+Counter = Callable[[str, int], Callable[[], None]]  # (what, total) -> a tick per item done
+
+
+def read_file(manual: Path, dpi: float, counter: Counter | None = None) -> tuple[PackedPages, ManualText]:
+    """Return a manual's pages (RGB, kept compressed: a 300-page manual is never all in memory as pixels)
+    and what they say; the PDF's text layer is used inside each page. ``counter`` makes the ticks of the
+    progress bars (pages rendered, pages read)."""
     from ..ingest import open_manual
-    from ..ingest.model import grey
+    from ..ingest.packed import PackedPages
     from ..ingest.pdftext import page_words
     from ..read.ocr import Recognizer
     from ..read.orient import quarter_turns
     from ..read.reader import read_manual
 
     pages = open_manual(manual, dpi)
-    rgb = [p.pixels for p in pages]
+    rendered = counter("pages rendered", len(pages)) if counter is not None else None
+    rgb = PackedPages()
+    for page in pages:  # one page's pixels at a time
+        rgb.append(page.pixels)
+        if rendered is not None:
+            rendered()
     text = page_words(manual, dpi) if manual.suffix.lower() == ".pdf" else None
     recognizer = Recognizer()
-    turns = quarter_turns([grey(p) for p in rgb], dpi, recognizer)
+    turns = quarter_turns(rgb.greys, dpi, recognizer)
     for i, k in enumerate(turns):
         if k:
             import numpy as np
@@ -57,27 +66,25 @@ def read_file(manual: Path, dpi: float, page_done: Callable[[], None] | None = N
             rgb[i] = np.ascontiguousarray(np.rot90(rgb[i], k))
             if text is not None:
                 text[i] = []  # its text-layer boxes are in the page's own frame: the pixels are read instead
-    return rgb, read_manual([grey(p) for p in rgb], dpi, recognizer, text, page_done)
+    done = counter("pages read", len(rgb)) if counter is not None else None
+    return rgb, read_manual(rgb.greys, dpi, recognizer, text, done)
 
 
-def propose_file(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText,
-                 product: str | None) -> Proposal:
+def propose_file(manual: Path, rgb: PackedPages, read: ManualText, product: str | None) -> Proposal:
     """Return the catalog proposed from a read manual; raise :class:`ManualError` if it has no inventory."""
-    from ..ingest.model import grey
     from ..read.bodies import propose_bodies
     from ..read.propose import propose
 
     if not read.items:
         raise ManualError(NO_INVENTORY, manual)
-    greys = [grey(p) for p in rgb]
+    greys = rgb.greys
     blanked = [[k.box for k in p.containers] for p in read.pages]
     bodies = propose_bodies(read.steps, greys, [p.words for p in read.pages], blanked, read.dpi)
     name = product or re.sub(r"[^a-z0-9]+", "-", manual.stem.lower()).strip("-") or "product"
     return propose(read, greys, bodies, name)
 
 
-def catalog_files(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText,
-                  proposal: Proposal) -> dict[str, bytes | str]:
+def catalog_files(manual: Path, rgb: PackedPages, read: ManualText, proposal: Proposal) -> dict[str, bytes | str]:
     """Return the files ``atsg catalog`` writes, by path inside ``--out``."""
     from ..io.proposal import catalog_yaml, reading_json
     from ..pipeline import png
@@ -87,7 +94,7 @@ def catalog_files(manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualTe
     files: dict[str, bytes | str] = {"catalog.yaml": catalog_yaml(proposal.catalog, manual.name),
                                      "reading.json": reading_json(read, str(manual))}
     for name, crop in proposal.templates.items():
-        files[name] = png(crop)
+        files[name] = png(crop, proposal.template_dpi.get(name))
     small = []
     for i, pixels in enumerate(rgb):
         drawn = reading_overlay(pixels, read, i + 1)
@@ -145,8 +152,7 @@ def catalog(
     from .run_cmd import _progress
 
     with _progress(Console(stderr=True)) as progress:
-        task = progress.add_task("pages")
-        rgb, read = read_file(manual, dpi, lambda: progress.advance(task))
+        rgb, read = read_file(manual, dpi, progress_counter(progress))
     proposal = propose_file(manual, rgb, read, product)
     files = catalog_files(manual, rgb, read, proposal)
     with AtomicDir(out) as stage:
@@ -165,7 +171,7 @@ class Reading:
     """What ``atsg run`` without ``--catalog`` read first: the proposed catalog, written to a temporary
     folder for the detector (its templates are files) and kept as files for ``OUT/catalog/``."""
 
-    def __init__(self, manual: Path, rgb: list[npt.NDArray[np.uint8]], read: ManualText, proposal: Proposal) -> None:
+    def __init__(self, manual: Path, rgb: PackedPages, read: ManualText, proposal: Proposal) -> None:
         import tempfile
 
         from ..io.files import write_files
@@ -199,9 +205,17 @@ class Reading:
         self._tmp.cleanup()
 
 
-def read_catalog_first(manual: Path, dpi: float) -> Reading:
+def progress_counter(progress: Progress) -> Counter:
+    """Return the :data:`Counter` of a rich progress display: one bar per thing counted."""
+    def make(what: str, total: int) -> Callable[[], None]:
+        task = progress.add_task(what, total=total)
+        return lambda: progress.advance(task)
+    return make
+
+
+def read_catalog_first(manual: Path, dpi: float, count: Counter | None = None) -> Reading:
     """Return the catalog read from ``manual`` (see :class:`Reading`), as ``atsg catalog`` would write it."""
-    rgb, read = read_file(manual, dpi)
+    rgb, read = read_file(manual, dpi, count)
     proposal = propose_file(manual, rgb, read, None)
     for note in proposal.notes:
         typer.echo(f"note: {note}", err=True)
@@ -241,7 +255,7 @@ def apply_file(manual: Path, out: Path, edits_path: Path, dpi: float) -> None:
             for c in crops:
                 if c.page == page.number:
                     x1, y1, x2, y2 = (int(v) for v in c.box)
-                    files[c.file] = png(page.pixels[max(0, y1):y2, max(0, x1):x2])
+                    files[c.file] = png(page.pixels[max(0, y1):y2, max(0, x1):x2], page.dpi)
     with AtomicDir(out) as stage:
         write_files(stage, files)
     typer.echo(f"applied {edits_path}: {len(final['parts'])} part types, {len(crops)} added; "

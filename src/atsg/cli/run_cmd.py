@@ -90,9 +90,10 @@ def run(
 
     reading = None
     if catalog is None:
-        from .catalog_cmd import read_catalog_first
+        from .catalog_cmd import progress_counter, read_catalog_first
 
-        reading = read_catalog_first(manual, dpi)
+        with _progress(Console(stderr=True)) as progress:
+            reading = read_catalog_first(manual, dpi, progress_counter(progress))
         catalog = reading.catalog_path
 
     options = RunOptions(detector=detector, model=model, labels=labels, classes=classes, threshold=threshold,

@@ -34,12 +34,12 @@ if TYPE_CHECKING:  # the planner, the renderers and the ingest's arrays are impo
 REPORT = "report.html"
 
 
-def png(pixels: Any) -> bytes:
-    """Return the PNG bytes of an RGB array."""
+def png(pixels: Any, dpi: float | None = None) -> bytes:
+    """Return the PNG bytes of an RGB (or grey) array, stating ``dpi`` if given."""
     from PIL import Image as PILImage
 
     buf = io.BytesIO()
-    PILImage.fromarray(pixels).save(buf, format="PNG")
+    PILImage.fromarray(pixels).save(buf, format="PNG", **({"dpi": (dpi, dpi)} if dpi is not None else {}))
     return buf.getvalue()
 
 

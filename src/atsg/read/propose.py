@@ -6,6 +6,11 @@
   the parts;
 - body parts (:mod:`.bodies`) are ``part-1``, ``part-2``, ... in the order the steps first draw them,
   with their copies in that step as the count;
+- each template states its resolution: a body's is the page's, cut from a step at the size steps draw
+  it; a fastener's is :data:`INVENTORY_ZOOM` times the page's, because the inventory draws hardware 3 to
+  10 times larger than the steps do (the three real manuals, and the generated ones: 3.0-11x), and
+  the template detector looks for a template at 0.5 to 2 times the size its resolution says, so a
+  fastener is looked for at 2.75 to 11 times smaller than the inventory draws it;
 - rank by role and drawn size (every body above every fastener; larger drawings rank higher), hand by
   role (``gripper`` for bodies, ``driver`` for fasteners: we do not tell a screw from a dowel), and
   default actions: a fastener is screwed, a body placed.
@@ -16,7 +21,7 @@ Every field that was not read from the print is listed in ``guessed`` (``parts.N
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -29,18 +34,21 @@ FASTENER_HAND = "driver"
 BODY_HAND = "gripper"
 FASTENER_MOTION = "screw"
 BODY_MOTION = "place"
+INVENTORY_ZOOM = 5.5  # how much larger the inventory draws hardware than the steps (3-10x: the middle)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Proposal:
     """The proposed catalog as a plain mapping (as YAML holds it), the fields guessed, the template
-    crops by file name (relative to the catalog), and what a person should know (one line each)."""
+    crops by file name (relative to the catalog), and what a person should know (one line each);
+    ``template_dpi``: the resolution each template states (see the module)."""
 
     catalog: dict[str, object]
     guessed: tuple[str, ...]
     templates: dict[str, npt.NDArray[np.uint8]]
     notes: tuple[str, ...]
     unread_counts: tuple[str, ...]
+    template_dpi: dict[str, float] = field(default_factory=dict)
 
 
 def _crop(grey: Grey, box: tuple[float, float, float, float], cut: Sequence[tuple[float, float, float, float]],
@@ -113,7 +121,9 @@ def propose(read: ManualText, greys: Sequence[Grey], bodies: Sequence[Body], pro
         catalog["tools"] = tools
     if guessed:
         catalog["guessed"] = guessed
-    return Proposal(catalog, tuple(guessed), templates, tuple(notes), tuple(unread))
+    zoomed = {f"templates/{n}.png" for n, e in parts.items() if e["role"] == "fastener"}
+    dpis = {name: read.dpi * (INVENTORY_ZOOM if name in zoomed else 1.0) for name in templates}
+    return Proposal(catalog, tuple(guessed), templates, tuple(notes), tuple(unread), dpis)
 
 
 def _area(b: Body) -> float:

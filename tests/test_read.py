@@ -292,10 +292,17 @@ def _repeat_page(words: list[Word], containers: tuple[Container, ...] = ()) -> t
 def test_a_count_by_the_step_number_in_white_space_is_its_repeat_mark() -> None:
     from atsg.read.repeats import with_repeats
 
+    from .drawn import label, paste
+
     blank = grey(page((W, H)))
     step, p = _repeat_page([count(2, 100, 400), count(4, 700, 300), article("101350", 760, 340)])
     (read,) = with_repeats([step], [p] * 5, [blank] * 5, DPI)
     assert (read.repeat, read.repeat_mark) == (2, (100, 400, 140, 424))
+    # its own ink, which a text layer's box may miss by a pixel or two, is no ink around it
+    canvas = page((W, H))
+    x1, y1, x2, y2 = paste(canvas, label("2x", 24, stroke=1), (90, 390))
+    step, p = _repeat_page([Word(COUNT, "2", (x1 + 12.0, y1 + 11.0, x2 - 8.0, y2 - 9.0), 1.0, 24, source="text")])
+    assert with_repeats([step], [p] * 5, [grey(canvas)] * 5, DPI)[0].repeat == 2
     # beside it on its row, too
     step, p = _repeat_page([count(3, 200, 100)])
     assert with_repeats([step], [p] * 5, [blank] * 5, DPI)[0].repeat == 3

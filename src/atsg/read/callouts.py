@@ -2,7 +2,7 @@
 
 A count label outside the inventory labels the zoom circle or frame next to it: the container whose
 outline its centre lies nearest to (at most :data:`NEAR_MM` outside it, or inside it); the articles
-printed inside that container (or just outside it, by a zoom circle's rim, within :data:`BESIDE_MM`,
+printed inside that container (or just outside it, by a zoom circle's rim, as near as a count labels it,
 when no outline holds them) are what it counts. One count with several articles in one circle (a
 screw and the bracket it fixes, both "2x") is one callout per article; several counts in one
 container take the articles nearest to them. Articles in a container with no count (a do/don't inset)
@@ -24,7 +24,7 @@ from .words import ARTICLE, COUNT, Word
 NEAR_MM = 12.0
 LOOSE_MM = 40.0  # about a zoom circle's diameter
 HOLD = 1.15  # an article printed on a circle's rim (its number runs past it) is held by it
-BESIDE_MM = 8.0  # an article no outline holds, this near to one (outside it), belongs to it
+BESIDE_MM = NEAR_MM  # an article no outline holds, this near to one (outside it), belongs to it, as a count
 NOTE_WIDTH = 0.6  # a frame at least this share of the page wide is a note panel: its counts are no callouts
 
 

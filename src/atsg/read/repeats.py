@@ -25,16 +25,20 @@ from .words import ARTICLE, COUNT, Word
 
 COLUMN = 1.0  # number heights either side of the step number that a repeat mark's centre lies within
 BESIDE = 4.0  # number heights right of the step number that a mark on its row lies within
+OWN = 0.15  # of the mark's height: grown by this much, its box holds all its own ink
 CLEAR = 1.0  # of the mark's height: the white margin around it (labels knock a gap out of the lines they sit on)
 
 
 def _clear(grey: Grey, box: tuple[float, float, float, float]) -> bool:
-    """Return whether the margin around ``box`` holds no ink."""
-    x1, y1, x2, y2 = (round(v) for v in box)
-    m = max(2, round(CLEAR * (y2 - y1)))
+    """Return whether the margin around ``box`` holds no ink (the box grown a little first: a text
+    layer's box may sit a pixel or two off the ink)."""
     h, w = grey.shape
-    ring = (grey[max(0, y1 - m):min(h, y2 + m), max(0, x1 - m):min(w, x2 + m)] < INK).copy()
-    ring[y1 - max(0, y1 - m):y2 - max(0, y1 - m), x1 - max(0, x1 - m):x2 - max(0, x1 - m)] = False
+    own = max(2, round(OWN * (box[3] - box[1])))
+    m = max(own + 2, round(CLEAR * (box[3] - box[1])))
+    x1, y1, x2, y2 = (round(v) for v in box)
+    ox, oy = max(0, x1 - m), max(0, y1 - m)
+    ring = (grey[oy:min(h, y2 + m), ox:min(w, x2 + m)] < INK).copy()
+    ring[max(0, y1 - own - oy):y2 + own - oy, max(0, x1 - own - ox):x2 + own - ox] = False
     return not bool(ring.any())
 
 

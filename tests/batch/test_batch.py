@@ -364,3 +364,26 @@ def test_a_killed_batch_leaves_no_half_written_manual_and_resumes(tmp_path: Path
     again = run_batch(read_sources(src), out, FAST, runner=runners.behaving)
     assert statuses(again) == {"fast-1": "consistent", "good-1": "skipped"}
     assert not (out / ".staging").exists()
+
+
+def test_the_forkserver_preloads_every_atsg_module_a_manual_imports(tmp_path: Path) -> None:
+    """A module a manual's run imports and PRELOAD lacks is imported again in every manual's process."""
+    script = f"""
+import importlib, sys
+from pathlib import Path
+from atsg.batch.engines.local import PRELOAD
+for name in PRELOAD:
+    importlib.import_module(name)
+before = set(sys.modules)
+from atsg.batch import Settings, read_sources
+from atsg.batch.job import run_pipeline
+listing = Path({str(tmp_path / "list.yaml")!r})
+listing.write_text("- {{name: chair, manual: {EXAMPLE / "manual.pdf"}, catalog: {EXAMPLE / "catalog.yaml"}}}\\n")
+source = read_sources(listing)[0]
+run_pipeline(source, Path({str(tmp_path / "out")!r}),
+             Settings(detector="labels", labels=Path({str(EXAMPLE / "truth-detections.json")!r})))
+print(sorted(m for m in set(sys.modules) - before if m.split(".")[0] in ("atsg", "pygraphviz", "rich")))
+"""
+    got = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert got.returncode == 0, got.stderr
+    assert got.stdout.strip().splitlines()[-1] == "[]"

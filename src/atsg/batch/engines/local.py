@@ -20,12 +20,18 @@ from ..job import CRASHED, TIMEOUT, Outcome
 from .base import Done, Task
 
 _PR_SET_PDEATHSIG = 1  # prctl(2)
-# Imported once by the forkserver, so that each manual's fresh process starts with them (importing them
-# again per manual cost ~1-3 s, more than a small manual's own work). Importing starts no thread, so the
-# forks are safe; the forkserver itself never runs a detector.
-PRELOAD = ["atsg.batch.job", "atsg.pipeline", "atsg.pipeline.write", "atsg.detect", "atsg.ingest", "atsg.plan",
-           "atsg.report", "atsg.render.overlay", "atsg.render.graphviz", "numpy", "cv2", "PIL.Image", "pypdfium2",
-           "ortools.sat.python.cp_model", "atsg.render.gantt"]
+# Imported once by the forkserver, so that each manual's fresh process starts with them: every module a
+# manual's run imports, lazy imports included (a test runs a manual in a fork and checks that it imports
+# no atsg module more; importing them per manual cost ~1-3 s, more than a small manual's own work).
+# Importing starts no thread, so the forks are safe; the forkserver itself never runs a detector.
+PRELOAD = ["atsg.batch.job", "atsg.pipeline", "atsg.pipeline.write", "atsg.detect", "atsg.detect.labels",
+           "atsg.detect.pool", "atsg.detect.template", "atsg.decode", "atsg.decode.floor", "atsg.decode.records",
+           "atsg.ingest", "atsg.ingest.pagekinds", "atsg.plan", "atsg.plan.cell_schema", "atsg.plan.export",
+           "atsg.plan.needs", "atsg.plan.plan_json", "atsg.plan.schedulers.cpsat", "atsg.report",
+           "atsg.render.overlay", "atsg.render.graphviz", "atsg.render.gantt", "atsg.render.markdown",
+           "atsg.render.tables", "numpy", "cv2", "PIL.Image", "PIL.JpegImagePlugin", "PIL.BmpImagePlugin",
+           "PIL.GifImagePlugin", "PIL.PpmImagePlugin", "pypdfium2", "pygraphviz", "ortools.sat.python.cp_model",
+           "concurrent.futures.process", "xml.etree.ElementTree", "importlib.resources.readers"]
 _KILL_GRACE = 2.0  # seconds between asking a timed-out worker to stop and killing it
 
 

@@ -151,8 +151,10 @@ def _connect(ray: Any, address: str | None) -> None:
     import threading
 
     kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "configure_logging": False}
-    if address is None:  # a private Ray, started from the main thread (started from another, it loses its GCS)
-        ray.init(**kwargs)
+    if address is None:
+        # A private Ray, started from the main thread (started from another, it loses its GCS). "local":
+        # a bare ray.init() would join a cluster already running on this machine instead.
+        ray.init(address="local", **kwargs)
         return
     if address != "auto":
         _probe(address)

@@ -42,6 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 ATSG = Path(sys.executable).with_name("atsg")
 
 from atsg.detect import DetectorInput, detect_all  # noqa: E402
+from atsg.detect.nms import iou  # noqa: E402
 from atsg.detect.template import create  # noqa: E402
 from atsg.errors import AtsgError  # noqa: E402
 from atsg.eval.detection import RunImage, Tally, pair_images, score_detections  # noqa: E402
@@ -51,7 +52,7 @@ from atsg.ingest import PARTS, instruction_images  # noqa: E402
 from atsg.ingest.pagekinds import classify  # noqa: E402
 from atsg.io.catalog import read_catalog  # noqa: E402
 from atsg.method import build  # noqa: E402
-from atsg.model import Image, Manual  # noqa: E402
+from atsg.model import Detection, Image, Manual  # noqa: E402
 
 
 @dataclass
@@ -64,6 +65,7 @@ class Result:
     tallies: dict[str, Tally]
     exact: bool | None
     note: str
+    found: list[tuple[str, tuple[Detection, ...]]]
 
 
 def synth(product: str, seed: int, folder: Path) -> Path:
@@ -109,7 +111,8 @@ def measure(product: str, seed: int, folder: Path, jobs: list[int]) -> Result:
         exact = compare_units(graph, truth.units, step_map).exact  # type: ignore[arg-type]
     except AtsgError as exc:
         note = exc.message[:70]
-    return Result(product, seed, len(images), setup, seconds, {t.label: t for t in score.classes}, exact, note)
+    return Result(product, seed, len(images), setup, seconds, {t.label: t for t in score.classes}, exact, note,
+                  [(im.name, d) for im, d in zip(images, found, strict=True)])
 
 
 def measure_speed(product: str, seeds: list[int], folder: Path, jobs: list[int]) -> tuple[int, dict[int, float]]:
@@ -150,6 +153,17 @@ def baseline_cpu(src: Path, product: str, seeds: list[int], folder: Path) -> flo
     return float(out.stdout.strip().splitlines()[-1])
 
 
+def baseline_detections(src: Path, products: list[str], seeds: list[int], folder: Path) -> list[dict[str, object]]:
+    """Return the manuals' figures and detections of the atsg at ``src`` (:func:`manuals_json`), run in a subprocess."""
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "base.json"
+        subprocess.run([sys.executable, __file__, "--no-speed", "--products", *products, "--seeds", *map(str, seeds),
+                        "--folder", str(folder), "--json", str(out)], check=True, capture_output=True, env=env)
+        manuals: list[dict[str, object]] = json.loads(out.read_text())["manuals"]
+    return manuals
+
+
 def compare(src: Path, product: str, seeds: list[int], folder: Path, rounds: int) -> None:
     """Print this checkout's and the baseline's CPU seconds per image, ``rounds`` times alternately."""
     ours, theirs = [], []
@@ -160,6 +174,47 @@ def compare(src: Path, product: str, seeds: list[int], folder: Path, rounds: int
     print(f"\nCPU per instruction image ({product}, seeds {seeds}, best of {rounds}): this checkout {a:.3f} s, "
           f"baseline {b:.3f} s: {b / a:.2f}x; on 2 cores with 2 jobs that is at most {2 / a:.2f} images/s "
           f"(baseline {2 / b:.2f})")
+
+
+def agreement(ours: list[Result], theirs: list[dict[str, object]]) -> tuple[int, int, int]:
+    """Return, over every instruction image of the same manuals, how many detections the two runs share
+    (same type, IoU >= 0.5, matched one to one, best score first), and how many only each run has."""
+    same = only_ours = only_theirs = 0
+    base = {(m["product"], m["seed"]): m["found"] for m in theirs}
+    for r in ours:
+        other = dict(base[(r.product, r.seed)])  # type: ignore[call-overload]
+        for name, dets in r.found:
+            left = list(other.get(name, []))
+            for d in sorted(dets, key=lambda d: -d.score):
+                j = next((j for j, (label, _, box) in enumerate(left)
+                          if label == d.label and d.box is not None and iou(d.box, tuple(box)) >= 0.5), None)
+                if j is None:
+                    only_ours += 1
+                else:
+                    same += 1
+                    left.pop(j)
+            only_theirs += len(left)
+    return same, only_ours, only_theirs
+
+
+def manuals_json(results: list[Result]) -> list[dict[str, object]]:
+    return [{"product": r.product, "seed": r.seed, "images": r.images, "setup_s": r.setup, "exact": r.exact,
+             "note": r.note, "tallies": {k: [t.tp, t.fp, t.fn] for k, t in r.tallies.items()},
+             "found": [[name, [[d.label, d.score, d.box] for d in dets]] for name, dets in r.found]}
+            for r in results]
+
+
+def summary(label: str, manuals: list[dict[str, object]]) -> str:
+    """Return one line: precision, recall and exact ATSGs over ``manuals`` (as :func:`manuals_json` writes them)."""
+    tp = fp = fn = 0
+    for m in manuals:
+        for a, b, c in m["tallies"].values():  # type: ignore[attr-defined]
+            tp, fp, fn = tp + a, fp + b, fn + c
+    t = Tally("all", tp, fp, fn)
+    exact = sum(bool(m["exact"]) for m in manuals)
+    failed = sum(m["exact"] is None for m in manuals)
+    return (f"{label:14s} TP {tp:4d} FP {fp:4d} FN {fn:4d}  precision {t.precision:.3f} recall {t.recall:.3f}  "
+            f"ATSG exact {exact}/{len(manuals)} (not built {failed})")
 
 
 def main() -> None:
@@ -180,27 +235,34 @@ def main() -> None:
     ap.add_argument("--baseline", type=Path, help="the src folder of another checkout to compare CPU time with")
     ap.add_argument("--rounds", type=int, default=2, help="alternate rounds of the CPU comparison")
     ap.add_argument("--speed-only", action="store_true", help="only the CPU comparison (needs --baseline)")
+    ap.add_argument("--no-speed", action="store_true", help="only the detections, their scores and the ATSGs")
+    ap.add_argument("--same", type=Path, help="the src folder of another checkout: compare its detections per image")
+    ap.add_argument("--folder", type=Path, help="where the generated manuals are kept (default: a temporary folder)")
     args = ap.parse_args()
     if args.speed_only:
         if args.baseline is None:
             ap.error("--speed-only needs --baseline")
         with tempfile.TemporaryDirectory() as tmp:
-            compare(args.baseline, args.products[0], args.speed_seeds, Path(tmp), args.rounds)
+            compare(args.baseline, args.products[0], args.speed_seeds, args.folder or Path(tmp), args.rounds)
         return
     results: list[Result] = []
     with tempfile.TemporaryDirectory() as tmp:
+        folder = args.folder or Path(tmp)
         for product in args.products:
             for seed in args.seeds:
-                r = measure(product, seed, Path(tmp), [])
+                r = measure(product, seed, folder, [])
                 results.append(r)
                 total = Tally("all", sum(t.tp for t in r.tallies.values()), sum(t.fp for t in r.tallies.values()),
                               sum(t.fn for t in r.tallies.values()))
                 verdict = {True: "exact", False: "differs", None: f"not built ({r.note})"}[r.exact]
                 print(f"{product} seed {seed}: {r.images} images, setup {r.setup:.1f} s; "
                       f"P {total.precision:.2f} R {total.recall:.2f}; ATSG {verdict}", flush=True)
-        n_images, seconds = measure_speed(args.products[0], args.speed_seeds, Path(tmp), args.jobs)
+        if args.same is not None:
+            theirs = baseline_detections(args.same, args.products, args.seeds, folder)
+        n_images, seconds = (0, {}) if args.no_speed else measure_speed(args.products[0], args.speed_seeds, folder,
+                                                                        args.jobs)
         if args.baseline is not None:
-            compare(args.baseline, args.products[0], args.speed_seeds, Path(tmp), args.rounds)
+            compare(args.baseline, args.products[0], args.speed_seeds, folder, args.rounds)
 
     per: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
     for r in results:
@@ -214,16 +276,22 @@ def main() -> None:
     rows.append(Tally("all", sum(t.tp for t in rows), sum(t.fp for t in rows), sum(t.fn for t in rows)))
     for t in rows:
         print(f"{t.label:14s} {t.tp:4d} {t.fp:4d} {t.fn:4d} {t.precision:9.2f} {t.recall:6.2f}")
-    print("\nspeed at 150 dpi: " + ", ".join(f"{n} job{'s' if n > 1 else ''} {n_images / s:.2f} images/s"
-                                         for n, s in seconds.items())
-          + f" over {n_images} instruction images ({args.products[0]}, seeds {args.speed_seeds}); "
-          f"detector setup {sum(r.setup for r in results) / len(results):.1f} s per manual")
+    if args.same is not None:
+        mine = manuals_json(results)
+        print(f"\n{summary('this checkout', mine)}\n{summary('baseline', theirs)}")
+        same, only_ours, only_theirs = agreement(results, theirs)
+        print(f"detections per image (type, IoU >= 0.5): {same} in both, {only_ours} only here, "
+              f"{only_theirs} only in the baseline")
+    if seconds:
+        print("\nspeed at 150 dpi: " + ", ".join(f"{n} job{'s' if n > 1 else ''} {n_images / s:.2f} images/s"
+                                             for n, s in seconds.items())
+              + f" over {n_images} instruction images ({args.products[0]}, seeds {args.speed_seeds}); "
+              f"detector setup {sum(r.setup for r in results) / len(results):.1f} s per manual")
     print(f"ATSG exactly true: {sum(bool(r.exact) for r in results)}/{len(results)} manuals")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({
-            "manuals": [{"product": r.product, "seed": r.seed, "images": r.images, "setup_s": r.setup,
-                         "exact": r.exact, "note": r.note} for r in results],
+            "manuals": manuals_json(results),
             "speed": {"images": n_images, "images_per_s": {str(n): n_images / s for n, s in seconds.items()}},
             "classes": [{"label": t.label, "tp": t.tp, "fp": t.fp, "fn": t.fn, "precision": t.precision,
                          "recall": t.recall} for t in rows]}, indent=1) + "\n")

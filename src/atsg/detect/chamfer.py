@@ -20,6 +20,7 @@ about 5% steps) makes.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -27,6 +28,9 @@ import numpy.typing as npt
 
 from ..errors import DetectorError
 from .config import REFERENCE_DPI, ChamferConfig, ipx, px
+
+if TYPE_CHECKING:
+    from .oriented import OrientedLines, OrientedRing
 
 Floats = npt.NDArray[np.float32]
 Mask = npt.NDArray[np.bool_]
@@ -129,13 +133,15 @@ class Template:
 class Pose:
     """A template at one scale and pose: its line pixels weighted ``1 / n`` (so that a correlation
     gives the mean closeness, the coverage), their count ``n``, and, made when first rescored, the
-    oriented split. Arrays are padded by ``pad`` pixels on each side, to hold the precision ring."""
+    oriented split (:mod:`atsg.detect.oriented`). Arrays are padded by ``pad`` pixels on each side, to
+    hold the precision ring."""
 
     points: Floats
     n: float
     tolerance: float
     pad: int = 0
-    oriented: dict[float, OrientedPose] = field(default_factory=dict)
+    oriented: dict[float, OrientedLines] = field(default_factory=dict)
+    ring: dict[float, OrientedRing] = field(default_factory=dict)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -144,8 +150,8 @@ class Pose:
     @property
     def nbytes(self) -> int:
         """The memory its arrays take, the oriented split included."""
-        return self.points.nbytes + sum(sum(a.nbytes for a in (*o.points, *o.near, o.mask))
-                                        for o in self.oriented.values())
+        return (self.points.nbytes + sum(o.nbytes for o in self.oriented.values())
+                + sum(r.nbytes for r in self.ring.values()))
 
 
 def posed(grey: npt.NDArray[np.uint8], angle: int, mirrored: bool) -> npt.NDArray[np.uint8]:
@@ -259,27 +265,3 @@ def direction_bins(ink: Mask, config: ChamferConfig) -> tuple[tuple[Mask, ...], 
               np.asarray(ink & ((across & (u < 0)) | flat), dtype=np.bool_),
               np.asarray(ink & ~across & (v < 0), dtype=np.bool_))
     return loose, strict
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class OrientedPose:
-    """A full-resolution pose split by line direction, for the oriented rescoring."""
-
-    points: tuple[Floats, ...]
-    near: tuple[Floats, ...]
-    mask: Floats
-    n: float
-    tolerance: float
-
-
-def orient(p: Pose, tolerance: float, config: ChamferConfig) -> OrientedPose:
-    """Return ``p`` split by line direction: its line pixels per nearest bin, and per bin the
-    closeness to its lines within 45 degrees of that bin, inside the silhouette and a ring around it
-    (precision looks there: a part drawn loose has white space around it, a look-alike shape inside
-    another drawing has lines right beside it)."""
-    lines = p.points > 0
-    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * p.pad + 1, 2 * p.pad + 1))
-    mask = np.asarray(cv2.dilate(silhouette(lines).astype(np.uint8), kernel), dtype=np.float32)
-    loose, strict = direction_bins(lines, config)
-    return OrientedPose(tuple(m.astype(np.float32) / p.n for m in strict),
-                        tuple(closeness(m, tolerance) * mask for m in loose), mask, p.n, tolerance)

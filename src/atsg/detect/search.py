@@ -13,31 +13,13 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-import numpy.typing as npt
 
-from .chamfer import (
-    BINS,
-    Floats,
-    Mask,
-    OrientedPose,
-    Pose,
-    PoseCache,
-    Template,
-    closeness_of,
-    direction_bins,
-    distance,
-    ink_of,
-    level_for,
-    make_pose,
-    orient,
-    pool,
-)
-from .config import REFERENCE_DPI, DetectorConfig
-from .marks import line_art
+from .chamfer import Floats, Pose, PoseCache, Template, level_for, make_pose
 from .nms import nms
+from .oriented import claim, claimed_share, oriented_at
+from .scene import Scene
 
-__all__ = ["Hit", "OrientedPose", "Scene", "cached_pose", "claim", "claimed_share", "coarse_candidates", "oriented_at",
-           "refine"]
+__all__ = ["Hit", "Scene", "cached_pose", "claim", "claimed_share", "coarse_candidates", "oriented_at", "refine"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,46 +31,6 @@ class Hit:
     template: int
     scale: float
     pose: tuple[int, bool]
-
-
-class Scene:
-    """An instruction image at ``dpi`` prepared for matching: drawn pixels (without marks: step numbers,
-    dashes; see :mod:`atsg.detect.marks`), closeness maps per pooling level, and
-    the drawn pixels split by line direction for the oriented rescoring."""
-
-    def __init__(self, grey: npt.NDArray[np.uint8], config: DetectorConfig, dpi: float = REFERENCE_DPI) -> None:
-        self.ink = line_art(ink_of(grey, config.chamfer.ink), config.marks, dpi)
-        self.inkf = self.ink.astype(np.float32)
-        self.config = config
-        self.dpi = dpi
-        self.levels: dict[tuple[int, float], Floats] = {}
-        self._distance: dict[int, Floats | None] = {}  # per pooling factor: tolerances share one transform
-        self._bin_distance: tuple[Floats | None, ...] | None = None
-        self._oriented: dict[float, tuple[tuple[Floats, ...], tuple[Floats, ...]]] = {}
-        self._bins: tuple[tuple[Mask, ...], tuple[Mask, ...]] | None = None
-
-    def near(self, f: int, tolerance: float) -> Floats:
-        """Return the closeness map pooled by ``f`` for a ``tolerance`` in full-resolution pixels."""
-        key = (f, tolerance)
-        if key not in self.levels:
-            pooled = pool(self.ink, f)
-            if f not in self._distance:
-                self._distance[f] = distance(pooled)
-            self.levels[key] = closeness_of(self._distance[f], pooled.shape, max(1.0, tolerance / f))
-        return self.levels[key]
-
-    def oriented(self, tolerance: float) -> tuple[tuple[Floats, ...], tuple[Floats, ...]]:
-        """Return, per direction bin, the closeness to lines of about that direction (within 45
-        degrees) and the drawn pixels whose direction is nearest to that bin."""
-        if tolerance not in self._oriented:
-            if self._bins is None:
-                self._bins = direction_bins(self.ink, self.config.chamfer)
-            loose, strict = self._bins
-            if self._bin_distance is None:
-                self._bin_distance = tuple(distance(m) for m in loose)
-            self._oriented[tolerance] = (tuple(closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance),
-                                         tuple(m.astype(np.float32) for m in strict))
-        return self._oriented[tolerance]
 
 
 def _peaks(score: Floats, floor: float, limit: int, side: int) -> list[tuple[int, int, float]]:
@@ -155,59 +97,6 @@ def _window(scene: Scene, hit: Hit, shape: tuple[int, int], slack: int) -> tuple
     return x0, y0, x1, y1
 
 
-def _placed(scene: Scene, p: Pose, x: int, y: int) -> tuple[OrientedPose, tuple[Floats, ...], tuple[Floats, ...],
-                                                            tuple[slice, slice]]:
-    """Return ``p``'s oriented split, the scene's oriented maps at its tolerance, and its window at (x, y)."""
-    if p.tolerance not in p.oriented:
-        p.oriented[p.tolerance] = orient(p, p.tolerance, scene.config.chamfer)
-    near, strict = scene.oriented(p.tolerance)
-    ph, pw = p.shape
-    return p.oriented[p.tolerance], near, strict, (slice(y, y + ph), slice(x, x + pw))
-
-
-def _explains(strict: tuple[Floats, ...], o: OrientedPose, win: tuple[slice, slice]) -> Floats:
-    """Return, per drawn pixel of the window, how well the pose's lines explain it (0..1)."""
-    out = strict[0][win] * o.near[0]
-    for k in range(1, BINS):
-        out += strict[k][win] * o.near[k]
-    return out
-
-
-def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = None) -> float:
-    """Return the score of ``p`` placed at ``(x, y)``: the harmonic mean of oriented coverage
-    (template lines near image lines of about their direction) and oriented precision (drawn pixels
-    in the silhouette and its ring near template lines of about their direction).
-
-    Drawn pixels ``claimed`` (1.0) by parts already found are not held against precision where ``p``
-    does not explain them: a screw drawn over a plate is the screw's, not clutter on the plate."""
-    o, near, strict, win = _placed(scene, p, x, y)
-    cover = sum(float(np.vdot(near[k][win], o.points[k])) for k in range(BINS))
-    explains = _explains(strict, o, win)
-    explained = float(explains.sum())
-    inside = float(np.vdot(scene.inkf[win], o.mask))
-    # Too little drawn inside the silhouette to judge precision: the part is not there.
-    if inside < scene.config.search.inside * p.n:
-        return 0.0
-    if claimed is not None:
-        inside -= float(np.vdot(claimed[win], scene.inkf[win] * o.mask - explains))
-    precision = explained / inside if inside > 0 else 0.0
-    return 2 * cover * precision / (cover + precision) if cover + precision > 0 else 0.0
-
-
-def claimed_share(scene: Scene, p: Pose, x: int, y: int, claimed: Floats) -> float:
-    """Return the share of what ``p`` placed at ``(x, y)`` explains that is already ``claimed``."""
-    o, _, strict, win = _placed(scene, p, x, y)
-    explains = _explains(strict, o, win)
-    total = float(explains.sum())
-    return float(np.vdot(explains, claimed[win])) / total if total > 0 else 0.0
-
-
-def claim(scene: Scene, p: Pose, x: int, y: int, claimed: Floats, share: float) -> None:
-    """Mark in ``claimed`` the drawn pixels that ``p`` placed at ``(x, y)`` explains (at least ``share``)."""
-    o, _, strict, win = _placed(scene, p, x, y)
-    np.maximum(claimed[win], (_explains(strict, o, win) >= share).astype(np.float32), out=claimed[win])
-
-
 def cached_pose(cache: PoseCache, t: Template, si: int, pose: tuple[int, bool], f: int, scene: Scene) -> Pose | None:
     """Return the pose of ``t`` at scale index ``si``, pooled by ``f``, at the scene's dpi, from ``cache``
     or made anew."""
@@ -239,7 +128,10 @@ def refine(scene: Scene, t: Template, hit: Hit, threshold: float, cache: PoseCac
         y, x = np.unravel_index(int(np.argmax(plain)), plain.shape)
         if sj == si and float(plain[y, x]) < search.plain * threshold:
             return Hit(hit.box, float(plain[y, x]), hit.template, hit.scale, hit.pose)
-        s = oriented_at(scene, q, x0 + int(x), y0 + int(y))
+        # What this placement must beat: its own scale's the share of the threshold from which the
+        # neighbours are tried (below it the candidate is dropped either way), a neighbour's the best so far.
+        beat = search.neighbours * threshold if sj == si else best.score
+        s = oriented_at(scene, q, x0 + int(x), y0 + int(y), beat=beat)
         if s > best.score:
             bx, by = float(x0 + x + q.pad), float(y0 + y + q.pad)
             best = Hit((bx, by, bx + q.shape[1] - 2 * q.pad, by + q.shape[0] - 2 * q.pad), min(1.0, s), hit.template,

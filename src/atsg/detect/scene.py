@@ -1,0 +1,51 @@
+"""An instruction image prepared for template matching: the maps every part type's search reads, made once
+per image and shared by all types (:mod:`atsg.detect.search`, :mod:`atsg.detect.oriented`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from .chamfer import Floats, Mask, closeness_of, direction_bins, distance, ink_of, pool
+from .config import REFERENCE_DPI, DetectorConfig
+from .marks import line_art
+
+
+class Scene:
+    """An instruction image at ``dpi`` prepared for matching: drawn pixels (without marks: step numbers,
+    dashes; see :mod:`atsg.detect.marks`), closeness maps per pooling level, and
+    the drawn pixels split by line direction for the oriented rescoring."""
+
+    def __init__(self, grey: npt.NDArray[np.uint8], config: DetectorConfig, dpi: float = REFERENCE_DPI) -> None:
+        self.ink = line_art(ink_of(grey, config.chamfer.ink), config.marks, dpi)
+        self.inkf = self.ink.astype(np.float32)
+        self.config = config
+        self.dpi = dpi
+        self.levels: dict[tuple[int, float], Floats] = {}
+        self._distance: dict[int, Floats | None] = {}  # per pooling factor: tolerances share one transform
+        self._bin_distance: tuple[Floats | None, ...] | None = None
+        self._oriented: dict[float, tuple[tuple[Floats, ...], tuple[Floats, ...]]] = {}
+        self._bins: tuple[tuple[Mask, ...], tuple[Mask, ...]] | None = None
+
+    def near(self, f: int, tolerance: float) -> Floats:
+        """Return the closeness map pooled by ``f`` for a ``tolerance`` in full-resolution pixels."""
+        key = (f, tolerance)
+        if key not in self.levels:
+            pooled = pool(self.ink, f)
+            if f not in self._distance:
+                self._distance[f] = distance(pooled)
+            self.levels[key] = closeness_of(self._distance[f], pooled.shape, max(1.0, tolerance / f))
+        return self.levels[key]
+
+    def oriented(self, tolerance: float) -> tuple[tuple[Floats, ...], tuple[Floats, ...]]:
+        """Return, per direction bin, the closeness to lines of about that direction (within 45
+        degrees) and the drawn pixels whose direction is nearest to that bin."""
+        if tolerance not in self._oriented:
+            if self._bins is None:
+                self._bins = direction_bins(self.ink, self.config.chamfer)
+            loose, strict = self._bins
+            if self._bin_distance is None:
+                self._bin_distance = tuple(distance(m) for m in loose)
+            self._oriented[tolerance] = (tuple(closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance),
+                                         tuple(m.astype(np.float32) for m in strict))
+        return self._oriented[tolerance]

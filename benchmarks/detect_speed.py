@@ -236,7 +236,8 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=2, help="alternate rounds of the CPU comparison")
     ap.add_argument("--speed-only", action="store_true", help="only the CPU comparison (needs --baseline)")
     ap.add_argument("--no-speed", action="store_true", help="only the detections, their scores and the ATSGs")
-    ap.add_argument("--same", type=Path, help="the src folder of another checkout: compare its detections per image")
+    ap.add_argument("--same", type=Path, help="the src folder of another checkout (or a --json file it wrote): "
+                    "compare its detections per image")
     ap.add_argument("--folder", type=Path, help="where the generated manuals are kept (default: a temporary folder)")
     args = ap.parse_args()
     if args.speed_only:
@@ -257,7 +258,10 @@ def main() -> None:
                 verdict = {True: "exact", False: "differs", None: f"not built ({r.note})"}[r.exact]
                 print(f"{product} seed {seed}: {r.images} images, setup {r.setup:.1f} s; "
                       f"P {total.precision:.2f} R {total.recall:.2f}; ATSG {verdict}", flush=True)
-        if args.same is not None:
+        if args.same is not None and args.same.is_file():  # detections are deterministic: an earlier run's will do
+            wanted = {(p, s) for p in args.products for s in args.seeds}
+            theirs = [m for m in json.loads(args.same.read_text())["manuals"] if (m["product"], m["seed"]) in wanted]
+        elif args.same is not None:
             theirs = baseline_detections(args.same, args.products, args.seeds, folder)
         n_images, seconds = (0, {}) if args.no_speed else measure_speed(args.products[0], args.speed_seeds, folder,
                                                                         args.jobs)

@@ -41,6 +41,25 @@ STOOL: dict[str, Any] = {
 }
 
 
+# A stool without a '*'/'*' rule: only the joins listed are known (a tag goes on the ring, never on the seat).
+RULED_STOOL: dict[str, Any] = {
+    "product": "stool",
+    "parts": {
+        "seat": {"role": "body", "rank": 4, "count": 1, "hand": "gripper"},
+        "leg": {"role": "body", "rank": 3, "count": 4, "hand": "gripper"},
+        "ring": {"role": "body", "rank": 2, "count": 1, "hand": "gripper"},
+        "tag": {"role": "body", "rank": 1, "count": 1, "hand": "gripper"},
+        "screw": {"role": "fastener", "rank": 1, "count": 4, "hand": "driver"},
+    },
+    "actions": [
+        {"main": "seat", "part": "leg", "motion": "insert"},
+        {"main": "seat", "part": "ring", "motion": "place"},
+        {"main": "ring", "part": "tag", "motion": "stick"},
+        {"main": "*", "part": "screw", "motion": "screw"},
+    ],
+}
+
+
 def stool(**counts: int) -> Catalog:
     """The stool catalog with the given counts (a count of 0 leaves the type out)."""
     parts = {name: {**p, "count": counts.get(name, p["count"])} for name, p in STOOL["parts"].items()

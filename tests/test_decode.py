@@ -16,25 +16,10 @@ from atsg.method.pass1 import read_images
 from atsg.model import Atsg, Detection, Image, ImageKind, Manual
 
 from .corpus import CORPUS, load
+from .handmade import RULED_STOOL
 from .strategies import catalogs, manuals
 
-# A stool without a '*'/'*' rule: only the joins listed are known (a tag goes on the ring, never on the seat).
-STOOL = parse_catalog({
-    "product": "stool",
-    "parts": {
-        "seat": {"role": "body", "rank": 4, "count": 1, "hand": "gripper"},
-        "leg": {"role": "body", "rank": 3, "count": 4, "hand": "gripper"},
-        "ring": {"role": "body", "rank": 2, "count": 1, "hand": "gripper"},
-        "tag": {"role": "body", "rank": 1, "count": 1, "hand": "gripper"},
-        "screw": {"role": "fastener", "rank": 1, "count": 4, "hand": "driver"},
-    },
-    "actions": [
-        {"main": "seat", "part": "leg", "motion": "insert"},
-        {"main": "seat", "part": "ring", "motion": "place"},
-        {"main": "ring", "part": "tag", "motion": "stick"},
-        {"main": "*", "part": "screw", "motion": "screw"},
-    ],
-})
+STOOL = parse_catalog(RULED_STOOL)
 
 
 def step(*dets: tuple[str, float]) -> tuple[Detection, ...]:

@@ -22,6 +22,7 @@ import yaml
 
 from ..errors import AtsgError, FileFormatError, InputError, PlanViolationError
 from ..io import atsg_json
+from ..io import run_folder as rf
 from ..io.files import read_json, read_text, read_yaml, write_atomically
 from ..plan.cell import read_cell, read_cell_data
 from .common import EXIT_INCONSISTENT, fail, handled, keep_until_exit
@@ -139,13 +140,12 @@ def sim(
     from ..sim.verify import verify
 
     if check is not None:
-        rec = read_json(check / "sim.json")
-        if isinstance(rec, dict) and "error" in rec:
-            raise fail(f"{check / 'sim.json'}: the run stopped before its end ({rec['error']}): there is no "
+        rec = rf.read_sim(check / rf.SIM)  # the run folder's reader: its schema checked, faults named
+        if "error" in rec:
+            raise fail(f"{check / rf.SIM}: the run stopped before its end ({rec['error']}): there is no "
                        "executed run to verify", EXIT_INCONSISTENT)
-        lack = [k for k in _RUN_KEYS if k not in rec] if isinstance(rec, dict) else ["object"]
-        if lack:
-            raise FileFormatError(f"not a run written by atsg sim: no {', '.join(lack)}", check / "sim.json")
+        if lack := [k for k in _RUN_KEYS if k not in rec]:
+            raise FileFormatError(f"not a run written by atsg sim: no {', '.join(lack)}", check / rf.SIM)
         _, plan, prep, _ = _prepare(check / "atsg.json", check / "plan.json", check / "geometry.yaml",
                                     str(check / "cell.yaml"), False)
         verdict = verify(prep, plan, rec)

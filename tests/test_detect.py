@@ -149,7 +149,7 @@ def scene(seed: int, kinds: Sequence[str], size: tuple[int, int] = (640, 480),
 
 def image_of(grey: Grey, name: str = "x") -> InstructionImage:
     h, w = grey.shape
-    return InstructionImage(name, 1, (0, 0, w, h), as_rgb(grey))
+    return InstructionImage.of(name, 1, (0, 0, w, h), as_rgb(grey))
 
 
 def write_templates(folder: Path, kinds: Sequence[str] = KINDS) -> dict[str, Path]:
@@ -512,14 +512,15 @@ def test_label_files_and_folders_are_told_apart(tmp_path: Path) -> None:
     assert _boxes(read_labels(lm, cat)["page-001"].detections) == _boxes(manual.images[0].detections)
     # Normalised YOLO boxes are scaled to the instruction image they name.
     det = LabelsDetector(labels, "yolo")
-    found = det(InstructionImage("page-002", 2, (0, 0, 200, 100), np.zeros((100, 200, 3), np.uint8)))
+    found = det(InstructionImage.of("page-002", 2, (0, 0, 200, 100), np.zeros((100, 200, 3), np.uint8)))
     assert _boxes(found) == _boxes(manual.images[1].detections)
 
 
 def test_page_labels_are_shared_out_to_the_page_instruction_images() -> None:
     det = LabelsDetector({"page-001": labels_of(sample_manual().images[0].detections)}, "x")
-    left = InstructionImage("page-001-1", 1, (0, 0, 150, 300), np.zeros((300, 150, 3), np.uint8), None, "page-001")
-    right = InstructionImage("page-001-2", 1, (150, 0, 400, 300), np.zeros((300, 250, 3), np.uint8), None, "page-001")
+    left = InstructionImage.of("page-001-1", 1, (0, 0, 150, 300), np.zeros((300, 150, 3), np.uint8), None, "page-001")
+    right = InstructionImage.of("page-001-2", 1, (150, 0, 400, 300), np.zeros((300, 250, 3), np.uint8), None,
+                                "page-001")
     assert _boxes(det(left)) == [("star", 0.9, (10.0, 20.0, 110.0, 120.0))]
     assert _boxes(det(right)) == [("screw", 0.5, (50.0, 30.0, 70.0, 90.0))]
     assert det.check([left, right]) == []
@@ -531,7 +532,7 @@ def labels_of(dets: tuple[Detection, ...]) -> Labels:
 
 def test_labels_for_other_image_names_match_in_order_or_fail() -> None:
     det = LabelsDetector({"a": labels_of(()), "b": labels_of((Detection("tube", 1.0, (1, 1, 5, 5)),))}, "l.json")
-    ims = [InstructionImage(f"page-00{k}", k, (0, 0, 9, 9), np.zeros((9, 9, 3), np.uint8)) for k in (1, 2)]
+    ims = [InstructionImage.of(f"page-00{k}", k, (0, 0, 9, 9), np.zeros((9, 9, 3), np.uint8)) for k in (1, 2)]
     assert "in order" in det.check(ims)[0]
     assert det(ims[1])[0].label == "tube"
     with pytest.raises(DetectorError, match="no label names an image"):
@@ -575,9 +576,10 @@ def test_yolo_lines_are_checked() -> None:
 
 def test_a_leading_page_showing_most_types_once_is_the_parts_list_and_is_joined_into_one_image() -> None:
     cat = catalog()
-    page1 = [InstructionImage(f"page-001-{k}", 1, (k * 100, 0, k * 100 + 90, 90), np.full((90, 90, 3), 255, np.uint8),
-                              None, "page-001") for k in range(3)]
-    step = InstructionImage("page-002", 2, (0, 0, 90, 90), np.full((90, 90, 3), 255, np.uint8), None, "page-002")
+    white = np.full((90, 90, 3), 255, np.uint8)
+    page1 = [InstructionImage.of(f"page-001-{k}", 1, (k * 100, 0, k * 100 + 90, 90), white, None, "page-001")
+             for k in range(3)]
+    step = InstructionImage.of("page-002", 2, (0, 0, 90, 90), np.full((90, 90, 3), 255, np.uint8), None, "page-002")
     found = [(Detection("star", 1, (1, 1, 9, 9)),), (Detection("tube", 1, (1, 1, 9, 9)), Detection("plate")),
              (Detection("wheel", 1, (1, 1, 9, 9)),),
              (Detection("star"), Detection("wheel"), Detection("wheel"), Detection("screw"))]

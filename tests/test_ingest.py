@@ -200,7 +200,7 @@ def test_instruction_images_of_a_pdf_and_unique_names(tmp_path: Path) -> None:
     assert [im.name for im in images] == ["page-001-1", "page-001-2"] and len(counted) == 1
     assert all(im.page_name == "page-001" and abs(im.page_size[0] - 1240) <= 1 for im in images)
     px = np.zeros((2, 2, 3), np.uint8)
-    same = [InstructionImage("a", 1, (0, 0, 2, 2), px), InstructionImage("a", 2, (0, 0, 2, 2), px)]
+    same = [InstructionImage.of("a", 1, (0, 0, 2, 2), px), InstructionImage.of("a", 2, (0, 0, 2, 2), px)]
     assert [im.name for im in unique_names(same)] == ["a", "a~2"]
 
 

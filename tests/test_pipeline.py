@@ -230,3 +230,46 @@ def test_each_stage_and_its_run_json_appear_in_one_swap(tmp_path: Path, monkeypa
     # The detection stage makes the folder (one rename); the ATSG stage swaps in the whole folder once.
     assert swaps == [[MARKER, "atsg.json", "decode.json", "detections.json", "images", "images.json", "overlays",
                       "report.md", "run.json"]]
+
+
+def _long_chair(tmp_path: Path, pages: int) -> tuple[Path, Path]:
+    """Return the bundled chair's manual with its step pages repeated until it has ``pages`` pages, and
+    its true detections named after the first pages' images (the repeats get none)."""
+    import pypdfium2 as pdfium
+
+    src = pdfium.PdfDocument(str(MANUAL / "manual.pdf"))
+    doc = pdfium.PdfDocument.new()
+    doc.import_pages(src)
+    while len(doc) < pages:
+        doc.import_pages(src, [1 + (len(doc) - 1) % 3])
+    pdf = tmp_path / f"long-{pages}.pdf"
+    doc.save(str(pdf))
+    truth = json.loads(LABELS.read_text())
+    names = ["page-001", *(f"page-00{p}-{k}" for p in (2, 3, 4) for k in (1, 2))]
+    for im, name in zip(truth["images"], names, strict=True):
+        im["image"] = name
+    labels = tmp_path / "labels.json"
+    labels.write_text(json.dumps(truth))
+    return pdf, labels
+
+
+@pytest.mark.slow
+def test_a_long_manual_runs_in_bounded_memory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # Every instruction image is held from the cut to the writing of its files: compressed, 48 more pages
+    # add far less than their 96 images' pixels (at 100 dpi) to the child's own peak (VmHWM): 5 MB where
+    # holding them as pixels added 72.
+    from . import hostile
+    from .hostile import atsg
+
+    monkeypatch.setattr(hostile, "TIMEOUT_S", 600.0)
+    peaks = {}
+    for n in (16, 64):
+        pdf, labels = _long_chair(tmp_path, n)
+        out = tmp_path / f"out-{n}"
+        r = atsg("run", pdf, "--catalog", MANUAL / "catalog.yaml", "--detector", "labels", "--labels", labels,
+                 "--out", out, "--dpi", "100", "--cell", "none", "--no-render", "--no-decode", preexec=None)
+        assert r.code in (0, 1), r.err
+        assert len(list((out / "images").iterdir())) == 1 + 2 * (n - 1)
+        peaks[n] = r.max_rss_kb
+    raw = 48 * 827 * 1169 * 3 / 1024  # kB of the 48 pages' pixels, cut into 96 step images
+    assert peaks[64] - peaks[16] < 0.15 * raw, peaks

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sized
+from dataclasses import replace
 from pathlib import Path
 from typing import Protocol
 
@@ -94,8 +95,7 @@ def unique_names(images: list[InstructionImage]) -> list[InstructionImage]:
         if n == 1 and name == im.name:
             out.append(im)
         else:
-            out.append(InstructionImage(name if n == 1 else f"{name}~{n}", im.page, im.region, im.pixels, im.kind,
-                                        im.page_name, im.page_size, im.dpi))
+            out.append(replace(im, name=name if n == 1 else f"{name}~{n}"))
     return out
 
 

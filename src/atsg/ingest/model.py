@@ -1,7 +1,8 @@
 """The manual as pixels: pages as read, and the instruction images cut from them.
 
-Pixel arrays are ``H x W x 3`` RGB ``uint8``. These values hold arrays, so they compare by identity
-(``eq=False``); they are frozen all the same, and nothing here mutates an array it was given.
+Pixel arrays are ``H x W x 3`` RGB ``uint8``. These values hold pixels, so they compare by identity
+(``eq=False``); they are frozen all the same, and nothing here mutates an array it was given. A page is
+held as pixels while it is cut; an instruction image, held for the whole run, as PNG bytes.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..model import ImageKind
+from .codec import pack, png_size, unpack
 
 Pixels = npt.NDArray[np.uint8]
 Region = tuple[int, int, int, int]  # x1, y1, x2, y2 in page pixels, x2/y2 exclusive
@@ -48,22 +50,37 @@ class Page:
 @dataclass(frozen=True, slots=True, eq=False)
 class InstructionImage:
     """One instruction image: ``region`` of page ``page`` (1-based, named ``page_name``, ``page_size``
-    pixels wide and high), its pixels, its kind if known, and the page's ``dpi`` (detectors size what they
-    look for on the page by it)."""
+    pixels wide and high), its pixels PNG-compressed (``data``; :attr:`pixels` decodes them), its kind if
+    known, and the page's ``dpi`` (detectors size what they look for on the page by it).
+
+    The pixels are kept compressed because a run holds every image of the manual from the cut to the
+    writing of its files: a 300-page manual's images are then tens of megabytes, not two gigabytes. Make
+    one from pixels with :meth:`of`."""
 
     name: str
     page: int
     region: Region
-    pixels: Pixels
+    data: bytes
     kind: ImageKind | None = None
     page_name: str = ""
     page_size: tuple[int, int] = (0, 0)
     dpi: float = 150.0
 
+    @classmethod
+    def of(cls, name: str, page: int, region: Region, pixels: Pixels, kind: ImageKind | None = None,
+           page_name: str = "", page_size: tuple[int, int] = (0, 0), dpi: float = 150.0) -> InstructionImage:
+        """Return the image of ``pixels`` (RGB), compressed."""
+        return cls(name, page, region, pack(pixels), kind, page_name, page_size, dpi)
+
+    @property
+    def pixels(self) -> Pixels:
+        """The RGB pixels, decoded anew on each use (keep the array while working on it)."""
+        return unpack(self.data)
+
     @property
     def size(self) -> tuple[int, int]:
-        """Width and height in pixels."""
-        return int(self.pixels.shape[1]), int(self.pixels.shape[0])
+        """Width and height in pixels (from the PNG header: no decoding)."""
+        return png_size(self.data)
 
 
 def as_rgb(pixels: npt.NDArray[np.uint8]) -> Pixels:

@@ -1,9 +1,6 @@
-"""A manual's pages kept PNG-compressed in memory, decoded one at a time where they are used.
-
-A page at 150 dpi is 6.5 MB of RGB pixels; the same line art compressed is a few hundred kilobytes, so
-a reader that must come back to its pages (the inventory's templates, the step images, the drawings of
-what was read) holds a 300-page manual in tens of megabytes rather than two gigabytes, at the price of a
-few milliseconds per decoding.
+"""A manual's pages kept PNG-compressed in memory (:mod:`.codec`), decoded one at a time where they are
+used: a reader that must come back to its pages (the inventory's templates, the step images, the drawings
+of what was read) holds a 300-page manual in tens of megabytes rather than two gigabytes.
 """
 
 from __future__ import annotations
@@ -11,27 +8,13 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from typing import overload
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
+from .codec import pack, unpack
 from .model import Pixels, grey
 
-_LEVEL = 1  # PNG compression: the fastest level already shrinks line art thirtyfold
-
-
-def pack(pixels: Pixels) -> bytes:
-    """Return ``pixels`` (RGB) as PNG bytes."""
-    ok, data = cv2.imencode(".png", np.ascontiguousarray(pixels[:, :, ::-1]), [cv2.IMWRITE_PNG_COMPRESSION, _LEVEL])
-    assert ok
-    return bytes(data)
-
-
-def unpack(data: bytes) -> Pixels:
-    """Return the RGB pixels of :func:`pack`'s bytes."""
-    bgr = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
-    assert bgr is not None
-    return np.ascontiguousarray(np.asarray(bgr, np.uint8)[:, :, ::-1])
+__all__ = ["Greys", "PackedPages", "pack", "unpack"]
 
 
 class PackedPages(Sequence[Pixels]):

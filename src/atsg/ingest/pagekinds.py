@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from itertools import groupby
 
 import numpy as np
@@ -46,8 +47,7 @@ def join_images(images: Sequence[InstructionImage], found: Sequence[Found]) -> t
     """Return one image covering the regions of ``images`` (all of one page) and their detections in it."""
     first = images[0]
     if len(images) == 1:
-        return InstructionImage(first.name, first.page, first.region, first.pixels, PARTS, first.page_name,
-                                first.page_size, first.dpi), found[0]
+        return replace(first, kind=PARTS), found[0]
     x1 = min(im.region[0] for im in images)
     y1 = min(im.region[1] for im in images)
     x2 = max(im.region[2] for im in images)
@@ -56,11 +56,11 @@ def join_images(images: Sequence[InstructionImage], found: Sequence[Found]) -> t
     dets: list[Detection] = []
     for im, f in zip(images, found, strict=True):
         ox, oy = im.region[0] - x1, im.region[1] - y1
-        h, w = im.pixels.shape[:2]
+        w, h = im.size
         canvas[oy:oy + h, ox:ox + w] = np.minimum(canvas[oy:oy + h, ox:ox + w], im.pixels)
         dets.extend(_shift(d, ox, oy) for d in f)
     name = first.page_name or first.name
-    return InstructionImage(name, first.page, (x1, y1, x2, y2), canvas, PARTS, first.page_name,
+    return InstructionImage.of(name, first.page, (x1, y1, x2, y2), canvas, PARTS, first.page_name,
                             first.page_size, first.dpi), tuple(dets)
 
 

@@ -200,4 +200,4 @@ def cut_pages(pages: Iterable[Page], options: SplitOptions) -> Iterator[Instruct
             x1, y1, x2, y2 = box
             crop = np.ascontiguousarray(page.pixels[y1:y2, x1:x2])
             label = name or (page.name if len(specs) == 1 else f"{page.name}-{k + 1}")
-            yield InstructionImage(label, page.number, box, crop, kind, page.name, (w, h), page.dpi)
+            yield InstructionImage.of(label, page.number, box, crop, kind, page.name, (w, h), page.dpi)

@@ -58,10 +58,10 @@ def detection_files(manual: Manual, images: Sequence[InstructionImage], source: 
         rf.IMAGES: rf.dump_images(rf.image_index(rows, str(source), dpi)),
     }
     for im, page in zip(manual.images, images, strict=True):
-        files[rf.image_file(im.name)] = png(page.pixels)
-    for im, page in zip(manual.images, images, strict=True):
+        pixels = page.pixels
+        files[rf.image_file(im.name)] = png(pixels)
         dets, marks = with_refused(decoded, im, [Mark(DETECTED)] * len(im.detections))
-        files[rf.overlay_file(im.name)] = overlay(page.pixels, dets, marks, printed(im))
+        files[rf.overlay_file(im.name)] = overlay(pixels, dets, marks, printed(im))
     if decoded is not None:
         from ..decode.records import decode_json
 

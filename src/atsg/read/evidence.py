@@ -58,9 +58,10 @@ def step_images(pages: Sequence[Pixels], read: ManualText) -> list[InstructionIm
         h, w = pixels.shape[:2]
         name = f"page-{kind.page:03d}"
         if kind.kind == INVENTORY:
-            out.append(InstructionImage(name, kind.page, (0, 0, w, h), pixels, PARTS, name, (w, h)))
+            out.append(InstructionImage.of(name, kind.page, (0, 0, w, h), pixels, PARTS, name, (w, h),
+                                           read.dpi))
         for s in sorted(steps_of.get(kind.page, []), key=lambda s: s.number):
             x1, y1, x2, y2 = s.region
-            out.append(InstructionImage(f"step-{s.number}", kind.page, s.region, pixels[y1:y2, x1:x2].copy(), STEP,
-                                        name, (w, h)))
+            out.append(InstructionImage.of(f"step-{s.number}", kind.page, s.region, pixels[y1:y2, x1:x2], STEP,
+                                           name, (w, h), read.dpi))
     return out

@@ -140,3 +140,13 @@ def test_multi_rule_list_is_never_worse_than_the_single_rule(which: str, graph: 
     single = list_scheduling.greedy(prob, prob.tails, 1)
     assert list_scheduling._figures(prob, single) >= (multi.metrics.makespan, sum(multi.metrics.tool_changes))
     assert checked(prob, "list") == multi  # deterministic
+
+
+@pytest.mark.slow
+def test_cpsat_gives_the_same_plan_when_its_budget_cuts_the_search() -> None:
+    # The colour box is never proven optimal in a second: the budget ends the search, and being work done,
+    # not time elapsed, it ends it at the same point however loaded the machine is.
+    prob = problem(built("color-box"), cell("single-arm"))
+    first, again = (schedule(prob, "cpsat", Options(time_limit=1.0, workers=2)) for _ in range(2))
+    assert "makespan not proven optimal" in first.metrics.status
+    assert busy(first) == busy(again)

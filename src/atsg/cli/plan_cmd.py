@@ -57,7 +57,8 @@ def plan(
     = None,
     scheduler: Annotated[str, typer.Option("--scheduler", "-s", help=f"One of: {', '.join(SCHEDULERS)}.")]
     = "cpsat",
-    time_limit: Annotated[float, typer.Option(min=0.1, help="Seconds the cpsat scheduler may search.")] = 10.0,
+    time_limit: Annotated[float, typer.Option(min=0.1, help="The cpsat scheduler's budget, in deterministic "
+                                              "seconds of work (the same plan under any load).")] = 10.0,
     workers: Annotated[int, typer.Option(min=1, help="Solver threads for cpsat.")] = 2,
     check: Annotated[Path | None, typer.Option(
         "--validate", metavar="PLAN_JSON", help="Validate this plan instead of scheduling one.")] = None,

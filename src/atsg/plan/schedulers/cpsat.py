@@ -16,7 +16,8 @@ The model, per task ``i`` with start ``s_i`` and duration ``d_i`` (pick to relea
 Phase 1 minimises the makespan. Phase 2 keeps that makespan and minimises the number of tool changes, which
 needs each arm's order: it adds one circuit per arm (``AddCircuit`` through its chosen tasks, a depot node
 starting and ending it), whose arcs between tasks of different tools count the changes. Both phases start
-from a hint (the list schedule, then phase 1's), and phase 2 gets whatever time phase 1 leaves. The result
+from a hint (the list schedule, then phase 1's), and phase 2 gets whatever time phase 1 leaves. The time
+limit is CP-SAT's deterministic time, with its workers interleaved: the plan is reproducible. The result
 says whether the makespan is proven optimal and carries the solver's lower bound. Pairs and arcs grow with
 the square of the tasks, so above :data:`MAX_TASKS` the list schedule is returned as it is, saying so.
 """
@@ -33,6 +34,7 @@ from ..tasks import Problem
 from . import list_scheduling
 
 MAX_TASKS = 400
+WALL_CAP = 4.0  # wall-clock seconds per second of deterministic budget: a safety for a very slow machine
 
 Key = tuple[int, Role, int]  # (task, role, arm)
 
@@ -192,16 +194,19 @@ def schedule(problem: Problem, options: Options) -> Schedule:
     dur = [t.duration for t in problem.tasks]
     horizon = max(s.start + dur[s.task] for lane in hint.lanes for s in lane)
 
-    def left() -> float:
-        return options.time_limit - (time.perf_counter() - clock)
-
+    # The budget is the solver's deterministic time (a count of its work, about a second of one quiet core
+    # each) and the search interleaves its workers deterministically: the same problem gets the same plan
+    # on any machine under any load. A wall-clock limit only would cut the search wherever the machine's
+    # load left it (the colour box's plan changed from run to run). The wall clock still caps it, far off.
     solver = cp_model.CpSolver()
     solver.parameters.num_workers = max(1, options.workers)
+    solver.parameters.interleave_search = True
     solver.parameters.random_seed = options.seed
+    solver.parameters.max_time_in_seconds = WALL_CAP * options.time_limit
+    solver.parameters.max_deterministic_time = max(0.01, options.time_limit)
     phase1 = _Model(problem, horizon, circuits=False)
     phase1.hint(hint.lanes)
     phase1.m.minimize(phase1.makespan)
-    solver.parameters.max_time_in_seconds = max(0.01, left())
     status = solver.solve(phase1.m)
     if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         return Schedule(hint.lanes, None, 0.0, time.perf_counter() - clock,
@@ -211,11 +216,13 @@ def schedule(problem: Problem, options: Options) -> Schedule:
     lanes = phase1.lanes(solver)
     note = "makespan optimal" if optimal else "makespan not proven optimal"
 
-    if left() > 0.05:
+    left = options.time_limit - solver.deterministic_time
+    if left > 0.05:
         phase2 = _Model(problem, best, circuits=True)
         phase2.hint(lanes)
         phase2.m.minimize(sum(phase2.changes))
-        solver.parameters.max_time_in_seconds = left()
+        solver.parameters.max_deterministic_time = left
+        solver.parameters.max_time_in_seconds = max(0.01, WALL_CAP * options.time_limit - (time.perf_counter() - clock))
         status = solver.solve(phase2.m)
         if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
             lanes = phase2.lanes(solver)

@@ -37,6 +37,7 @@ from atsg.eval.detection import RunImage, pair_images, score_detections
 from atsg.eval.truth import read_truth
 from atsg.eval.units import compare_units
 from atsg.ingest import PARTS, instruction_images
+from atsg.ingest.cutfrom import read_cuts
 from atsg.ingest.model import InstructionImage
 from atsg.ingest.pagekinds import classify
 from atsg.io.catalog import read_catalog
@@ -119,12 +120,13 @@ def measure(product: str, seed: int, mode: str, manual: Path, model: Path, cache
     found, detecting, thresholds = detect(mode, images, DetectorInput(cat, catalog_path, model=model), cache)
     t0 = time.perf_counter()
     refused = rescued = fallbacks = 0
+    cuts = read_cuts(cat, catalog_path.parent)  # as atsg run does: the parts list the templates were cut from
     if thresholds is not None:  # page kinds from what the detector keeps, as atsg run does
-        ims, _, kinds = classify(images, kept(found, thresholds), cat)
+        ims, _, kinds = classify(images, kept(found, thresholds), cat, cuts=cuts)
         parts = frozenset(im.page for im, k in zip(ims, kinds, strict=True) if k == PARTS)
         ims, dets, kinds = classify(images, found, cat, auto=False, parts_pages=parts)
     else:
-        ims, dets, kinds = classify(images, found, cat)
+        ims, dets, kinds = classify(images, found, cat, cuts=cuts)
     the_manual = Manual(tuple(Image(im.name, d, k) for im, d, k in zip(ims, dets, kinds, strict=True)))
     if thresholds is not None:
         decoded = decode(cat, the_manual, thresholds)

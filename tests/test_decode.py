@@ -99,6 +99,29 @@ def test_no_part_is_rescued_when_every_count_is_used_up() -> None:
     assert build(STOOL, decoded.manual).consistent
 
 
+def test_nothing_is_forced_in_where_the_finished_product_is_only_turned_over() -> None:
+    # Image 3 misses one screw, and image 4 turns the finished stool over: the detector keeps the seat, a
+    # leg and a look-alike second seat there (past its count), and a screw head scores 0.2. Taking that
+    # weak screw to make image 4 join something put the missed screw in the wrong image; left alone, pass
+    # 2 adds it after the last screw unit, in image 3, as the truth has it.
+    three = step(("seat", 0.9), ("ring", 0.7), *[("screw", 0.6)] * 3)
+    over = Image("step-4", step(("seat", 0.9), ("leg", 0.8), ("seat", 0.7), ("screw", 0.2)))
+    cands = Manual((*TRUE.images[:2], Image("step-3", three), over))
+    decoded = decode(STOOL, cands, 0.25)
+    assert not decoded.rescued
+    assert units_of(build(STOOL, decoded.manual)) == units_of(build(STOOL, TRUE))
+
+
+def test_where_assemblies_are_still_apart_an_image_keeping_only_built_parts_still_joins_them() -> None:
+    # Image 3 keeps only the ring (the ring-and-tag assembly, built in image 2) and scores the seat below
+    # the threshold: the seat's assembly and the ring's are apart, so the image joins them, taking the seat.
+    cands = manual(TRUE.images[0].detections, RING, step(("seat", 0.2), ("ring", 0.7)),
+                   step(("seat", 0.9), *[("screw", 0.6)] * 4))
+    decoded = decode(STOOL, cands, 0.25)
+    assert [(v.step, v.label) for v in decoded.rescued] == [(3, "seat")]
+    assert ("place", "seat", "ring") in [(m, a, b) for _, m, a, b in units_of(build(STOOL, decoded.manual))]
+
+
 def test_a_type_no_image_kept_is_taken_where_pass_2_could_not_add_it() -> None:
     # The tag scores below the threshold in the one image that shows it, and the screw (0.2) keeps that
     # image joining something: no image keeps a tag, and pass 2 would add it onto the seat, unknown.

@@ -11,8 +11,11 @@ margin (score less the type's threshold) such that, replaying pass 1 on what was
 * an image that shows new parts keeps at least one, joined to what it goes on: when the best set
   makes no unit but another consistent set would, the best of those is taken, below the threshold
   if need be (a step joins something; a missed part is found again among the weaker candidates), but
-  never a part below the threshold past its type's count. An image where the detector kept nothing at
-  all shows no parts, and is left empty.
+  never a part below the threshold past its type's count. An image shows new parts when the
+  detector's own choice there makes a part within its type's count, or, while assemblies are still
+  apart, keeps anything (:func:`.search.choose`); an image where it kept nothing, or, once all is
+  one assembly, only parts built in and look-alikes past their counts (the finished product turned
+  over), shows none, and nothing is forced in there.
 
 Pass 2 adds a type that no image kept onto the final product; where no action rule joins it there,
 the decoder goes back and takes the type's best candidate in the image where it scored best (when a

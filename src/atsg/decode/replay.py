@@ -32,6 +32,8 @@ class Trial:
     units: int
     joined: frozenset[str] = frozenset()  # the types the units join (either side)
     over: frozenset[str] = frozenset()  # the types that would have more parts in all than the catalog counts
+    fresh: int = 0  # the new part instances it makes within their types' counts (also when not consistent)
+    stale: int = 0  # and past them: look-alikes of parts whose count was used up before this image
 
 
 @dataclass
@@ -60,10 +62,16 @@ class Replay:
         for r in seen.records:
             if r.fate is Fate.NEW:
                 new[r.label] = new.get(r.label, 0) + 1
+        # New parts past a count already used up are no evidence that the image shows something new
+        # (a look-alike of a part built in long ago): pass 2 removes them, the weakest of all.
+        room = {t: max(0, self.catalog[t].count - self.made.get(t, 0)) for t in new}
+        fresh = sum(min(n * self.repeat, room[t]) for t, n in new.items())
+        stale = sum(n * self.repeat for n in new.values()) - fresh
         for t, n in new.items():
             shown, count = n * self.repeat, self.catalog[t].count  # a "2x" step makes its new parts twice
             if shown > count:
-                return Trial(f"{shown} new {t} in one image, but the catalog counts {count}", 0)
+                return Trial(f"{shown} new {t} in one image, but the catalog counts {count}", 0,
+                             fresh=fresh, stale=stale)
             self.made[t] = self.made.get(t, 0) + shown
         over = frozenset(t for t in new if self.made[t] > self.catalog[t].count)
         joins = self.units.order[start:] + [j for j in self.units.after.values() if j.seq > first]
@@ -71,8 +79,10 @@ class Replay:
             try:
                 self.catalog.motion(j.main, j.part)
             except MissingActionError:
-                return Trial(f"it would join {j.part} onto {j.main}, which no action rule knows", 0)
-        return Trial("", len(joins), frozenset(t for j in joins for t in (j.main, j.part)), over)
+                return Trial(f"it would join {j.part} onto {j.main}, which no action rule knows", 0,
+                             fresh=fresh, stale=stale)
+        joined = frozenset(t for j in joins for t in (j.main, j.part))
+        return Trial("", len(joins), joined, over, fresh, stale)
 
     def trial(self, dets: tuple[Detection, ...]) -> Trial:
         """Return what taking ``dets`` in the next image would do, leaving this state as it is."""
@@ -80,6 +90,10 @@ class Replay:
         other = Replay(self.catalog, self.facts, live, units, list(self.instances), dict(self.made), self.image,
                        self.repeat)
         return other._run(dets)
+
+    def assemblies(self) -> int:
+        """Return how many assemblies (single parts included) are live: what an image could still join."""
+        return sum(len(a) for a in self.live.by_main.values())
 
     def last_main(self) -> str | None:
         """Return the main type of the last unit so far: where pass 2 adds a type never seen."""

@@ -113,13 +113,32 @@ class _Search:
         return Choice(tuple(taken), sum(self.gain[p] for p in taken), new, False, self.tried)
 
 
+def _shows_new(replay: Replay, dets: tuple[Detection, ...], gain: list[float]) -> bool:
+    """Return whether the image shows something new, by the detector's own choice there (its candidates
+    at or above their thresholds): a new part of a type whose count is not used up yet; or, where
+    assemblies are still apart, anything (the chair's last step, where the detector keeps only parts
+    of the base and the seat assembly is to be joined onto it); or, making no part past its count, a
+    join no rule knows. An image where it kept nothing (an empty image, a parts list not told apart),
+    or, once all is one assembly, only parts built in and look-alikes of them past their counts (the
+    finished stool turned over: a second seat), shows nothing new, and nothing there is forced in: a
+    weak candidate taken there to join something is a false part (a screw head on the turned-over
+    stool, whose last screw the detector missed in the step that shows it, where pass 2 adds it)."""
+    own = tuple(d for d, g in zip(dets, gain, strict=True) if g > 0)
+    if not own:
+        return False
+    if replay.assemblies() > 1:
+        return True
+    trial = replay.trial(own)
+    return trial.fresh > 0 or (bool(trial.fault) and not trial.stale)
+
+
 def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit: int = LIMIT,
            must: frozenset[str] = frozenset()) -> Choice:
     """Return the choice for the image of candidates ``dets`` (margins ``gain``) after ``replay``'s images.
 
     The empty choice is always consistent; when the best consistent choice makes no unit but some
-    consistent choice would, and the detector kept something in the image, the best of those is
-    taken instead (an image that shows new parts keeps at least one, joined to what it goes on).
+    consistent choice would, and the detector's own choice in the image shows a new part, the best of
+    those is taken instead (an image that shows new parts keeps at least one, joined to what it goes on).
     With ``must``, the best choice whose units join those types is taken, if there is one."""
     search = _Search(replay, dets, gain, limit)
     if must:
@@ -133,9 +152,7 @@ def choose(replay: Replay, dets: tuple[Detection, ...], gain: list[float], limit
         greedy = search.greedy(False)
         best = greedy if best is None or greedy.margin > best.margin else best
     assert best is not None
-    # An image where the detector kept nothing shows no parts (an empty image, a parts list not told
-    # apart): nothing there is forced in.
-    if best.new == 0 and any(g > 0 for g in gain):
+    if best.new == 0 and _shows_new(replay, dets, gain):
         search.limit = search.tried + limit
         with_new, complete_new = search.run(True, None)
         if not complete_new:

@@ -3,8 +3,10 @@
 The parts list (and a hardware page) shows every part type once, at the start of the manual; a step
 shows the few parts it joins. So, unless the manifest or the user says otherwise, the *leading*
 pages on which at least 75% of the catalog's types (and at least three) are detected, about once
-each (at most 1.5 detections per type shown), are parts lists; every image from the first
-other page on is a step. The gutter split may have cut a
+each (at most 1.5 detections per type shown), are parts lists; so are the leading pages on which
+as many of the catalog's types have a template that appears there as it is (the page they were cut
+from, :mod:`.cutfrom`: it tells the parts list where the detector sees too little there, or too
+much). Every image from the first other page on is a step. The gutter split may have cut a
 parts-list page into one piece per part; such a page is put back together as one image.
 """
 
@@ -19,6 +21,7 @@ import numpy as np
 from ..catalog import Catalog
 from ..errors import InputError
 from ..model import Detection, ImageKind
+from .cutfrom import Cut, shown_as_cut
 from .model import PARTS, STEP, InstructionImage
 
 SHARE = 0.75  # of the catalog's types shown
@@ -26,14 +29,27 @@ ONCE = 1.5  # detections per type shown, at most: a parts list shows each type a
 Found = tuple[Detection, ...]
 
 
+def _enough(catalog: Catalog) -> int:
+    """Return how many of the catalog's types a parts list shows at least."""
+    return max(3, math.ceil(SHARE * len(catalog.parts)))
+
+
 def looks_like_parts_list(detections: Sequence[Detection], catalog: Catalog) -> bool:
     """Return whether detections cover enough of the catalog's types to be its parts list."""
-    n = len(catalog.parts)
-    if n < 3 or not detections:
+    if len(catalog.parts) < 3 or not detections:
         return False
     distinct = len({d.label for d in detections})
     # Most types once: a step that shows several types shows some of them several times (4 wheels).
-    return distinct >= max(3, math.ceil(SHARE * n)) and len(detections) <= ONCE * distinct
+    return distinct >= _enough(catalog) and len(detections) <= ONCE * distinct
+
+
+def cut_from(images: Sequence[InstructionImage], catalog: Catalog, cuts: Sequence[Cut]) -> bool:
+    """Return whether enough of the catalog's types have a template that appears as it is in ``images``
+    (the pieces of one page) to make it the parts list the templates were cut from."""
+    if len(catalog.parts) < 3 or not cuts:
+        return False
+    need = _enough(catalog)
+    return len(shown_as_cut([(im.pixels, im.dpi) for im in images], cuts, need)) >= need
 
 
 def _shift(d: Detection, dx: float, dy: float) -> Detection:
@@ -65,11 +81,13 @@ def join_images(images: Sequence[InstructionImage], found: Sequence[Found]) -> t
 
 
 def classify(images: Sequence[InstructionImage], found: Sequence[Found], catalog: Catalog, *, auto: bool = True,
-             parts_pages: frozenset[int] = frozenset()) -> tuple[list[InstructionImage], list[Found], list[ImageKind]]:
+             parts_pages: frozenset[int] = frozenset(),
+             cuts: Sequence[Cut] = ()) -> tuple[list[InstructionImage], list[Found], list[ImageKind]]:
     """Return the images (a parts-list page joined into one), their detections, and each image's kind.
 
     A kind set on the image (by a manifest) is kept; pages in ``parts_pages`` are parts lists; with
-    ``auto``, so are the leading pages whose detections look like a parts list; the rest are steps.
+    ``auto``, so are the leading pages whose detections look like a parts list, or on which enough
+    of the templates ``cuts`` appear as they are; the rest are steps.
     """
     out_images: list[InstructionImage] = []
     out_found: list[Found] = []
@@ -90,7 +108,8 @@ def classify(images: Sequence[InstructionImage], found: Sequence[Found], catalog
             continue
         union = [d for f in fs for d in f]
         is_parts = page in parts_pages or (auto and leading and len(images) > len(ims)
-                                            and looks_like_parts_list(union, catalog))
+                                            and (looks_like_parts_list(union, catalog)
+                                                 or cut_from(ims, catalog, cuts)))
         if is_parts:
             im, f = join_images(ims, fs)
             out_images.append(im)

@@ -235,6 +235,7 @@ def _run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions, hoo
     the_cell = None if options.cell is None else read_cell(options.cell)
     from ..detect import DETECTORS, DetectorInput, detect_all
     from ..ingest import instruction_images
+    from ..ingest.cutfrom import read_cuts
     from ..ingest.pagekinds import classify, parse_parts_pages
 
     auto, listed = parse_parts_pages(options.parts_pages)
@@ -268,16 +269,18 @@ def _run_manual(manual: Path, catalog: Path, out: Path, options: RunOptions, hoo
         warn(w)
     each = _each(hooks.counter("images", len(images)))
     found = detect(det, images, each) if detect else detect_all(det, images, options.jobs, each)
+    # The templates tell the parts list they were cut from, whatever the detector saw there.
+    cuts = read_cuts(cat, catalog.parent) if auto else ()
     if thresholds is not None:
         from ..decode.floor import kept
 
         # Page kinds from what the detector keeps (the weak candidates blur a parts list), then the
         # candidates grouped by those kinds.
-        shown, _, first = classify(images, kept(found, thresholds), cat, auto=auto, parts_pages=listed)
+        shown, _, first = classify(images, kept(found, thresholds), cat, auto=auto, parts_pages=listed, cuts=cuts)
         pages = frozenset(im.page for im, k in zip(shown, first, strict=True) if k is ImageKind.PARTS)
         images, found, kinds = classify(images, found, cat, auto=False, parts_pages=pages)
     else:
-        images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed)
+        images, found, kinds = classify(images, found, cat, auto=auto, parts_pages=listed, cuts=cuts)
     if reading is not None:  # the print's callouts (see atsg.read.evidence)
         found = reading.with_callouts(images, found, frozenset(cat.names))
     the_manual = Manual(tuple(Image(im.name, dets, kind, *(reading.printed(im) if reading else (1, None, None)))

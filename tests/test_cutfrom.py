@@ -65,7 +65,7 @@ def test_a_template_is_found_as_it_is_and_not_turned_or_hidden() -> None:
     shown = page("p", 1, [draw("plate"), turned(draw("wheel"))])
     assert shown_as_cut([(shown.pixels, shown.dpi)], CUTS) == frozenset({"plate"})
     # at another dpi the template is brought to the page's scale
-    half = cv2.resize(shown.pixels, (500, 150), interpolation=cv2.INTER_AREA)
+    half = np.asarray(cv2.resize(shown.pixels, (500, 150), interpolation=cv2.INTER_AREA), np.uint8)
     assert "plate" in shown_as_cut([(half, 75.0)], CUTS)
     assert shown_as_cut([(shown.pixels, shown.dpi)], CUTS, need=1) == frozenset({"plate"})
 

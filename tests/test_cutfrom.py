@@ -26,7 +26,7 @@ def page(name: str, number: int, parts: list[Grey]) -> InstructionImage:
     canvas = np.full((300, 1000), 255, np.uint8)
     for i, p in enumerate(parts):
         paste(canvas, p, 10 + i * 195, 60)
-    return InstructionImage(name, number, (0, 0, 1000, 300), as_rgb(canvas), None, name, dpi=150.0)
+    return InstructionImage.of(name, number, (0, 0, 1000, 300), as_rgb(canvas), None, name, dpi=150.0)
 
 
 CUTS = tuple(Cut(k, draw(k), 150.0) for k in KINDS)

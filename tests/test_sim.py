@@ -210,6 +210,31 @@ def test_collision_checker_sees_the_table_and_allows_what_it_is_told() -> None:
                 if {c.a, c.b} == {"part/block.0", "part/plate.0"}]
 
 
+def test_a_part_in_an_opening_is_inside_until_it_is_out_of_it() -> None:
+    from atsg.sim.grasp import EMBED_STEP, embedded
+
+    # The plate gets two walls: the block sits between them (0.6 mm of play a side) and slides out along y;
+    # untouched in its slot, it is still inside until its face has passed the plate's edge (0.042 m out).
+    walls = [{"box": [0.003, 0.03, 0.02], "pos": [x, 0, 0.03]} for x in (-0.0156, 0.0156)]
+    data = geometry_data()
+    data["parts"]["plate"] = [{"box": [0.03, 0.03, 0.005], "pos": [0, 0, 0.005]}, *walls]
+    data["slots"][1].update({"pos": [0, 0, 0.01], "axis": [0, 1, 0]})
+    data["slots"][2].update({"pos": [0, 0.024, 0.01]})
+    graph, cell, scene, geo, plan = tiny_inputs(data)
+    prep = prepare(graph, cell, scene, geo, plan)
+    world = World(prep.xml, prep.geometry, cell.arm_names)
+    world.tolerance = 0.0003
+    state = State({"arm": np.array(scene.arms[0].home)}, {"arm": "gripper"}, prep.finals)
+    block = {"block.0": prep.finals["block.0"]}
+    out = embedded(world, state, block, {"plate.0"}, np.array([0.0, 1.0, 0.0]))
+    assert 0.042 - 1e-9 <= out <= 0.042 + 2 * EMBED_STEP
+    # Lifted out of the top instead, it is out once its bottom has passed the walls' top (0.04 m up); with
+    # nothing to join it is clear at once.
+    up = embedded(world, state, block, {"plate.0"}, np.array([0.0, 0.0, 1.0]))
+    assert 0.04 - 1e-9 <= up <= 0.04 + 2 * EMBED_STEP
+    assert embedded(world, state, block, set(), np.array([0.0, 1.0, 0.0])) == 0.0
+
+
 # --- bad input --------------------------------------------------------------------------------------
 
 def test_geometry_missing_a_type_is_refused() -> None:

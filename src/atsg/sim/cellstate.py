@@ -118,6 +118,7 @@ class CellState:
         self.delay = 0.0
         self.grasp: dict[str, Array] = {}  # per arm: the TCP pose relative to the held root, while held
         self.approach = self._approach_axes()
+        self._embed: dict[tuple[str, frozenset[str]], float] = {}  # (root, assembly) -> its depth in the assembly
 
     def _approach_axes(self) -> dict[str, Array]:
         g = self.prep.geometry

@@ -6,7 +6,8 @@ the order of their scheduled start. Each primitive becomes motions:
 - ``change_tool``: a free motion to the arm's tool rack, then the new tool is mounted;
 - ``pick``: a free motion to 4 cm before the grasp, a straight approach, the grasp (the part, or the whole
   sub-assembly it roots, is carried from then on), a straight lift;
-- ``move``: a free motion to the approach pose, the part held 3.5 cm out along its slot's axis;
+- ``move``: a free motion to the approach pose, the part held out along its slot's axis where it is clear
+  of its assembly: 1 cm beyond where it is out of it, at least 3.5 cm (:meth:`~.grasp.Grasping._out_of_slot`);
 - ``motion``: straight along the slot's axis into the slot; ``screw`` turns the tool a full turn about the
   screw's axis while it advances; then the part is joined (welded) to its assembly;
 - ``release``: the tool lets go and retreats 4 cm along its axis.
@@ -33,7 +34,7 @@ from ..plan.cell import seconds
 from ..plan.timeline import Kind, Plan, Primitive
 from .cellmodel import Prepared
 from .cellstate import DT, Trajectories, UnreachableError
-from .grasp import APPROACH, CLEARANCE, LIFT, Grasping
+from .grasp import APPROACH, LIFT, Grasping
 from .motion import straight
 
 __all__ = ["Runner", "Trajectories", "UnreachableError", "run"]
@@ -83,7 +84,7 @@ class Runner(Grasping):
             into = self.members.get(parent, set()) if parent else set()
             place = self.prep.targets[root] @ self.grasp[arm]
             out = place.copy()
-            out[:3, 3] += self.approach[root] * CLEARANCE
+            out[:3, 3] += self.approach[root] * self._out_of_slot(root, t)
             found = None
             for spin in ((2 * math.pi, -2 * math.pi) if p.unit and self.motion_of.get(p.unit) == "screw" else (0.0,)):
                 found = self._entry(arm, out, place, t, into, spin)

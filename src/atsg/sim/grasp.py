@@ -8,7 +8,7 @@ first that IK reaches collision-free at grasp, approach and insertion, preferrin
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 
 import numpy as np
 
@@ -16,10 +16,43 @@ from .cellstate import Span, UnreachableError
 from .coordinate import Coordinated
 from .motion import solve, straight
 from .robot import Array
+from .world import State, World
 
 APPROACH = 0.03  # metres before a grasp, and of a retreat
-CLEARANCE = 0.035  # metres out of the slot where an insertion starts
+CLEARANCE = 0.035  # metres out of the slot where an insertion starts, at least
+MARGIN = 0.01  # metres beyond where a part is clear of its assembly where an insertion starts, at least
 LIFT = 0.03
+EMBED_STEP = 0.002  # metres between the poses tried along a slot's axis for where a part is clear
+EMBED_MAX = 0.6  # metres: no part of a bundled cell's products travels further inside its assembly
+EMBED_PROBE = 0.005  # metres across its axis a part is moved to tell whether it is out of an opening
+
+
+def embedded(world: World, state: State, group: dict[str, Array], into: Iterable[str], axis: Array) -> float:
+    """Return the least distance, in steps of ``EMBED_STEP``, that the parts ``group`` (slot -> pose in
+    their slots) must travel out along ``axis`` to be clear of the parts ``into`` (their assembly, posed
+    in ``state``): where neither they nor they moved ``EMBED_PROBE`` across the axis either way touch it.
+    So a part in a groove or an opening (clear, but with no play across) is inside until it is out of it;
+    ``EMBED_MAX`` when it never is."""
+    others = {f"part/{s}" for s in into}
+    if not others:
+        return 0.0
+    moving = world.mask([f"part/{s}" for s in group])
+    side = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+    side /= np.linalg.norm(side)
+    across = [np.zeros(3)] + [sign * EMBED_PROBE * v for v in (side, np.cross(axis, side)) for sign in (1.0, -1.0)]
+    for k in range(int(EMBED_MAX / EMBED_STEP) + 1):
+        clear = True
+        for offset in across:
+            shift = np.eye(4)
+            shift[:3, 3] = axis * (k * EMBED_STEP) + offset
+            parts = {**state.parts, **{s: shift @ m for s, m in group.items()}}
+            hits = world.collisions(State(state.q, state.tools, parts), moving)
+            if any(c.a in others or c.b in others for c in hits):
+                clear = False
+                break
+        if clear:
+            return k * EMBED_STEP
+    return EMBED_MAX
 
 
 class Grasping(Coordinated):
@@ -78,7 +111,7 @@ class Grasping(Coordinated):
                 continue
             place = target @ g
             out = place.copy()
-            out[:3, 3] += axis * CLEARANCE
+            out[:3, 3] += axis * self._out_of_slot(root, t)
             held_before = a.held
             a.held = root
             self.grasp[arm] = g
@@ -93,6 +126,26 @@ class Grasping(Coordinated):
         raise UnreachableError(f"arm {arm} cannot reach part {root} (instance "
                                f"{self.prep.assignment.instance(root)}) at its tray and its slot: no grasp works "
                                f"(the best: {reasons[0] if reasons else 'the tool would point up from under it'})")
+
+    def _out_of_slot(self, root: str, t: float) -> float:
+        """Return how far out of its slot, along the slot's axis, the part ``root`` (with the group it roots)
+        starts its insertion: ``CLEARANCE``, or ``MARGIN`` beyond the least distance at which it is clear of
+        the assembly it joins (as that assembly stands at ``t``) where that is further. A drawer's insertion
+        thus starts before it is in the box's opening (not 3.5 cm out of its slot, inside the opening with
+        0.6 mm of play a side): the free motion ends where the part is clear, and the straight insertion
+        does the threading."""
+        parent = self.prep.geometry.slot(root).parent
+        into = frozenset(self.members.get(parent, set()) if parent else ())
+        key = (root, into)
+        if key not in self._embed:
+            self._embed[key] = self._embedded(root, into, t)
+        return max(CLEARANCE, self._embed[key] + MARGIN)
+
+    def _embedded(self, root: str, into: frozenset[str], t: float) -> float:
+        poses = self.part_poses(t)
+        rel = {s: np.linalg.inv(poses[root]) @ poses[s] for s in self.members[root]}
+        at = {s: self.prep.targets[root] @ r for s, r in rel.items()}
+        return embedded(self.world, self.state(t), at, into, self.approach[root])
 
     def _entry(self, arm: str, pre: Array, final: Array, t: float, touching: set[str], spin: float = 0.0,
                near: Array | None = None) -> tuple[Array, tuple[Array, ...]] | None:

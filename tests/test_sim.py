@@ -235,6 +235,22 @@ def test_a_part_in_an_opening_is_inside_until_it_is_out_of_it() -> None:
     assert embedded(world, state, block, set(), np.array([0.0, 1.0, 0.0])) == 0.0
 
 
+def test_no_part_waits_within_an_arms_inner_limit() -> None:
+    from atsg.sim.scene import INNER
+
+    # a tray region that runs up to the arm's base: the parts go beyond the UR3e's inner limit (d4, plus
+    # room for a grasp), where a wrist pointing down can reach them, not at the region's start
+    raw = cell_data()
+    raw["scene"]["trays"]["regions"] = [[[0.0, 0.0], [0.3, 0.4]]]
+    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
+    prep = prepare(graph, cell, scene, geo, plan)
+    assert INNER > 0.02
+    for tray in prep.layout.trays:
+        nearest = np.hypot(max(tray.low[0], 0.0), max(tray.low[1], 0.0))
+        assert nearest >= scene.robot.d[3] + 0.02, tray  # a tray's pad is a third of the gap (8 mm) larger than its part
+    assert min(t.low[1] for t in prep.layout.trays) < 0.2  # and the rows do use the region beside the base
+
+
 # --- bad input --------------------------------------------------------------------------------------
 
 def test_geometry_missing_a_type_is_refused() -> None:

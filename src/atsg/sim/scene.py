@@ -39,6 +39,8 @@ from .robot import ROBOTS, ArmModel, Array
 
 EDGE = 0.01  # metres: a part thinner than this across the tray, and taller, stands on its edge
 GRIP_REACH = 0.028  # metres from the tool centre to a gripper finger's outer face (mjcf: 0.027), and a margin
+INNER = 0.03  # metres beyond an arm's inner limit (its d4 from the base axis: no wrist comes nearer pointing
+# down) within which no part waits, so that a grasp has room round the part's centre
 
 
 @dataclass(frozen=True, slots=True)
@@ -207,12 +209,23 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
         lo, hi = geometry.extent(kind)
         return -float((hi[0] - lo[0]) * (hi[1] - lo[1]))
 
+    inner = [(a.base[:2, 3], abs(scene.robot.d[3]) + INNER) for a in scene.arms]
+
     def fit(i: int, w: float, d: float) -> tuple[float, float, float] | None:
         (_, y0), (x1, y1) = regions[i]
         x, y, row = fill[i]
-        if y + d > y1:  # next row
-            x, y, row = x + row + gap, y0, 0.0
-        return None if x + w > x1 or y + d > y1 else (x, y, row)
+        while True:
+            if y + d > y1:  # next row
+                x, y, row = x + row + gap, y0, 0.0
+            if x + w > x1 or y + d > y1:
+                return None
+            # no part within an arm's inner limit, where it cannot reach it: the row goes on beyond it
+            beyond = [float(c[1]) + math.sqrt(r * r - dx * dx) for c, r in inner
+                      if (dx := max(x - c[0], 0.0, c[0] - x - w)) < r
+                      and math.hypot(dx, max(y - c[1], 0.0, c[1] - y - d)) < r]
+            if not beyond:
+                return (x, y, row)
+            y = max(beyond) + 1e-6
 
     for kind in sorted(by_type, key=footprint):  # the largest first, while the rows are empty
         for sid in by_type[kind]:

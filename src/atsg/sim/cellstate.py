@@ -97,6 +97,7 @@ class CellState:
         self.planner, self.planner_name = PLANNERS[planner], planner
         self.waits: list[dict[str, Any]] = []
         self.insertion: dict[str, tuple[Array, ...]] = {}  # per arm: the straight path into the slot, from MOVE
+        self.inserted: dict[str, float] = {}  # per slot: how far out along its axis its insertion started
         self.motion_of = {u.id: u.motion for u in graph.units}
         self.parks = 0
         self._parking = False  # straight segments that waited for the other arm

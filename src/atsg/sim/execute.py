@@ -10,7 +10,7 @@ the order of their scheduled start. Each primitive becomes motions:
   of its assembly: 1 cm beyond where it is out of it, at least 3.5 cm (:meth:`~.grasp.Grasping._out_of_slot`);
 - ``motion``: straight along the slot's axis into the slot; ``screw`` turns the tool a full turn about the
   screw's axis while it advances; then the part is joined (welded) to its assembly;
-- ``release``: the tool lets go and retreats 4 cm along its axis.
+- ``release``: the tool lets go and retreats along its axis (3, 6 or 9 cm), or else the way the part came in.
 
 The grasp is chosen at the pick among the faces of the part's box and four turns about the tool axis
 (:mod:`.grasp`). Free motions are planned and coordinated with the other arm by :mod:`.coordinate`.
@@ -84,7 +84,8 @@ class Runner(Grasping):
             into = self.members.get(parent, set()) if parent else set()
             place = self.prep.targets[root] @ self.grasp[arm]
             out = place.copy()
-            out[:3, 3] += self.approach[root] * self._out_of_slot(root, t)
+            self.inserted[root] = self._out_of_slot(root, t)
+            out[:3, 3] += self.approach[root] * self.inserted[root]
             found = None
             for spin in ((2 * math.pi, -2 * math.pi) if p.unit and self.motion_of.get(p.unit) == "screw" else (0.0,)):
                 found = self._entry(arm, out, place, t, into, spin)
@@ -112,6 +113,12 @@ class Runner(Grasping):
                 if path is not None and self._clear(arm, t, path[-1], set(), alone=True):
                     break
                 path = None
+            if path is None and done in self.inserted:  # else back out the way the part came in
+                back = self._tcp(arm, a.q)
+                back[:3, 3] += self.approach[done] * self.inserted[done]
+                path = straight(self.robot, self.prep.scene.arm(arm).base, self.prep.scene.tools[a.tool], a.q, back)
+                if path is not None and not self._clear(arm, t, path[-1], set(), alone=True):
+                    path = None
             if path is None:
                 raise UnreachableError(f"arm {arm} cannot retreat clear of {p.part} ({done})")
             t = self._go(arm, t, list(path), True, touching, what)

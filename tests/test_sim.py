@@ -251,6 +251,17 @@ def test_no_part_waits_within_an_arms_inner_limit() -> None:
     assert min(t.low[1] for t in prep.layout.trays) < 0.2  # and the rows do use the region beside the base
 
 
+def test_a_part_standing_upright_keeps_its_neighbours_off_by_half_its_height() -> None:
+    # the block made a post (8 cm tall, 2.4 cm wide): the screw's pad beside it leaves room for a wrist
+    data = geometry_data()
+    data["parts"]["block"] = [{"box": [0.012, 0.012, 0.04], "pos": [0, 0, 0.04]}]
+    graph, cell, scene, geo, plan = tiny_inputs(data)
+    trays = {t.type: t for t in prepare(graph, cell, scene, geo, plan).layout.trays}
+    post, screw = trays["block"], trays["screw"]
+    apart = max(max(screw.low[k] - post.high[k], post.low[k] - screw.high[k]) for k in (0, 1))
+    assert apart > 0.02  # 1.5 cm of room, the gap, less the pads' rims (0.8 mm without the room)
+
+
 # --- bad input --------------------------------------------------------------------------------------
 
 def test_geometry_missing_a_type_is_refused() -> None:

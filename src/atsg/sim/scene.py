@@ -38,6 +38,7 @@ from .geometry import Geometry
 from .robot import ROBOTS, ArmModel, Array
 
 EDGE = 0.01  # metres: a part thinner than this across the tray, and taller, stands on its edge
+STANDS = 2.0  # a part taller than this many times its width stands upright (a leg), as a board on its edge
 GRIP_REACH = 0.028  # metres from the tool centre to a gripper finger's outer face (mjcf: 0.027), and a margin
 INNER = 0.03  # metres beyond an arm's inner limit (its d4 from the base axis: no wrist comes nearer pointing
 # down) within which no part waits, so that a grasp has room round the part's centre
@@ -232,11 +233,13 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
             rot = targets[sid][:3, :3]
             pts = np.array([rot @ c for c in _corners(geometry, kind)])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
-            # A board standing on its edge (a drawer side, a back panel) gets room of half its height before and
-            # after its faces, so that the wrist of an arm picking a neighbour clears it.
+            # A board standing on its edge (a drawer side, a back panel) or a part standing upright (a leg) gets
+            # room of half its height before and after its faces, so that the wrist of an arm picking a
+            # neighbour clears it.
             # A small part a gripper picks (smaller than its open fingers) keeps its neighbours beyond them.
             w, d = hi[0] - lo[0], hi[1] - lo[1]
-            room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if min(w, d) < EDGE else 0.0
+            upright = min(w, d) < EDGE or hi[2] - lo[2] > STANDS * max(w, d)
+            room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if upright else 0.0
             rx, ry = (room, 0.0) if w < d else (0.0, room)
             if kind in gripped and max(w, d) < 2 * GRIP_REACH:
                 rx, ry = max(rx, GRIP_REACH - gap - w / 2), max(ry, GRIP_REACH - gap - d / 2)

@@ -237,15 +237,20 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
             # room of half its height before and after its faces, so that the wrist of an arm picking a
             # neighbour clears it.
             # A small part a gripper picks (smaller than its open fingers) keeps its neighbours beyond them.
-            w, d = hi[0] - lo[0], hi[1] - lo[1]
-            upright = min(w, d) < EDGE or hi[2] - lo[2] > STANDS * max(w, d)
-            room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if upright else 0.0
-            rx, ry = (room, 0.0) if w < d else (0.0, room)
-            if kind in gripped and max(w, d) < 2 * GRIP_REACH:
-                rx, ry = max(rx, GRIP_REACH - gap - w / 2), max(ry, GRIP_REACH - gap - d / 2)
-            w, d = w + 2 * rx, d + 2 * ry
-            order = [*range(current, len(regions)), *range(current)]
-            spot = next(((i, at) for i in order if (at := fit(i, w, d)) is not None), None)
+            # (A part upright that fits nowhere with that room waits without it.)
+            w0, d0 = hi[0] - lo[0], hi[1] - lo[1]
+            edge = min(w0, d0) < EDGE
+            spot = None
+            for upright in dict.fromkeys((edge or hi[2] - lo[2] > STANDS * max(w0, d0), edge)):
+                room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if upright else 0.0
+                rx, ry = (room, 0.0) if w0 < d0 else (0.0, room)
+                if kind in gripped and max(w0, d0) < 2 * GRIP_REACH:
+                    rx, ry = max(rx, GRIP_REACH - gap - w0 / 2), max(ry, GRIP_REACH - gap - d0 / 2)
+                w, d = w0 + 2 * rx, d0 + 2 * ry
+                order = [*range(current, len(regions)), *range(current)]
+                spot = next(((i, at) for i in order if (at := fit(i, w, d)) is not None), None)
+                if spot is not None:
+                    break
             if spot is None:
                 raise CellError(f"scene.trays.regions: no room left for {sid} ({w:.3f} x {d:.3f} m) after "
                                 f"{len(starts)} parts; make the region larger")

@@ -84,6 +84,8 @@ class Coordinated(CellState):
                     return self._append(arm, t0, samples)
                 if use_line:  # crossed something between its checks: the planner now (not a retry: no search failed)
                     line = False
+                    if not self._static(arm, hit):  # the other arm's sweep: plan round all it takes meanwhile
+                        window = samples[-1][0]
                     continue
                 retries += 1
                 still = all(o.times[-1] <= t0 + 1e-9 for o in self.arms.values() if o.name != arm)

@@ -36,7 +36,8 @@ class Coordinated(CellState):
 
         While the other arm stands in the way of the start or the goal, or its trajectory crosses the
         timed path, the arm waits (0.2 s at a time; an idle other arm is sent home); a crossing also makes
-        the next try plan against every pose the other arm takes during the motion (a re-plan).
+        the next try plan against every pose the other arm takes during the motion (a re-plan), and so
+        does the first search when the straight joint segment tried before it crossed the other arm.
         """
         a = self.arms[arm]
         start = a.q

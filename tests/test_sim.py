@@ -247,7 +247,8 @@ def test_no_part_waits_within_an_arms_inner_limit() -> None:
     assert INNER > 0.02
     for tray in prep.layout.trays:
         nearest = np.hypot(max(tray.low[0], 0.0), max(tray.low[1], 0.0))
-        assert nearest >= scene.robot.d[3] + 0.02, tray  # a tray's pad is a third of the gap (8 mm) larger than its part
+        # a tray's pad is a third of the gap (8 mm) larger than its part
+        assert nearest >= scene.robot.d[3] + 0.02, tray
     assert min(t.low[1] for t in prep.layout.trays) < 0.2  # and the rows do use the region beside the base
 
 

@@ -38,7 +38,10 @@ from .geometry import Geometry
 from .robot import ROBOTS, ArmModel, Array
 
 EDGE = 0.01  # metres: a part thinner than this across the tray, and taller, stands on its edge
+STANDS = 2.0  # a part taller than this many times its width stands upright (a leg), as a board on its edge
 GRIP_REACH = 0.028  # metres from the tool centre to a gripper finger's outer face (mjcf: 0.027), and a margin
+INNER = 0.03  # metres beyond an arm's inner limit (its d4 from the base axis: no wrist comes nearer pointing
+# down) within which no part waits, so that a grasp has room round the part's centre
 
 
 @dataclass(frozen=True, slots=True)
@@ -207,29 +210,47 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
         lo, hi = geometry.extent(kind)
         return -float((hi[0] - lo[0]) * (hi[1] - lo[1]))
 
+    inner = [(a.base[:2, 3], abs(scene.robot.d[3]) + INNER) for a in scene.arms]
+
     def fit(i: int, w: float, d: float) -> tuple[float, float, float] | None:
         (_, y0), (x1, y1) = regions[i]
         x, y, row = fill[i]
-        if y + d > y1:  # next row
-            x, y, row = x + row + gap, y0, 0.0
-        return None if x + w > x1 or y + d > y1 else (x, y, row)
+        while True:
+            if y + d > y1:  # next row
+                x, y, row = x + row + gap, y0, 0.0
+            if x + w > x1 or y + d > y1:
+                return None
+            # no part within an arm's inner limit, where it cannot reach it: the row goes on beyond it
+            beyond = [float(c[1]) + math.sqrt(r * r - dx * dx) for c, r in inner
+                      if (dx := max(x - c[0], 0.0, c[0] - x - w)) < r
+                      and math.hypot(dx, max(y - c[1], 0.0, c[1] - y - d)) < r]
+            if not beyond:
+                return (x, y, row)
+            y = max(beyond) + 1e-6
 
     for kind in sorted(by_type, key=footprint):  # the largest first, while the rows are empty
         for sid in by_type[kind]:
             rot = targets[sid][:3, :3]
             pts = np.array([rot @ c for c in _corners(geometry, kind)])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
-            # A board standing on its edge (a drawer side, a back panel) gets room of half its height before and
-            # after its faces, so that the wrist of an arm picking a neighbour clears it.
+            # A board standing on its edge (a drawer side, a back panel) or a part standing upright (a leg) gets
+            # room of half its height before and after its faces, so that the wrist of an arm picking a
+            # neighbour clears it.
             # A small part a gripper picks (smaller than its open fingers) keeps its neighbours beyond them.
-            w, d = hi[0] - lo[0], hi[1] - lo[1]
-            room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if min(w, d) < EDGE else 0.0
-            rx, ry = (room, 0.0) if w < d else (0.0, room)
-            if kind in gripped and max(w, d) < 2 * GRIP_REACH:
-                rx, ry = max(rx, GRIP_REACH - gap - w / 2), max(ry, GRIP_REACH - gap - d / 2)
-            w, d = w + 2 * rx, d + 2 * ry
-            order = [*range(current, len(regions)), *range(current)]
-            spot = next(((i, at) for i in order if (at := fit(i, w, d)) is not None), None)
+            # (A part upright that fits nowhere with that room waits without it.)
+            w0, d0 = hi[0] - lo[0], hi[1] - lo[1]
+            edge = min(w0, d0) < EDGE
+            spot = None
+            for upright in dict.fromkeys((edge or hi[2] - lo[2] > STANDS * max(w0, d0), edge)):
+                room = max(0.0, (hi[2] - lo[2]) / 2 - gap) if upright else 0.0
+                rx, ry = (room, 0.0) if w0 < d0 else (0.0, room)
+                if kind in gripped and max(w0, d0) < 2 * GRIP_REACH:
+                    rx, ry = max(rx, GRIP_REACH - gap - w0 / 2), max(ry, GRIP_REACH - gap - d0 / 2)
+                w, d = w0 + 2 * rx, d0 + 2 * ry
+                order = [*range(current, len(regions)), *range(current)]
+                spot = next(((i, at) for i in order if (at := fit(i, w, d)) is not None), None)
+                if spot is not None:
+                    break
             if spot is None:
                 raise CellError(f"scene.trays.regions: no room left for {sid} ({w:.3f} x {d:.3f} m) after "
                                 f"{len(starts)} parts; make the region larger")

@@ -68,6 +68,29 @@ def test_split_finds_each_step_with_its_number_and_side_parts_but_not_the_page_n
     assert regions == tuple(sorted(regions, key=lambda r: r[1]))
 
 
+def cut_step_page(numbers: bool) -> tuple[Pixels, list[tuple[int, int, int, int]]]:
+    """Return a page of two steps whose first draws a part a gutter and a half above the assembly it goes
+    into (white rows all across between them), with or without the steps' numbers; and the drawings."""
+    c = np.full((A4[1], A4[0]), 255, np.uint8)
+    above = paste(c, posed(draw("star"), 1.0), 400, 100)
+    below = paste(c, posed(draw("plate"), 1.2), 300, above[3] + int(1.5 * OPTIONS.gutter))
+    second = paste(c, posed(draw("wheel"), 1.2), 400, 1100)
+    if numbers:
+        for k, y in ((1, 140), (2, 1140)):
+            cv2.putText(c, str(k), (90, y), cv2.FONT_HERSHEY_SIMPLEX, 1.6, 0, 4, cv2.LINE_AA)
+    return np.repeat(c[:, :, None], 3, axis=2), [above, below, second]
+
+
+def test_a_step_cut_by_a_gutter_wide_gap_is_joined_to_its_numbered_half() -> None:
+    pixels, (above, below, second) = cut_step_page(numbers=True)
+    first, other = split_regions(pixels, OPTIONS)
+    assert contains(first, above) and contains(first, below) and contains(other, second)
+    # A page that prints no step numbers keeps its pieces as the gutters cut them.
+    pixels, drawn = cut_step_page(numbers=False)
+    regions = split_regions(pixels, OPTIONS)
+    assert len(regions) == 3 and all(contains(r, d) for r, d in zip(regions, drawn, strict=True))
+
+
 def test_split_reads_a_grid_row_by_row() -> None:
     c = np.full((1000, 1000), 255, np.uint8)
     for row in range(2):

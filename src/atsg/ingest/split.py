@@ -7,6 +7,8 @@ piece, the other, recovers the layout. Depth is limited (rows, then columns, by 
 white space *inside* one step, between its parts, is not mistaken for a gutter. Pieces too small to
 be a step (a step number, a side drawing of the screws: tiny, or under a fifth of the
 largest piece) are merged into the nearest piece; specks far from everything (a page number) are dropped.
+Where some pieces of a page start with a printed step number (bold, in the top left corner), a piece
+without one is part of a step that a gutter-wide gap cut in two, and joins its nearest piece.
 """
 
 from __future__ import annotations
@@ -35,13 +37,18 @@ class SplitOptions:
     margin: int
     depth: int = 2
     ink: int = 200
+    number: int = 22  # the least height of a printed step number
+    bold: int = 2  # a stroke at least twice this wide is bold (a step number's; line art's are thinner)
+    corner: int = 75  # a step number starts this close to its step's top left corner, or closer
 
     @staticmethod
     def for_dpi(dpi: float, gutter_inches: float = 0.3) -> SplitOptions:
         """Return the options for pages rendered at ``dpi``: a gutter of ``gutter_inches``, steps of at
-        least 0.6 inch, a margin of 0.05 inch."""
+        least 0.6 inch, a margin of 0.05 inch, step numbers at least 0.15 inch tall, starting within half an
+        inch (or an eighth of the step) of its top left corner."""
         return SplitOptions(gutter=max(2, round(gutter_inches * dpi)), min_size=max(8, round(0.6 * dpi)),
-                            margin=max(1, round(0.05 * dpi)))
+                            margin=max(1, round(0.05 * dpi)), number=max(6, round(0.15 * dpi)),
+                            bold=max(1, round(0.34 / 25.4 * dpi)), corner=max(4, round(0.5 * dpi)))
 
 
 def ink_mask(pixels: Pixels, level: int = 200) -> Mask:
@@ -163,6 +170,54 @@ def merge_pieces(pieces: list[Region], options: SplitOptions) -> list[Region]:
     return out
 
 
+NUMBER_CORNER = 0.12  # ... or within this share of its step's width from its left
+NUMBER_HIGH = 0.5  # ... and in its upper half (a part drawn above it may start the step higher)
+SOLID = 0.6  # ... most of its pixels in bold strokes
+COMPACT = 6.0  # ... and it spans at most this many times its thickest stroke
+
+
+def has_number(mask: Mask, box: Region, options: SplitOptions) -> bool:
+    """Return whether the piece ``box`` of ``mask`` starts with a printed step number: a bold, compact blob
+    at least ``options.number`` tall in its top left corner, where a manual prints the number of a step."""
+    x1, y1, x2, y2 = box
+    u = mask[y1:y2, x1:x2].astype(np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(u, connectivity=8)
+    w, h = x2 - x1, y2 - y1
+    corner = ((stats[:, cv2.CC_STAT_LEFT] <= max(NUMBER_CORNER * w, options.corner))
+              & (stats[:, cv2.CC_STAT_TOP] <= max(NUMBER_HIGH * h, options.corner))
+              & (stats[:, cv2.CC_STAT_HEIGHT] >= options.number))
+    corner[0] = False
+    if not corner.any():
+        return False
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * options.bold + 1, 2 * options.bold + 1))
+    bold = cv2.morphologyEx(u, cv2.MORPH_OPEN, kernel) > 0
+    share = np.bincount(labels[bold], minlength=n) / np.maximum(stats[:, cv2.CC_STAT_AREA], 1)
+    dist = cv2.distanceTransform(u, cv2.DIST_L2, 3)
+    for i in np.flatnonzero(corner & (share >= SOLID)):
+        x, y, bw, bh = (int(v) for v in stats[i, :4])
+        depth = float(dist[y:y + bh, x:x + bw][labels[y:y + bh, x:x + bw] == i].max())
+        if max(bw, bh) <= COMPACT * 2 * depth:
+            return True
+    return False
+
+
+def numbered(mask: Mask, steps: list[Region], options: SplitOptions) -> list[Region]:
+    """Return ``steps`` with each piece that starts with no step number merged into the nearest piece, when
+    another piece of the page starts with one: a gutter-wide gap inside a step (a part drawn above the
+    assembly it goes into) cut it in two, and only one half holds its number. A page that prints no
+    step numbers keeps its pieces."""
+    out = list(steps)
+    marked = [has_number(mask, r, options) for r in out]
+    if not any(marked):
+        return out
+    while len(out) > 1 and not all(marked):
+        i = marked.index(False)
+        home = min((k for k in range(len(out)) if k != i), key=lambda k: _gap(out[k], out[i]))
+        out[home] = _union(out[home], out[i])
+        del out[i], marked[i]
+    return out
+
+
 def split_regions(pixels: Pixels, options: SplitOptions) -> tuple[Region, ...]:
     """Return the instruction-image regions of one page, in reading order (rows, then left to right).
 
@@ -173,7 +228,7 @@ def split_regions(pixels: Pixels, options: SplitOptions) -> tuple[Region, ...]:
     pieces = _xy_cut(mask, (0, 0, w, h), options.depth, True, options.gutter)
     if not pieces:
         raise ManualError("the page has no content (it is blank)")
-    steps = merge_pieces(pieces, options)
+    steps = numbered(mask, merge_pieces(pieces, options), options)
     m = options.margin
     return tuple((max(0, x1 - m), max(0, y1 - m), min(w, x2 + m), min(h, y2 + m)) for x1, y1, x2, y2 in steps)
 

@@ -79,7 +79,7 @@ def propose_file(manual: Path, rgb: PackedPages, read: ManualText, product: str 
         raise ManualError(NO_INVENTORY, manual)
     greys = rgb.greys
     blanked = [[k.box for k in p.containers] for p in read.pages]
-    bodies = propose_bodies(read.steps, greys, [p.words for p in read.pages], blanked, read.dpi)
+    bodies = propose_bodies(read.steps, greys, [p.words for p in read.pages], blanked, read.dpi, read.callouts)
     name = product or re.sub(r"[^a-z0-9]+", "-", manual.stem.lower()).strip("-") or "product"
     return propose(read, greys, bodies, name)
 
@@ -182,6 +182,9 @@ class Reading:
         write_files(Path(self._tmp.name), self.files)
         self.catalog_path = Path(self._tmp.name) / "catalog.yaml"
         self._steps = {f"step-{s.number}": s for s in read.steps}
+        parts = proposal.catalog["parts"]
+        assert isinstance(parts, dict)
+        self._fasteners = frozenset(n for n, e in parts.items() if e["role"] == "fastener")
 
     def images(self) -> list[InstructionImage]:
         from ..read.evidence import step_images
@@ -196,10 +199,20 @@ class Reading:
 
     def with_callouts(self, images: list[InstructionImage], found: list[tuple[Detection, ...]],
                       types: frozenset[str]) -> list[tuple[Detection, ...]]:
+        """Return each step image's detections with the hardware found along a drawn edge dropped
+        (:mod:`atsg.read.edges`) and its callouts as evidence (:mod:`atsg.read.evidence`)."""
+        from ..read.edges import along_lines
         from ..read.evidence import with_callouts
 
-        return [with_callouts(self._steps[im.name], f, self.read.callouts, types) if im.name in self._steps else f
-                for im, f in zip(images, found, strict=True)]
+        out = []
+        for im, f in zip(images, found, strict=True):
+            s = self._steps.get(im.name)
+            if s is not None:
+                x1, y1, x2, y2 = s.region
+                f = with_callouts(s, along_lines(self.rgb.greys[s.page - 1][y1:y2, x1:x2], f, self._fasteners),
+                                  self.read.callouts, types)
+            out.append(f)
+        return out
 
     def close(self) -> None:
         self._tmp.cleanup()

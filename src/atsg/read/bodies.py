@@ -1,15 +1,25 @@
 """Body parts proposed from the steps: large drawings that are neither hardware nor marks.
 
 The inventory draws only hardware; panels, legs and tops appear first in the steps. In each step
-region, with the step number, the labels, the callout containers and what they hold blanked, the ink is
-joined into drawings (:func:`.inventory.drawings`). A step's largest drawing is the assembly being built
-(in the first step, the first body part itself); the other drawings at least :data:`MIN_SHARE` of it
-are parts brought to it, if they are drawn with straight edges (at least :data:`EDGES` straight lines of
-:data:`EDGE_SHARE` of their longest side: boards, legs and rails are; hands, arrows and turn-over
-pictograms mostly are not). Drawings alike in shape (size within :data:`SIZE_RATIO`, silhouettes
-overlapping by :data:`ALIKE` once scaled to one box) are copies of one part: the first step that draws
-a shape proposes it, with as many copies as that step draws. Everything here is a guess for a person to
-review: a part drawn joined to the assembly, or in another view, is missed or proposed twice.
+region, with the step number, the labels and the callout containers blanked, the ink is joined into
+drawings (:func:`.inventory.drawings`). The first step's drawings are its parts (the largest is the
+first part itself). A later step's largest drawing is the assembly, and its new parts are
+- where the view is kept from the step before, the ink the previous assembly does not cover once fitted
+  onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
+  the top, its shelf leaning in the frame), joined into pieces with :data:`JOIN_MM` of slack;
+- where the view changed, the drawings apart from the assembly.
+
+A candidate is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE`
+of the assembly's), drawn mostly in straight lines (at least :data:`STRAIGHT` of its ink on straight
+segments: boards, legs and rails are; hands, arrows and turn-over pictograms are not), no detail panel
+(a frame: a horizontal and a vertical line across most of its box), no piece of a callout (touching a
+zoom circle's or frame's box) and no copy of an earlier assembly. Candidates alike in shape are copies
+of one part (:func:`alike`: silhouettes overlapping by :data:`ALIKE` once scaled to one box, or, for a
+copy turned or seen at another angle, Hu's moment invariants of the outline within :data:`HU_ALIKE`,
+at areas within :data:`SIZE_RATIO` squared): the first step that draws a shape proposes it, with as
+many copies as that step draws; where that step proposes one part only and prints a callout with a
+count but no article (no hardware: "4x" by a leg's joint), the larger of the two is its count.
+Everything here is a guess for a person to review.
 """
 
 from __future__ import annotations
@@ -22,93 +32,210 @@ import numpy as np
 import numpy.typing as npt
 
 from .glyphs import INK, Grey
-from .inventory import drawings
-from .model import Step
+from .inventory import JOIN_MM, drawings
+from .model import Callout, Step
+from .newink import Added, Ink, added
 from .words import Box, Word
 
-MIN_SHARE = 0.15  # of the step's largest drawing's area
 MIN_SIDE_MM = 15.0
+SIDE_SHARE = 0.25  # of the assembly's longest side
 SIZE_RATIO = 1.35
-ALIKE = 0.6
+ALIKE = 0.75
+ASSEMBLY_HU = 0.05  # a copy of an earlier assembly at any size (a turn-over pictogram)
+STRAIGHT = 0.55
+FRAME_SHARE = 0.6
+HIDDEN_MM = 5.0
 _SILHOUETTE = 32
-EDGES = 2
-EDGE_SHARE = 0.3
-
-
-def straight_edges(grey: Grey, box: Box) -> int:
-    """Return how many straight lines at least :data:`EDGE_SHARE` of the box's longest side it holds."""
-    x1, y1, x2, y2 = (int(v) for v in box)
-    cut = (grey[y1:y2 + 1, x1:x2 + 1] < INK).astype(np.uint8) * 255
-    longest = max(x2 - x1, y2 - y1)
-    found = cv2.HoughLinesP(cut, 1, np.pi / 180, threshold=max(10, int(0.2 * longest)),
-                            minLineLength=int(EDGE_SHARE * longest), maxLineGap=3)
-    return 0 if found is None else len(found)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Body:
     """A proposed body part: the step that first draws it, its copies there (boxes in page pixels),
-    and the crop of its first copy (grey)."""
+    the crop of its first copy (grey), and its count (the copies, or a callout's count; see the module)."""
 
     first_step: int
     page: int
     boxes: tuple[Box, ...]
     crop: npt.NDArray[np.uint8]
+    count: int = 0
+
+    def __post_init__(self) -> None:
+        if self.count == 0:
+            object.__setattr__(self, "count", len(self.boxes))
 
 
-def _silhouette(grey: Grey, box: Box) -> npt.NDArray[np.bool_]:
+@dataclass(frozen=True, slots=True, eq=False)
+class Shape:
+    """A drawing's box, its silhouette scaled to one box, its outline and its sides (short, long)."""
+
+    box: Box
+    silhouette: npt.NDArray[np.bool_]
+    outline: npt.NDArray[np.int32]
+    sides: tuple[float, float]
+
+
+def _segments(ink: Ink, longest: int) -> list[tuple[int, int, int, int]]:
+    found = cv2.HoughLinesP(np.ascontiguousarray(ink * 255, np.uint8), 1, np.pi / 180,
+                            threshold=max(10, int(0.1 * longest)), minLineLength=max(8, int(0.15 * longest)),
+                            maxLineGap=3)
+    return [] if found is None else [(int(a), int(b), int(c), int(d)) for a, b, c, d in found.reshape(-1, 4)]
+
+
+def straight_share(ink: Ink) -> float:
+    """Return the share of the ink lying on straight segments of at least 15% of its longest side."""
+    total = int(ink.sum())
+    if not total:
+        return 0.0
+    lines = np.zeros_like(ink)
+    for x1, y1, x2, y2 in _segments(ink, max(ink.shape)):
+        cv2.line(lines, (x1, y1), (x2, y2), 1, 5)
+    return float((ink & lines).sum() / total)
+
+
+def framed(ink: Ink, least: float) -> bool:
+    """Return whether the ink is a detail panel's frame: a horizontal and a vertical line across at
+    least :data:`FRAME_SHARE` of its box, each side at least ``least`` pixels."""
+    h, w = ink.shape
+    if min(h, w) < least:
+        return False
+    segs = _segments(ink, max(h, w))
+    across = any(abs(y2 - y1) <= 2 and abs(x2 - x1) >= FRAME_SHARE * w for x1, y1, x2, y2 in segs)
+    down = any(abs(x2 - x1) <= 2 and abs(y2 - y1) >= FRAME_SHARE * h for x1, y1, x2, y2 in segs)
+    return across and down
+
+
+def shape(ink: Ink, box: Box) -> Shape:
+    """Return the :class:`Shape` of the ink inside ``box`` (pixels of ``ink``): its outline is the
+    convex hull of its ink (a drawing's lines need not close), its sides the hull's smallest box's, its
+    silhouette the hull filled, turned so that box lies along the axes and scaled to one square."""
     x1, y1, x2, y2 = (int(v) for v in box)
-    cut = np.asarray((grey[y1:y2 + 1, x1:x2 + 1] < INK).astype(np.uint8) * 255, np.uint8)
-    cut = np.asarray(cv2.dilate(cut, np.ones((5, 5), np.uint8)), np.uint8)
-    return np.asarray(cv2.resize(cut, (_SILHOUETTE, _SILHOUETTE), interpolation=cv2.INTER_AREA) > 64)
+    cut = np.asarray(ink[y1:y2 + 1, x1:x2 + 1] * 255, np.uint8)
+    grown = np.asarray(cv2.dilate(cut, np.ones((5, 5), np.uint8)), np.uint8)
+    points = cv2.findNonZero(grown)
+    if points is None:
+        return Shape(box, np.zeros((_SILHOUETTE, _SILHOUETTE), np.bool_), np.zeros((1, 1, 2), np.int32), (1.0, 1.0))
+    hull = cv2.convexHull(points)
+    (cx, cy), (w, h), angle = cv2.minAreaRect(hull)
+    if w < h:  # the long side along x
+        angle, w, h = angle + 90.0, h, w
+    filled = np.zeros(grown.shape, np.uint8)
+    cv2.fillConvexPoly(filled, hull, 255)
+    turn = cv2.getRotationMatrix2D((cx, cy), angle, 1.0)
+    turn[:, 2] += np.array([w / 2 - cx, h / 2 - cy])
+    upright = cv2.warpAffine(filled, turn, (max(1, int(np.ceil(w))), max(1, int(np.ceil(h)))))
+    sil = np.asarray(cv2.resize(upright, (_SILHOUETTE, _SILHOUETTE), interpolation=cv2.INTER_AREA) > 127)
+    return Shape(box, sil, np.asarray(hull, np.int32), (max(1.0, float(h)), max(1.0, float(w))))
 
 
-def _alike(a: tuple[Box, npt.NDArray[np.bool_]], b: tuple[Box, npt.NDArray[np.bool_]]) -> bool:
-    (ba, sa), (bb, sb) = a, b
-    wa, ha, wb, hb = ba[2] - ba[0], ba[3] - ba[1], bb[2] - bb[0], bb[3] - bb[1]
-    for x, y in ((wa, wb), (ha, hb)):
-        if max(x, y) > SIZE_RATIO * max(1.0, min(x, y)):
-            return False
-    union = np.logical_or(sa, sb).sum()
-    return bool(union and np.logical_and(sa, sb).sum() / union >= ALIKE)
+def _near(a: float, b: float) -> bool:
+    return max(a, b) <= SIZE_RATIO * max(1.0, min(a, b))
+
+
+def _overlap(a: npt.NDArray[np.bool_], b: npt.NDArray[np.bool_]) -> float:
+    """Return the best overlap (intersection over union) of two upright silhouettes, either flipped."""
+    best = 0.0
+    for flipped in (b, b[::-1], b[:, ::-1], b[::-1, ::-1]):
+        union = np.logical_or(a, flipped).sum()
+        best = max(best, float(np.logical_and(a, flipped).sum() / union) if union else 0.0)
+    return best
+
+
+def alike(a: Shape, b: Shape, any_size: bool = False) -> bool:
+    """Return whether two drawings are copies of one part, turned or flipped (see the module); with
+    ``any_size``, drawn at any size (a copy drawn smaller: the outlines' moments alone)."""
+    if any_size:
+        return bool(cv2.matchShapes(a.outline, b.outline, cv2.CONTOURS_MATCH_I1, 0.0) <= ASSEMBLY_HU)
+    if not (_near(a.sides[0], b.sides[0]) and _near(a.sides[1], b.sides[1])):
+        return False
+    return _overlap(a.silhouette, b.silhouette) >= ALIKE
+
+
+def _pieces(new: Added, dpi: float) -> list[Box]:
+    """Return the boxes of the added ink's pieces, each fitted to its own ink: ink within
+    :data:`inventory.JOIN_MM` is one piece, and so is ink within :data:`HIDDEN_MM` across the
+    assembly's own lines (a new part's edge broken where it passes behind or over a leg)."""
+    def disc(mm: float) -> npt.NDArray[np.uint8]:
+        r = max(1, round(mm * dpi / 25.4))
+        return np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
+
+    ink = new.ink
+    joined = np.asarray(cv2.dilate(ink, disc(JOIN_MM)), np.uint8) | (
+        np.asarray(cv2.dilate(ink, disc(HIDDEN_MM)), np.uint8) & new.covered)
+    n, labels = cv2.connectedComponents(np.asarray(joined, np.uint8), connectivity=8)
+    out = []
+    for k in range(1, n):
+        ys, xs = np.nonzero((labels == k) & (ink > 0))
+        if len(xs):
+            out.append((float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
+    return out
+
+
+def _touches(box: Box, others: Sequence[Box], slack: float) -> bool:
+    return any(box[0] <= o[2] + slack and o[0] <= box[2] + slack and box[1] <= o[3] + slack
+               and o[1] <= box[3] + slack for o in others)
 
 
 def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence[Sequence[Word]],
-                   blanked: Sequence[Sequence[Box]], dpi: float) -> list[Body]:
+                   blanked: Sequence[Sequence[Box]], dpi: float, callouts: Sequence[Callout] = ()) -> list[Body]:
     """Return the body parts the steps draw (``words``/``blanked``: per page, the labels and the
-    container boxes to leave out)."""
-    known: list[tuple[Box, npt.NDArray[np.bool_]]] = []
+    container boxes to leave out; ``callouts``: the steps' callouts, for the counts)."""
+    known: list[Shape] = []
+    assemblies: list[Shape] = []
     out: list[Body] = []
     least = MIN_SIDE_MM * dpi / 25.4
+    previous: Ink | None = None
     for s in steps:
-        grey = greys[s.page - 1]
         x1, y1, x2, y2 = s.region
-        page = grey.copy()
+        page = greys[s.page - 1].copy()
         for box in (s.mark, *(w.box for w in words[s.page - 1]), *blanked[s.page - 1]):
             page[max(0, int(box[1])):int(box[3]) + 1, max(0, int(box[0])):int(box[2]) + 1] = 255
         local = page[y1:y2, x1:x2]
-        found = [(b[0] + x1, b[1] + y1, b[2] + x1, b[3] + y1) for b in drawings(local, dpi, [])]
-        found = [b for b in found if max(b[2] - b[0], b[3] - b[1]) >= least and straight_edges(page, b) >= EDGES]
+        ink = np.asarray(local < INK, np.uint8)
+        found = drawings(local, dpi, [])
         if not found:
             continue
-        area = [(b[2] - b[0]) * (b[3] - b[1]) for b in found]
-        order = sorted(range(len(found)), key=lambda i: -area[i])
-        largest = order[0]
-        shapes = {i: (found[i], _silhouette(page, found[i])) for i in order if area[i] >= MIN_SHARE * area[largest]}
-        # The assembly of a later step is no new part: only the first step's largest drawing is one.
-        candidates = [i for i in shapes if i != largest or not out]
-        new: list[list[int]] = []
-        for i in candidates:
-            if any(_alike(shapes[i], k) for k in known):
+        largest = max(found, key=lambda b: (b[2] - b[0]) * (b[3] - b[1]))
+        boxes = [(b[0] - x1, b[1] - y1, b[2] - x1, b[3] - y1) for b in blanked[s.page - 1]]
+        new = added(previous, ink, dpi) if previous is not None else None
+        apart = [largest]  # boxes a candidate must not lie in to be tested for a copy of the assembly
+        if new is not None:
+            source, candidates, apart = new.ink, _pieces(new, dpi), [new.box]
+        else:
+            source, candidates = ink, [b for b in found if b is not largest or previous is None]
+        side = max(largest[2] - largest[0], largest[3] - largest[1])
+        shapes: list[Shape] = []
+        for b in candidates:
+            bx1, by1, bx2, by2 = (int(v) for v in b)
+            cut = source[by1:by2 + 1, bx1:bx2 + 1]
+            longest = max(bx2 - bx1, by2 - by1)
+            if longest < least or longest < SIDE_SHARE * side:
                 continue
-            group = next((g for g in new if _alike(shapes[i], shapes[g[0]])), None)
+            if b is not largest and _touches(b, boxes, 2.0):
+                continue  # a piece of a callout's drawing, cut by its circle or frame
+            if straight_share(cut) < STRAIGHT or framed(cut, least):
+                continue
+            sh = shape(source, b)
+            inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
+            if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
+                shapes.append(sh)
+        groups: list[list[Shape]] = []
+        for sh in shapes:
+            if any(alike(sh, k) for k in known):
+                continue
+            group = next((g for g in groups if alike(sh, g[0])), None)
             if group is None:
-                new.append([i])
+                groups.append([sh])
             else:
-                group.append(i)
-        for group in new:
-            first = found[group[0]]
-            fx1, fy1, fx2, fy2 = (int(v) for v in first)
-            out.append(Body(s.number, s.page, tuple(found[i] for i in group), page[fy1:fy2 + 1, fx1:fx2 + 1].copy()))
-            known.extend(shapes[i] for i in group)
+                group.append(sh)
+        printed = [c.count for c in callouts if c.step == s.number and c.article is None]
+        for g in groups:
+            fx1, fy1, fx2, fy2 = (int(v) for v in g[0].box)
+            crop = np.where(source[fy1:fy2 + 1, fx1:fx2 + 1] > 0, local[fy1:fy2 + 1, fx1:fx2 + 1], 255)
+            count = max([len(g), *printed]) if len(groups) == 1 else len(g)
+            out.append(Body(s.number, s.page, tuple((b.box[0] + x1, b.box[1] + y1, b.box[2] + x1, b.box[3] + y1)
+                                                    for b in g), np.asarray(crop, np.uint8), count))
+            known.extend(g)
+        lx1, ly1, lx2, ly2 = (int(v) for v in largest)
+        assemblies.append(shape(ink, largest))
+        previous = ink[ly1:ly2 + 1, lx1:lx2 + 1].copy()
     return out

@@ -5,7 +5,7 @@
 - an item supplied once (:attr:`.model.Item.tool`) goes under ``tools`` with its article, not among
   the parts;
 - body parts (:mod:`.bodies`) are ``part-1``, ``part-2``, ... in the order the steps first draw them,
-  with their copies in that step as the count;
+  with their copies in that step as the count (or the step's callout count without article);
 - each template states its resolution: a body's is the page's, cut from a step at the size steps draw
   it; a fastener's is :data:`INVENTORY_ZOOM` times the page's, because the inventory draws hardware 3 to
   10 times larger than the steps do (the three real manuals, and the generated ones: 3.0-11x), and
@@ -41,7 +41,8 @@ INVENTORY_ZOOM = 5.5  # how much larger the inventory draws hardware than the st
 class Proposal:
     """The proposed catalog as a plain mapping (as YAML holds it), the fields guessed, the template
     crops by file name (relative to the catalog), and what a person should know (one line each);
-    ``template_dpi``: the resolution each template states (see the module)."""
+    ``template_dpi``: the resolution each template states (see the module); ``first_steps``: the
+    printed step that first draws each proposed body part."""
 
     catalog: dict[str, object]
     guessed: tuple[str, ...]
@@ -49,6 +50,7 @@ class Proposal:
     notes: tuple[str, ...]
     unread_counts: tuple[str, ...]
     template_dpi: dict[str, float] = field(default_factory=dict)
+    first_steps: dict[str, int] = field(default_factory=dict)
 
 
 def _crop(grey: Grey, box: tuple[float, float, float, float], cut: Sequence[tuple[float, float, float, float]],
@@ -108,11 +110,12 @@ def propose(read: ManualText, greys: Sequence[Grey], bodies: Sequence[Body], pro
     body_rank = {i: base + len(bodies) - k for k, i in enumerate(by_area)}
     for i, b in enumerate(bodies):
         name = f"part-{i + 1}"
-        parts[name] = {"role": "body", "rank": body_rank[i], "count": len(b.boxes), "hand": BODY_HAND,
+        parts[name] = {"role": "body", "rank": body_rank[i], "count": b.count, "hand": BODY_HAND,
                        "templates": [f"templates/{name}.png"]}
         templates[f"templates/{name}.png"] = b.crop
         guessed.extend(f"parts.{name}.{key}" for key in ("role", "rank", "count"))
-        notes.append(f"{name}: first drawn in step {b.first_step} (page {b.page}), {len(b.boxes)} there")
+        counted = "" if b.count == len(b.boxes) else f" (count {b.count}: the step's callout without article)"
+        notes.append(f"{name}: first drawn in step {b.first_step} (page {b.page}), {len(b.boxes)} there{counted}")
     actions: list[dict[str, str]] = [{"main": "*", "part": n, "motion": FASTENER_MOTION}
                                      for n, e in parts.items() if e["role"] == "fastener"]
     actions.append({"main": "*", "part": "*", "motion": BODY_MOTION})
@@ -123,7 +126,8 @@ def propose(read: ManualText, greys: Sequence[Grey], bodies: Sequence[Body], pro
         catalog["guessed"] = guessed
     zoomed = {f"templates/{n}.png" for n, e in parts.items() if e["role"] == "fastener"}
     dpis = {name: read.dpi * (INVENTORY_ZOOM if name in zoomed else 1.0) for name in templates}
-    return Proposal(catalog, tuple(guessed), templates, tuple(notes), tuple(unread), dpis)
+    firsts = {f"part-{i + 1}": b.first_step for i, b in enumerate(bodies)}
+    return Proposal(catalog, tuple(guessed), templates, tuple(notes), tuple(unread), dpis, firsts)
 
 
 def _area(b: Body) -> float:

@@ -1,0 +1,205 @@
+"""Body parts proposed from tiny drawn steps (atsg.read.bodies, .newink) and thin hardware along drawn
+edges (atsg.read.edges): parts drawn joined to the assembly, copies turned, hands, frames and
+pictograms left out, counts from a callout without article."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import pytest
+from PIL import Image, ImageDraw
+
+from atsg.model import Detection
+from atsg.read.bodies import alike, propose_bodies, shape
+from atsg.read.edges import along_lines
+from atsg.read.glyphs import INK
+from atsg.read.model import Callout, Step
+from atsg.read.newink import added
+
+from .drawn import DPI, grey, page
+
+W, H = 1100, 1000
+Point = tuple[float, float]
+
+# A board seen from above and in front: its top face and its front edge.
+TOP = [(150, 600), (650, 500), (900, 620), (400, 740)]
+
+
+def board(d: ImageDraw.ImageDraw, face: Sequence[Point], at: Point = (0, 0), scale: float = 1.0,
+          turn: float = 0.0) -> None:
+    """Draw the board ``face`` with a 30 px thickness, scaled and turned about its first corner, at ``at``."""
+    cx, cy = face[0]
+    c, s = math.cos(math.radians(turn)), math.sin(math.radians(turn))
+
+    def p(x: float, y: float) -> Point:
+        dx, dy = (x - cx) * scale, (y - cy) * scale
+        return cx + at[0] + c * dx - s * dy, cy + at[1] + s * dx + c * dy
+
+    top = [p(x, y) for x, y in face]
+    low = [p(x, y + 30) for x, y in face]
+    d.polygon(top, outline=0, width=4)
+    for k in (0, 3, 2):
+        d.line([top[k], low[k]], fill=0, width=4)
+    d.line([low[0], low[3], low[2]], fill=0, width=4)
+
+
+def leg(d: ImageDraw.ImageDraw, foot: Point, turn: float = 0.0, length: float = 240.0) -> None:
+    """Draw a square leg standing on ``foot`` (its lower end), turned ``turn`` degrees from upright."""
+    c, s = math.cos(math.radians(turn)), math.sin(math.radians(turn))
+
+    def p(u: float, v: float) -> Point:  # u across the leg, v up along it
+        return foot[0] + c * u + s * v, foot[1] - c * v + s * u
+
+    d.polygon([p(-20, 0), p(20, 0), p(20, length), p(-20, length)], outline=0, width=4)
+    d.line([p(0, 8), p(0, length - 8)], fill=0, width=2)
+    d.line([p(-20, length), p(0, length + 12), p(20, length)], fill=0, width=3)
+
+
+def hand(d: ImageDraw.ImageDraw, at: Point) -> None:
+    """Draw something curvy the size of a part (the fingers of a hand)."""
+    x, y = at
+    for k in range(4):
+        d.line([(x + 40 * k + 14 * math.sin(t / 2.5), y + 4 * t) for t in range(50)], fill=0, width=3)
+    d.ellipse([x - 20, y + 150, x + 150, y + 260], outline=0, width=3)
+
+
+def steps_of(*drawn: Image.Image) -> tuple[list[Step], list[np.ndarray]]:
+    steps = [Step(k + 1, k + 1, (20, 20, 40, 60), (0, 0, W, H)) for k in range(len(drawn))]
+    return steps, [grey(p) for p in drawn]
+
+
+def propose(drawn: list[Image.Image], callouts: tuple[Callout, ...] = ()) -> list[tuple[int, int, int]]:
+    steps, greys = steps_of(*drawn)
+    bodies = propose_bodies(steps, greys, [[] for _ in greys], [[] for _ in greys], DPI, callouts)
+    return [(b.first_step, len(b.boxes), b.count) for b in bodies]
+
+
+def first_and_second(second: list[tuple[str, object]]) -> list[Image.Image]:
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    d = ImageDraw.Draw(two)
+    board(d, TOP, at=(40, 25), scale=1.05)  # the view kept, drawn a little larger and elsewhere
+    for what, where in second:
+        {"leg": lambda w: leg(d, w), "hand": lambda w: hand(d, w)}[what](where)
+    return [one, two]
+
+
+LEGS = [("leg", (215, 600)), ("leg", (730, 520)), ("leg", (950, 640))]
+
+
+def test_parts_drawn_standing_on_the_assembly_are_found_and_grouped() -> None:
+    assert propose(first_and_second(list(LEGS))) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_a_callout_without_article_counts_the_steps_one_new_part() -> None:
+    drawn = first_and_second(list(LEGS))
+    four = (Callout(2, 2, 4, None, (10, 10, 40, 30), None),)
+    assert propose(drawn, four) == [(1, 1, 1), (2, 3, 4)]
+    # a callout with an article counts hardware, not the part
+    assert propose(drawn, (Callout(2, 2, 4, "115980", (10, 10, 40, 30), None),)) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_a_part_drawn_across_the_assemblys_lines_is_one_part() -> None:
+    drawn = first_and_second([])
+    # a panel leaning on the board: its edges cross the board's, and break there
+    ImageDraw.Draw(drawn[1]).polygon([(300, 300), (700, 250), (720, 700), (320, 760)], outline=0, width=4)
+    assert propose(drawn) == [(1, 1, 1), (2, 1, 1)]
+
+
+def test_hands_are_no_parts() -> None:
+    assert propose(first_and_second([*LEGS, ("hand", (420, 40))])) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_copies_turned_or_lying_are_one_part() -> None:
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    d = ImageDraw.Draw(two)
+    board(d, TOP)
+    leg(d, (150, 350))
+    leg(d, (300, 150), turn=90)  # lying
+    leg(d, (800, 400), turn=-35)
+    assert propose([one, two]) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_a_detail_frame_and_a_turn_over_pictogram_are_no_parts() -> None:
+    drawn = first_and_second(list(LEGS))
+    d = ImageDraw.Draw(drawn[1])
+    d.rectangle([60, 760, 460, 980], outline=0, width=3)  # a detail panel, its drawing touching its frame
+    board(d, [(80, 900), (300, 860), (440, 920), (220, 975)])
+    assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_a_turn_over_pictogram_is_no_part() -> None:
+    drawn = first_and_second(list(LEGS))
+    board(ImageDraw.Draw(drawn[1]), TOP, at=(400, -450), scale=0.4, turn=180)  # the assembly, small, turned
+    assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_a_piece_of_a_callouts_drawing_is_no_part() -> None:
+    drawn = first_and_second(list(LEGS))
+    leg(ImageDraw.Draw(drawn[1]), (100, 400))  # a leg's end, drawn on past the zoom circle's box beside it
+    steps, greys = steps_of(*drawn)
+    circle = (124.0, 100.0, 400.0, 380.0)
+    bodies = propose_bodies(steps, greys, [[], []], [[], [circle]], DPI)
+    assert [(b.first_step, len(b.boxes)) for b in bodies] == [(1, 1), (2, 3)]
+
+
+def test_shapes_alike_turned_but_not_other_parts() -> None:
+    img = page((600, 600))
+    d = ImageDraw.Draw(img)
+    leg(d, (100, 300))
+    leg(d, (300, 300), turn=60)
+    board(d, [(300, 400), (500, 380), (580, 440), (380, 470)])
+    ink = np.asarray(grey(img) < INK, np.uint8)
+    upright, turned, other = (shape(ink, b) for b in ((75, 45, 125, 305), (270, 120, 530, 330),
+                                                        (295, 375, 585, 505)))
+    assert alike(upright, turned)
+    assert not alike(upright, other)
+    # an L-shaped bracket and its mirror image, turned
+    mirror = page((600, 600))
+    d = ImageDraw.Draw(mirror)
+    corner = [(100, 100), (130, 100), (130, 370), (200, 370), (200, 400), (100, 400)]
+    d.polygon(corner, outline=0, width=4)
+    d.polygon([(y + 100, x + 150) for x, y in corner], outline=0, width=4)  # mirrored across x = y
+    ink = np.asarray(grey(mirror) < INK, np.uint8)
+    first, second = shape(ink, (96, 96, 204, 404)), shape(ink, (196, 246, 504, 354))
+    assert alike(first, second)
+
+
+def test_the_ink_a_step_adds_to_the_previous_assembly() -> None:
+    before, after = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(before), TOP)
+    d = ImageDraw.Draw(after)
+    board(d, TOP, at=(40, 25), scale=1.05)
+    leg(d, (730 * 1.05 - 150 * 0.05 + 40, 545))
+    prev = np.asarray(grey(before) < INK, np.uint8)[490:780, 140:910]
+    cur = np.asarray(grey(after) < INK, np.uint8)
+    new = added(prev, cur, DPI)
+    assert new is not None
+    ys, xs = np.nonzero(new.ink)
+    assert new.ink.sum() < 0.5 * cur.sum()  # the board is covered ...
+    assert xs.min() > 760 and xs.max() < 840 and ys.min() > 250  # ... and what is left is the leg
+    # a view that changed (another drawing altogether) says nothing
+    other = page((W, H))
+    hand(ImageDraw.Draw(other), (400, 300))
+    assert added(prev, np.asarray(grey(other) < INK, np.uint8), DPI) is None
+
+
+@pytest.mark.parametrize(("box", "kept"), [
+    ((498, 300, 504, 340), False),  # along a long vertical edge
+    ((298, 250, 340, 254), False),  # along a long horizontal edge
+    ((698, 400, 704, 440), True),  # a short line that ends: a bolt
+    ((490, 300, 520, 330), True),  # not elongated
+])
+def test_thin_hardware_along_a_longer_line_is_dropped(box: tuple[int, int, int, int], kept: bool) -> None:
+    img = page((900, 700))
+    d = ImageDraw.Draw(img)
+    d.line([(500, 100), (500, 600)], fill=0, width=3)
+    d.line([(150, 252), (600, 252)], fill=0, width=3)
+    d.line([(700, 400), (700, 440)], fill=0, width=3)
+    found = (Detection("bolt", 0.9, tuple(float(v) for v in box)),)  # type: ignore[arg-type]
+    assert (along_lines(grey(img), found, {"bolt"}) == found) is kept
+    # only the thin types named are looked at
+    assert along_lines(grey(img), found, {"other"}) == found

@@ -123,11 +123,16 @@ def test_copies_turned_or_lying_are_one_part() -> None:
     assert propose([one, two]) == [(1, 1, 1), (2, 3, 3)]
 
 
-def test_a_detail_frame_and_a_turn_over_pictogram_are_no_parts() -> None:
+def test_detail_frames_and_lines_are_no_parts() -> None:
     drawn = first_and_second(list(LEGS))
     d = ImageDraw.Draw(drawn[1])
     d.rectangle([60, 760, 460, 980], outline=0, width=3)  # a detail panel, its drawing touching its frame
     board(d, [(80, 900), (300, 860), (440, 920), (220, 975)])
+    # another, its top broken where a screwdriver reaches in
+    d.line([(600, 800), (600, 990), (1000, 990), (1000, 800), (900, 800)], fill=0, width=3)
+    d.line([(700, 800), (600, 800)], fill=0, width=3)
+    board(d, [(620, 930), (800, 880), (980, 940), (800, 985)])
+    d.line([(60, 120), (400, 120)], fill=0, width=3)  # a long line alone (a leader, a ruler)
     assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]
 
 

@@ -6,7 +6,7 @@ drawings (:func:`.inventory.drawings`). The first step's drawings are its parts 
 first part itself). A later step's largest drawing is the assembly, and its new parts are
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
   onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
-  the top, its shelf leaning in the frame), joined into pieces with :data:`JOIN_MM` of slack;
+  the top, its shelf leaning in the frame), joined into pieces (:func:`_pieces`);
 - where the view changed, the drawings apart from the assembly.
 
 A candidate is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE`
@@ -32,18 +32,20 @@ import numpy as np
 import numpy.typing as npt
 
 from .glyphs import INK, Grey
-from .inventory import JOIN_MM, drawings
+from .inventory import drawings
 from .model import Callout, Step
-from .newink import Added, Ink, added
+from .newink import Ink, added
 from .words import Box, Word
 
 MIN_SIDE_MM = 15.0
+MIN_THICK_MM = 4.0
 SIDE_SHARE = 0.25  # of the assembly's longest side
 SIZE_RATIO = 1.35
 ALIKE = 0.75
 ASSEMBLY_HU = 0.05  # a copy of an earlier assembly at any size (a turn-over pictogram)
 STRAIGHT = 0.55
-FRAME_SHARE = 0.6
+FRAME_SHARE = 0.8
+PIECE_MM = 1.5  # as the inventory joins a drawing's strokes
 HIDDEN_MM = 5.0
 _SILHOUETTE = 32
 
@@ -92,16 +94,25 @@ def straight_share(ink: Ink) -> float:
     return float((ink & lines).sum() / total)
 
 
-def framed(ink: Ink, least: float) -> bool:
-    """Return whether the ink is a detail panel's frame: a horizontal and a vertical line across at
-    least :data:`FRAME_SHARE` of its box, each side at least ``least`` pixels."""
-    h, w = ink.shape
-    if min(h, w) < least:
-        return False
-    segs = _segments(ink, max(h, w))
-    across = any(abs(y2 - y1) <= 2 and abs(x2 - x1) >= FRAME_SHARE * w for x1, y1, x2, y2 in segs)
-    down = any(abs(x2 - x1) <= 2 and abs(y2 - y1) >= FRAME_SHARE * h for x1, y1, x2, y2 in segs)
-    return across and down
+def panels(ink: Ink, least: float) -> list[Box]:
+    """Return the boxes of the detail panels drawn in the ink: upright rectangles of sides at least
+    ``least`` pixels with three of their four sides drawn along :data:`FRAME_SHARE` of their length or
+    more (a hand or a screwdriver reaching into a panel breaks its frame on that side)."""
+    k = max(3, int(least))
+    across = np.asarray(cv2.morphologyEx(ink, cv2.MORPH_OPEN, np.ones((1, k), np.uint8)), np.uint8)
+    down = np.asarray(cv2.morphologyEx(ink, cv2.MORPH_OPEN, np.ones((k, 1), np.uint8)), np.uint8)
+    lines = np.asarray(cv2.dilate(across | down, np.ones((5, 5), np.uint8)), np.uint8)
+    n, _, stats, _ = cv2.connectedComponentsWithStats(lines, connectivity=8)
+    out = []
+    for x, y, w, h, _area in stats[1:n]:
+        if w < least or h < least:
+            continue
+        x2, y2 = x + w, y + h
+        sides = (across[y:y + 6, x:x2].any(axis=0).mean(), across[y2 - 6:y2, x:x2].any(axis=0).mean(),
+                 down[y:y2, x:x + 6].any(axis=1).mean(), down[y:y2, x2 - 6:x2].any(axis=1).mean())
+        if sum(float(v) >= FRAME_SHARE for v in sides) >= 3:
+            out.append((float(x), float(y), float(x2), float(y2)))
+    return out
 
 
 def shape(ink: Ink, box: Box) -> Shape:
@@ -150,24 +161,28 @@ def alike(a: Shape, b: Shape, any_size: bool = False) -> bool:
     return _overlap(a.silhouette, b.silhouette) >= ALIKE
 
 
-def _pieces(new: Added, dpi: float) -> list[Box]:
-    """Return the boxes of the added ink's pieces, each fitted to its own ink: ink within
-    :data:`inventory.JOIN_MM` is one piece, and so is ink within :data:`HIDDEN_MM` across the
-    assembly's own lines (a new part's edge broken where it passes behind or over a leg)."""
+def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Box]:
+    """Return the boxes of the ink's pieces, each fitted to its own ink: ink within :data:`PIECE_MM` is
+    one piece, and so is ink within :data:`HIDDEN_MM` across ``covered`` (the assembly's own lines,
+    where a new part's edge breaks as it passes behind or over a leg)."""
     def disc(mm: float) -> npt.NDArray[np.uint8]:
         r = max(1, round(mm * dpi / 25.4))
         return np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
 
-    ink = new.ink
-    joined = np.asarray(cv2.dilate(ink, disc(JOIN_MM)), np.uint8) | (
-        np.asarray(cv2.dilate(ink, disc(HIDDEN_MM)), np.uint8) & new.covered)
-    n, labels = cv2.connectedComponents(np.asarray(joined, np.uint8), connectivity=8)
+    joined = np.asarray(cv2.dilate(ink, disc(PIECE_MM)), np.uint8)
+    if covered is not None:
+        joined |= np.asarray(cv2.dilate(ink, disc(HIDDEN_MM)), np.uint8) & covered
+    n, labels = cv2.connectedComponents(joined, connectivity=8)
     out = []
     for k in range(1, n):
         ys, xs = np.nonzero((labels == k) & (ink > 0))
         if len(xs):
             out.append((float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
     return out
+
+
+def _area(b: Box) -> float:
+    return (b[2] - b[0]) * (b[3] - b[1])
 
 
 def _touches(box: Box, others: Sequence[Box], slack: float) -> bool:
@@ -190,19 +205,25 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         for box in (s.mark, *(w.box for w in words[s.page - 1]), *blanked[s.page - 1]):
             page[max(0, int(box[1])):int(box[3]) + 1, max(0, int(box[0])):int(box[2]) + 1] = 255
         local = page[y1:y2, x1:x2]
+        for px1, py1, px2, py2 in panels(np.asarray(local < INK, np.uint8), least):
+            local[int(py1):int(py2) + 1, int(px1):int(px2) + 1] = 255  # a detail panel is no part drawn
         ink = np.asarray(local < INK, np.uint8)
         found = drawings(local, dpi, [])
         if not found:
             continue
-        largest = max(found, key=lambda b: (b[2] - b[0]) * (b[3] - b[1]))
+        largest = max(found, key=_area)
         boxes = [(b[0] - x1, b[1] - y1, b[2] - x1, b[3] - y1) for b in blanked[s.page - 1]]
         new = added(previous, ink, dpi) if previous is not None else None
         apart = [largest]  # boxes a candidate must not lie in to be tested for a copy of the assembly
         if new is not None:
-            source, candidates, apart = new.ink, _pieces(new, dpi), [new.box]
-        else:
-            source, candidates = ink, [b for b in found if b is not largest or previous is None]
+            source, candidates, apart = new.ink, _pieces(new.ink, new.covered, dpi), [new.box]
+        elif previous is None:  # the first step: all its drawings are parts
+            source, candidates = ink, _pieces(ink, None, dpi)
+        else:  # the drawings apart from the assembly
+            source, candidates = ink, [b for b in _pieces(ink, None, dpi) if not _touches(b, [largest], 0.0)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
+        # The first step's largest drawing is its first part, even joined to a callout by its leader.
+        first = max(candidates, key=_area) if previous is None and candidates else None
         shapes: list[Shape] = []
         for b in candidates:
             bx1, by1, bx2, by2 = (int(v) for v in b)
@@ -210,11 +231,13 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             longest = max(bx2 - bx1, by2 - by1)
             if longest < least or longest < SIDE_SHARE * side:
                 continue
-            if b is not largest and _touches(b, boxes, 2.0):
+            if b != first and _touches(b, boxes, 2.0):
                 continue  # a piece of a callout's drawing, cut by its circle or frame
-            if straight_share(cut) < STRAIGHT or framed(cut, least):
+            if straight_share(cut) < STRAIGHT:
                 continue
             sh = shape(source, b)
+            if sh.sides[0] < MIN_THICK_MM * dpi / 25.4:
+                continue  # a line: no part is drawn so thin
             inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
             if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
                 shapes.append(sh)

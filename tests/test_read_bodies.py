@@ -12,7 +12,7 @@ import pytest
 from PIL import Image, ImageDraw
 
 from atsg.model import Detection
-from atsg.read.bodies import alike, propose_bodies, shape
+from atsg.read.bodies import Shape, alike, propose_bodies, shape
 from atsg.read.edges import along_lines
 from atsg.read.glyphs import INK
 from atsg.read.model import Callout, Step
@@ -151,6 +151,10 @@ def test_a_piece_of_a_callouts_drawing_is_no_part() -> None:
     assert [(b.first_step, len(b.boxes)) for b in bodies] == [(1, 1), (2, 3)]
 
 
+def cut_shape(ink: np.ndarray, b: tuple[int, int, int, int]) -> Shape:
+    return shape(ink[b[1]:b[3] + 1, b[0]:b[2] + 1], b)
+
+
 def test_shapes_alike_turned_but_not_other_parts() -> None:
     img = page((600, 600))
     d = ImageDraw.Draw(img)
@@ -158,8 +162,8 @@ def test_shapes_alike_turned_but_not_other_parts() -> None:
     leg(d, (300, 300), turn=60)
     board(d, [(300, 400), (500, 380), (580, 440), (380, 470)])
     ink = np.asarray(grey(img) < INK, np.uint8)
-    upright, turned, other = (shape(ink, b) for b in ((75, 45, 125, 305), (270, 120, 530, 330),
-                                                        (295, 375, 585, 505)))
+    upright, turned, other = (cut_shape(ink, b) for b in ((75, 45, 125, 305), (270, 120, 530, 330),
+                                                           (295, 375, 585, 505)))
     assert alike(upright, turned)
     assert not alike(upright, other)
     # an L-shaped bracket and its mirror image, turned
@@ -169,7 +173,7 @@ def test_shapes_alike_turned_but_not_other_parts() -> None:
     d.polygon(corner, outline=0, width=4)
     d.polygon([(y + 100, x + 150) for x, y in corner], outline=0, width=4)  # mirrored across x = y
     ink = np.asarray(grey(mirror) < INK, np.uint8)
-    first, second = shape(ink, (96, 96, 204, 404)), shape(ink, (196, 246, 504, 354))
+    first, second = cut_shape(ink, (96, 96, 204, 404)), cut_shape(ink, (196, 246, 504, 354))
     assert alike(first, second)
 
 

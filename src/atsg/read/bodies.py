@@ -115,13 +115,11 @@ def panels(ink: Ink, least: float) -> list[Box]:
     return out
 
 
-def shape(ink: Ink, box: Box) -> Shape:
-    """Return the :class:`Shape` of the ink inside ``box`` (pixels of ``ink``): its outline is the
+def shape(cut: Ink, box: Box) -> Shape:
+    """Return the :class:`Shape` of a drawing's ink ``cut`` to its ``box``: its outline is the
     convex hull of its ink (a drawing's lines need not close), its sides the hull's smallest box's, its
     silhouette the hull filled, turned so that box lies along the axes and scaled to one square."""
-    x1, y1, x2, y2 = (int(v) for v in box)
-    cut = np.asarray(ink[y1:y2 + 1, x1:x2 + 1] * 255, np.uint8)
-    grown = np.asarray(cv2.dilate(cut, np.ones((5, 5), np.uint8)), np.uint8)
+    grown = np.asarray(cv2.dilate(np.asarray(cut * 255, np.uint8), np.ones((5, 5), np.uint8)), np.uint8)
     points = cv2.findNonZero(grown)
     if points is None:
         return Shape(box, np.zeros((_SILHOUETTE, _SILHOUETTE), np.bool_), np.zeros((1, 1, 2), np.int32), (1.0, 1.0))
@@ -161,10 +159,13 @@ def alike(a: Shape, b: Shape, any_size: bool = False) -> bool:
     return _overlap(a.silhouette, b.silhouette) >= ALIKE
 
 
-def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Box]:
-    """Return the boxes of the ink's pieces, each fitted to its own ink: ink within :data:`PIECE_MM` is
-    one piece, and so is ink within :data:`HIDDEN_MM` across ``covered`` (the assembly's own lines,
-    where a new part's edge breaks as it passes behind or over a leg)."""
+Piece = tuple[Box, Ink]  # a drawing's box and its own ink cut to that box
+
+
+def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Piece]:
+    """Return the ink's pieces, each with its own ink only: ink within :data:`PIECE_MM` is one piece,
+    and so is ink within :data:`HIDDEN_MM` across ``covered`` (the assembly's own lines, where a new
+    part's edge breaks as it passes behind or over a leg)."""
     def disc(mm: float) -> npt.NDArray[np.uint8]:
         r = max(1, round(mm * dpi / 25.4))
         return np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
@@ -172,12 +173,15 @@ def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Box]:
     joined = np.asarray(cv2.dilate(ink, disc(PIECE_MM)), np.uint8)
     if covered is not None:
         joined |= np.asarray(cv2.dilate(ink, disc(HIDDEN_MM)), np.uint8) & covered
-    n, labels = cv2.connectedComponents(joined, connectivity=8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(joined, connectivity=8)
     out = []
     for k in range(1, n):
-        ys, xs = np.nonzero((labels == k) & (ink > 0))
+        x, y, w, h, _area = (int(v) for v in stats[k])
+        own = (labels[y:y + h, x:x + w] == k) & (ink[y:y + h, x:x + w] > 0)
+        ys, xs = np.nonzero(own)
         if len(xs):
-            out.append((float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())))
+            cut = np.asarray(own[ys.min():ys.max() + 1, xs.min():xs.max() + 1], np.uint8)
+            out.append(((float(x + xs.min()), float(y + ys.min()), float(x + xs.max()), float(y + ys.max())), cut))
     return out
 
 
@@ -216,31 +220,31 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         new = added(previous, ink, dpi) if previous is not None else None
         apart = [largest]  # boxes a candidate must not lie in to be tested for a copy of the assembly
         if new is not None:
-            source, candidates, apart = new.ink, _pieces(new.ink, new.covered, dpi), [new.box]
+            candidates, apart = _pieces(new.ink, new.covered, dpi), [new.box]
         elif previous is None:  # the first step: all its drawings are parts
-            source, candidates = ink, _pieces(ink, None, dpi)
+            candidates = _pieces(ink, None, dpi)
         else:  # the drawings apart from the assembly
-            source, candidates = ink, [b for b in _pieces(ink, None, dpi) if not _touches(b, [largest], 0.0)]
+            candidates = [p for p in _pieces(ink, None, dpi) if not _touches(p[0], [largest], 0.0)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
         # The first step's largest drawing is its first part, even joined to a callout by its leader.
-        first = max(candidates, key=_area) if previous is None and candidates else None
+        first = max((b for b, _ in candidates), key=_area) if previous is None and candidates else None
         shapes: list[Shape] = []
-        for b in candidates:
-            bx1, by1, bx2, by2 = (int(v) for v in b)
-            cut = source[by1:by2 + 1, bx1:bx2 + 1]
-            longest = max(bx2 - bx1, by2 - by1)
+        cuts: dict[int, Ink] = {}
+        for b, cut in candidates:
+            longest = max(b[2] - b[0], b[3] - b[1])
             if longest < least or longest < SIDE_SHARE * side:
                 continue
             if b != first and _touches(b, boxes, 2.0):
                 continue  # a piece of a callout's drawing, cut by its circle or frame
             if straight_share(cut) < STRAIGHT:
                 continue
-            sh = shape(source, b)
+            sh = shape(cut, b)
             if sh.sides[0] < MIN_THICK_MM * dpi / 25.4:
                 continue  # a line: no part is drawn so thin
             inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
             if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
                 shapes.append(sh)
+                cuts[id(sh)] = cut
         groups: list[list[Shape]] = []
         for sh in shapes:
             if any(alike(sh, k) for k in known):
@@ -253,12 +257,12 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         printed = [c.count for c in callouts if c.step == s.number and c.article is None]
         for g in groups:
             fx1, fy1, fx2, fy2 = (int(v) for v in g[0].box)
-            crop = np.where(source[fy1:fy2 + 1, fx1:fx2 + 1] > 0, local[fy1:fy2 + 1, fx1:fx2 + 1], 255)
+            crop = np.where(cuts[id(g[0])] > 0, local[fy1:fy2 + 1, fx1:fx2 + 1], 255)
             count = max([len(g), *printed]) if len(groups) == 1 else len(g)
             out.append(Body(s.number, s.page, tuple((b.box[0] + x1, b.box[1] + y1, b.box[2] + x1, b.box[3] + y1)
                                                     for b in g), np.asarray(crop, np.uint8), count))
             known.extend(g)
         lx1, ly1, lx2, ly2 = (int(v) for v in largest)
-        assemblies.append(shape(ink, largest))
         previous = ink[ly1:ly2 + 1, lx1:lx2 + 1].copy()
+        assemblies.append(shape(previous, largest))
     return out

@@ -23,9 +23,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import json
 import re
-import subprocess
 import sys
 import tempfile
 import time
@@ -38,7 +36,7 @@ sys.path.insert(0, str(ROOT))  # run as a script: make `benchmarks.` importable
 
 from atsg.cli.catalog_cmd import Reading, propose_file, read_file  # noqa: E402
 from atsg.pipeline import RunOptions, run_manual  # noqa: E402
-from benchmarks.real_manuals import ATSG, PRODUCTS, SHARED, truth_of  # noqa: E402
+from benchmarks.real_manuals import SHARED, finish, generated, truth_of  # noqa: E402
 
 
 def match_bodies(proposed: dict[str, tuple[int, int]], truth: list[dict[str, Any]]) -> dict[str, str]:
@@ -160,21 +158,9 @@ def main() -> int:
         out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals, no catalog")
     if args.generated:
         with tempfile.TemporaryDirectory() as tmp:
-            made = []
-            for k in range(args.generated):
-                product, seed = PRODUCTS[k % len(PRODUCTS)], k // len(PRODUCTS)
-                folder = Path(tmp) / f"{product}-{seed}"
-                subprocess.run([str(ATSG), "synth", product, "--layout", "ikea", "--seed", str(seed), "--out",
-                                str(folder)], check=True, capture_output=True)
-                made.append((f"{product} seed {seed}", folder / "manual.pdf"))
-            out["generated"] = measure(made, args.dpi, "generated ikea-layout manuals, no catalog")
-    if not out:
-        print(f"no manuals (looked in {SHARED})", file=sys.stderr)
-        return 2
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=1, default=str) + "\n")
-    return 0
+            out["generated"] = measure(generated(args.generated, Path(tmp)), args.dpi,
+                                       "generated ikea-layout manuals, no catalog")
+    return finish(out, args.json)
 
 
 if __name__ == "__main__":

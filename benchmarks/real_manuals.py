@@ -168,21 +168,32 @@ def main() -> int:
         out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals", TARGETS)
     if args.generated:
         with tempfile.TemporaryDirectory() as tmp:
-            made = []
-            for k in range(args.generated):
-                product, seed = PRODUCTS[k % len(PRODUCTS)], k // len(PRODUCTS)
-                folder = Path(tmp) / f"{product}-{seed}"
-                subprocess.run([str(ATSG), "synth", product, "--layout", "ikea", "--seed", str(seed), "--out",
-                                str(folder)], check=True, capture_output=True)
-                made.append((f"{product} seed {seed}", folder / "manual.pdf"))
-            out["generated"] = measure(made, args.dpi, "generated ikea-layout manuals (atsg synth --layout ikea)",
-                                       GENERATED)
+            out["generated"] = measure(generated(args.generated, Path(tmp)), args.dpi,
+                                       "generated ikea-layout manuals (atsg synth --layout ikea)", GENERATED)
+    return finish(out, args.json)
+
+
+def generated(count: int, folder: Path) -> list[tuple[str, Path]]:
+    """Return ``count`` manuals drawn by ``atsg synth --layout ikea`` into ``folder`` (the bundled
+    products in turn, seeds 0, 1, ...), each named and with its PDF."""
+    made = []
+    for k in range(count):
+        product, seed = PRODUCTS[k % len(PRODUCTS)], k // len(PRODUCTS)
+        into = folder / f"{product}-{seed}"
+        subprocess.run([str(ATSG), "synth", product, "--layout", "ikea", "--seed", str(seed), "--out", str(into)],
+                       check=True, capture_output=True)
+        made.append((f"{product} seed {seed}", into / "manual.pdf"))
+    return made
+
+
+def finish(out: dict[str, object], path: Path | None) -> int:
+    """Write the figures to ``path`` (JSON) if given; return the exit code (2: no manual was measured)."""
     if not out:
         print(f"no manuals (looked in {SHARED})", file=sys.stderr)
         return 2
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=1, default=str) + "\n")
+    if path:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(out, indent=1, default=str) + "\n")
     return 0
 
 

@@ -99,7 +99,9 @@ def run_one(pdf: Path, dpi: float, out: Path) -> dict[str, Any]:
         over += sum(max(0, got[k] - want.get(k, 0)) for k in got)
         per_step.append(f"{im.step}:{sum(got.values())}/{sum(want.values())}")
     graph = result.graph
-    final = Counter({named.get(k, f"?{k}"): v for k, v in (graph.final.parts if graph.final else ())})
+    # Hardware keeps its name (a<article>); a proposed body takes its true type's, or stays unmatched.
+    final = Counter({named.get(k, f"?{k}" if k in proposed else k): v
+                     for k, v in (graph.final.parts if graph.final else ())})
     want_final = Counter({str(k): int(v) for k, v in truth["final"]["parts"].items()})
     kinds = set(final) | set(want_final)
     final_right = sum(1 for k in want_final if final.get(k, 0) == want_final[k])

@@ -115,15 +115,16 @@ def run_one(pdf: Path, dpi: float, out: Path) -> dict[str, Any]:
             "seconds": spent}
 
 
-def measure(manuals: list[tuple[str, Path]], dpi: float, title: str) -> list[dict[str, Any]]:
-    """Run and score each manual; print its row, its per-step fasteners and what the final got wrong."""
+def measure(manuals: list[tuple[str, Path]], dpi: float, title: str, keep: Path | None = None) -> list[dict[str, Any]]:
+    """Run and score each manual; print its row, its per-step fasteners and what the final got wrong;
+    the run folders go into ``keep`` (one per manual), else into a temporary folder."""
     print(f"\n{title}")
     print(f"{'manual':<22} {'bodies':>7} {'matched':>7} {'counts':>6} {'fast det/true':>13} {'over':>4} "
           f"{'callout':>7} {'verdict':>14} {'final right':>11} {'s':>5}")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for k, (name, pdf) in enumerate(manuals):
-            row = run_one(pdf, dpi, Path(tmp) / f"run-{k}") | {"manual": name}
+        for name, pdf in manuals:
+            row = run_one(pdf, dpi, (keep or Path(tmp)) / re.sub(r"[^A-Za-z0-9]+", "-", name)) | {"manual": name}
             rows.append(row)
             print(f"{name:<22} {row['bodies_proposed']:>3}/{row['bodies_true']:<3} {row['bodies_matched']:>7} "
                   f"{row['body_counts_right']:>6} {row['fasteners_detected']:>6}/{row['fasteners_true']:<6} "
@@ -153,15 +154,16 @@ def main() -> int:
     ap.add_argument("--no-real", action="store_true", help="Only the generated manuals.")
     ap.add_argument("--dpi", type=float, default=150.0)
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--keep", type=Path, default=None, help="Keep each run's folder in this folder.")
     args = ap.parse_args()
     manuals = [] if args.no_real else (args.manuals if args.manuals else sorted(SHARED.glob("*.pdf")))
     out: dict[str, object] = {}
     if manuals:
-        out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals, no catalog")
+        out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals, no catalog", args.keep)
     if args.generated:
         with tempfile.TemporaryDirectory() as tmp:
             out["generated"] = measure(generated(args.generated, Path(tmp)), args.dpi,
-                                       "generated ikea-layout manuals, no catalog")
+                                       "generated ikea-layout manuals, no catalog", args.keep)
     return finish(out, args.json)
 
 

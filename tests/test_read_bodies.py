@@ -199,16 +199,18 @@ def test_the_ink_a_step_adds_to_the_previous_assembly() -> None:
 @pytest.mark.parametrize(("box", "kept"), [
     ((498, 300, 504, 340), False),  # along a long vertical edge
     ((298, 250, 340, 254), False),  # along a long horizontal edge
+    ((498, 560, 504, 600), False),  # at a long edge's end
     ((698, 400, 704, 440), True),  # a short line that ends: a bolt
     ((490, 300, 520, 330), True),  # not elongated
+    ((700, 600, 704, 610), False),  # 1.7 mm long: too small to be hardware drawn in a step
 ])
-def test_thin_hardware_along_a_longer_line_is_dropped(box: tuple[int, int, int, int], kept: bool) -> None:
+def test_hardware_along_a_longer_line_or_too_small_is_dropped(box: tuple[int, int, int, int], kept: bool) -> None:
     img = page((900, 700))
     d = ImageDraw.Draw(img)
     d.line([(500, 100), (500, 600)], fill=0, width=3)
     d.line([(150, 252), (600, 252)], fill=0, width=3)
     d.line([(700, 400), (700, 440)], fill=0, width=3)
     found = (Detection("bolt", 0.9, tuple(float(v) for v in box)),)  # type: ignore[arg-type]
-    assert (along_lines(grey(img), found, {"bolt"}) == found) is kept
-    # only the thin types named are looked at
-    assert along_lines(grey(img), found, {"other"}) == found
+    assert (along_lines(grey(img), found, {"bolt"}, DPI) == found) is kept
+    # only the hardware types named are looked at
+    assert along_lines(grey(img), found, {"other"}, DPI) == found

@@ -209,8 +209,8 @@ class Reading:
             s = self._steps.get(im.name)
             if s is not None:
                 x1, y1, x2, y2 = s.region
-                f = with_callouts(s, along_lines(self.rgb.greys[s.page - 1][y1:y2, x1:x2], f, self._fasteners),
-                                  self.read.callouts, types)
+                grey = self.rgb.greys[s.page - 1][y1:y2, x1:x2]
+                f = with_callouts(s, along_lines(grey, f, self._fasteners, self.read.dpi), self.read.callouts, types)
             out.append(f)
         return out
 

@@ -199,7 +199,7 @@ def test_the_ink_a_step_adds_to_the_previous_assembly() -> None:
 @pytest.mark.parametrize(("box", "kept"), [
     ((498, 300, 504, 340), False),  # along a long vertical edge
     ((298, 250, 340, 254), False),  # along a long horizontal edge
-    ((498, 560, 504, 600), False),  # at a long edge's end
+    ((498, 560, 504, 600), True),  # at a long edge's end: as a screw with its driver in line is drawn
     ((698, 400, 704, 440), True),  # a short line that ends: a bolt
     ((490, 300, 520, 330), True),  # not elongated
     ((700, 600, 704, 610), False),  # 1.7 mm long: too small to be hardware drawn in a step

@@ -6,8 +6,10 @@ wide, and the template detector finds such a line along every long straight edge
 (Lack: five false bolts stacked along one leg's edge in a step). A real one ends: past its ends along
 its length there is white, or another drawing across it (the hole it goes into, the board it stands on).
 So an elongated detection (its long side at least :data:`ELONGATED` times its short one) is dropped
-where ink goes on past **either** of its ends, in line with it, for :data:`REACH` of its length: it is
-a stretch of a longer line, at its middle or at one of its ends (Lack: an edge meeting a corner).
+where ink goes on past **both** its ends, in line with it, for :data:`REACH` of its length: it lies
+along a longer line. Past one end only is not enough: a screw is drawn with its screwdriver in line
+(Agam: dropping those lost 12 of its 13 screws found), and so a stretch at a line's end (Lack: an
+edge meeting a corner) is kept.
 
 The steps draw hardware 3-10 times smaller than the inventory, and the detector looks for it down to 11
 times smaller: at that end a screw is a 6 x 14 px blot at 150 dpi, which any hatch or hole matches.
@@ -64,7 +66,7 @@ def along_lines(grey: Grey, found: Sequence[Detection], hardware: Collection[str
         reach = max(2, round(REACH * long_side))
         across = (max(0, x1), min(w, x2)) if vertical else (max(0, y1), min(h, y2))
         start, end = (y1, y2) if vertical else (x1, x2)
-        if not (_goes_on(ink, start - reach, start, across, vertical) or
+        if not (_goes_on(ink, start - reach, start, across, vertical) and
                 _goes_on(ink, end, end + reach, across, vertical)):
             kept.append(d)
     return tuple(kept)

@@ -1,25 +1,26 @@
 """Body parts proposed from the steps: large drawings that are neither hardware nor marks.
 
 The inventory draws only hardware; panels, legs and tops appear first in the steps. In each step
-region, with the step number, the labels and the callout containers blanked, the ink is joined into
-drawings (:func:`.inventory.drawings`). The first step's drawings are its parts (the largest is the
-first part itself). A later step's largest drawing is the assembly, and its new parts are
+region the step number, the labels, the callout containers and the detail panels (:func:`panels`:
+upright frames with three sides drawn, and all they hold) are blanked. The first step's drawings are
+its parts (the largest is the first part itself). A later step's largest drawing
+(:func:`.inventory.drawings`) is the assembly, and its new parts are
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
   onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
-  the top, its shelf leaning in the frame), joined into pieces (:func:`_pieces`);
-- where the view changed, the drawings apart from the assembly.
+  the top, its shelf leaning in the frame), cut into pieces (:func:`_pieces`);
+- where the view changed, the pieces apart from the assembly.
 
-A candidate is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE`
-of the assembly's), drawn mostly in straight lines (at least :data:`STRAIGHT` of its ink on straight
-segments: boards, legs and rails are; hands, arrows and turn-over pictograms are not), no detail panel
-(a frame: a horizontal and a vertical line across most of its box), no piece of a callout (touching a
-zoom circle's or frame's box) and no copy of an earlier assembly. Candidates alike in shape are copies
-of one part (:func:`alike`: silhouettes overlapping by :data:`ALIKE` once scaled to one box, or, for a
-copy turned or seen at another angle, Hu's moment invariants of the outline within :data:`HU_ALIKE`,
-at areas within :data:`SIZE_RATIO` squared): the first step that draws a shape proposes it, with as
-many copies as that step draws; where that step proposes one part only and prints a callout with a
-count but no article (no hardware: "4x" by a leg's joint), the larger of the two is its count.
-Everything here is a guess for a person to review.
+A piece is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of
+the assembly's), no line (:data:`MIN_THICK_MM` across), drawn mostly in straight lines (at least
+:data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands and arrows are not),
+no piece of a callout (touching a zoom circle's or frame's box) and, lying apart from the assembly, no
+copy of an earlier assembly at any size (a turn-over pictogram: Hu's moment invariants of the hulls
+within :data:`ASSEMBLY_HU`). Pieces alike in shape are copies of one part (:func:`alike`: sides of their
+hulls' smallest boxes within :data:`SIZE_RATIO`, hulls turned along those boxes overlapping by
+:data:`ALIKE`, either flipped: a copy turned, lying or mirrored): the first step that draws a shape
+proposes it, with as many copies as that step draws; where that step proposes one part only and prints
+a callout with a count but no article (no hardware: "4x" by a leg's joint), the larger of the two is
+its count. Everything here is a guess for a person to review.
 """
 
 from __future__ import annotations

@@ -199,8 +199,8 @@ class Reading:
 
     def with_callouts(self, images: list[InstructionImage], found: list[tuple[Detection, ...]],
                       types: frozenset[str]) -> list[tuple[Detection, ...]]:
-        """Return each step image's detections with the hardware found along a drawn edge dropped
-        (:mod:`atsg.read.edges`) and its callouts as evidence (:mod:`atsg.read.evidence`)."""
+        """Return each step image's detections with the hardware found along a drawn edge, or drawn too
+        small, dropped (:mod:`atsg.read.edges`) and its callouts as evidence (:mod:`atsg.read.evidence`)."""
         from ..read.edges import along_lines
         from ..read.evidence import with_callouts
 

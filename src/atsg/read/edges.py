@@ -8,7 +8,7 @@ its length there is white, or another drawing across it (the hole it goes into, 
 So an elongated detection (its long side at least :data:`ELONGATED` times its short one) is dropped
 where ink goes on past **both** its ends, in line with it, for :data:`REACH` of its length: it lies
 along a longer line. Past one end only is not enough: a screw is drawn with its screwdriver in line
-(Agam: dropping those lost 12 of its 13 screws found), and so a stretch at a line's end (Lack: an
+(Agam: its hardware detections fell from 28 to 2), and so a stretch at a line's end (Lack: an
 edge meeting a corner) is kept.
 
 The steps draw hardware 3-10 times smaller than the inventory, and the detector looks for it down to 11

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+import numpy.typing as npt
 
 from .chamfer import Floats, Pose, PoseCache, Template, level_for, make_pose
 from .nms import nms
@@ -33,15 +34,18 @@ class Hit:
     pose: tuple[int, bool]
 
 
-def _peaks(score: Floats, floor: float, limit: int, side: int) -> list[tuple[int, int, float]]:
+Peaks = tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], Floats]
+
+
+def _peaks(score: Floats, floor: float, limit: int, side: int) -> Peaks | None:
     """Return up to ``limit`` local maxima (in squares of ``side``) of ``score`` at or above ``floor``,
-    as (x, y, value)."""
+    best first, as arrays of x, y and value; None when there is none."""
     if score.size == 0 or float(score.max()) < floor:
-        return []
+        return None
     # Few points reach the floor: the local-maximum test runs on their bounding box only (a neighbour
     # outside it is below the floor, so it cannot beat them).
-    found = cv2.findNonZero((score >= floor).view(np.uint8))
-    xs, ys = found.reshape(-1, 2)[:, 0], found.reshape(-1, 2)[:, 1]
+    found = cv2.findNonZero((score >= floor).view(np.uint8)).reshape(-1, 2)
+    xs, ys = found[:, 0], found[:, 1]
     r = side // 2
     x0, y0 = max(0, int(xs.min()) - r), max(0, int(ys.min()) - r)
     box = score[y0:int(ys.max()) + r + 1, x0:int(xs.max()) + r + 1]
@@ -49,7 +53,7 @@ def _peaks(score: Floats, floor: float, limit: int, side: int) -> list[tuple[int
     local = vals >= cv2.dilate(box, np.ones((side, side), np.uint8))[ys - y0, xs - x0]
     xs, ys, vals = xs[local], ys[local], vals[local]
     top = np.argsort(-vals, kind="stable")[:limit]
-    return [(int(xs[i]), int(ys[i]), float(vals[i])) for i in top]
+    return xs[top], ys[top], vals[top]
 
 
 def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[int, bool], ...],
@@ -59,7 +63,11 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
     score)."""
     chamfer, search = scene.config.chamfer, scene.config.search
     h, w = scene.ink.shape
-    hits: list[Hit] = []
+    # Thousands of peaks per part type, of which the suppression keeps a few dozen: they stay arrays
+    # (boxes, scores, and where they came from) until then.
+    boxes: list[npt.NDArray[np.int64]] = []
+    scores: list[Floats] = []
+    origins: list[tuple[float, tuple[int, bool]]] = []
     for si in range(0, len(chamfer.scales), 2):
         scale = chamfer.scales[si]
         if not within[0] <= scale <= within[1]:
@@ -73,17 +81,24 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
             if p.shape[0] > near.shape[0] or p.shape[1] > near.shape[1]:
                 continue
             cover = np.asarray(cv2.matchTemplate(near, p.points, cv2.TM_CCORR), dtype=np.float32)
-            ph, pw = p.shape
-            d = p.pad
-            for x, y, v in _peaks(cover, threshold * search.coarse, search.candidates, search.peak_px):
-                box = (float((x + d) * f), float((y + d) * f), float(min(w, (x + pw - d) * f)),
-                       float(min(h, (y + ph - d) * f)))
-                hits.append(Hit(box, v, index, scale, pose))
-    if not hits:
+            (ph, pw), d = p.shape, p.pad
+            found = _peaks(cover, threshold * search.coarse, search.candidates, search.peak_px)
+            if found is None:
+                continue
+            xs, ys = found[0].astype(np.int64), found[1].astype(np.int64)
+            boxes.append(np.stack(((xs + d) * f, (ys + d) * f, np.minimum(w, (xs + pw - d) * f),
+                                   np.minimum(h, (ys + ph - d) * f)), axis=1))
+            scores.append(found[2])
+            origins.extend([(scale, pose)] * len(xs))
+    if not boxes:
         return []
-    boxes = np.array([hit.box for hit in hits], np.float32)
-    keep = nms(boxes, np.array([hit.score for hit in hits], np.float32), search.coarse_overlap, search.candidates)
-    return [hits[i] for i in keep]
+    box, score = np.concatenate(boxes), np.concatenate(scores)
+    keep = nms(box.astype(np.float32), score, search.coarse_overlap, search.candidates)
+    out = []
+    for i in keep:
+        b = box[i]
+        out.append(Hit((float(b[0]), float(b[1]), float(b[2]), float(b[3])), float(score[i]), index, *origins[i]))
+    return out
 
 
 def _window(scene: Scene, hit: Hit, shape: tuple[int, int], slack: int) -> tuple[int, int, int, int] | None:

@@ -142,7 +142,8 @@ def check_reading(g: Atsg, manual: Manual, min_score: float) -> None:
 
 def copy_numbers(units: tuple[Unit, ...]) -> list[int]:
     """Which copy of its image's step each unit belongs to: k for "copy k of N" (a repeated step), 1 for
-    the image as drawn, and a count-added unit that of the unit it follows."""
+    the image as drawn, and a count-added or regrouped unit that of the unit it follows (it is moved after
+    the last unit of its type there, which may be a copy's)."""
     out: list[int] = []
     for u in units:
         if u.origin is UnitOrigin.REPEATED:
@@ -150,7 +151,8 @@ def copy_numbers(units: tuple[Unit, ...]) -> list[int]:
             assert found is not None and int(found[3]) == u.image, u
             out.append(int(found[1]))
         else:
-            out.append(out[-1] if u.origin is UnitOrigin.COUNT_ADDED and out else 1)
+            moved = u.origin in (UnitOrigin.COUNT_ADDED, UnitOrigin.REGROUPED)
+            out.append(out[-1] if moved and out and units[len(out) - 1].image == u.image else 1)
     return out
 
 

@@ -179,3 +179,20 @@ def test_a_new_part_of_the_present_type_is_not_an_assembly_to_do_the_step_on_aga
     assert [(u.main, u.part, u.origin.value) for u in g.units] == [
         ("seat", "frame", "detected"), ("seat", "frame", "detected"), ("seat", "frame", "repeated")]
     assert g.consistent, g.warnings
+
+
+def test_a_part_regrouped_into_a_repeated_step_follows_the_last_copy_of_its_type() -> None:
+    # Found by the random-manual property: image 1 ("2x") joins a frame and a leg onto the panel, image 3
+    # draws a frame as new, moved back after the last frame unit on the panel: the second copy's. That
+    # copy then still joins its bodies by rank (frame, frame, leg), as the property checks per copy.
+    from tests.test_properties import check_units
+
+    cat = catalog(parts={"panel": {"role": "body", "rank": 1, "count": 1, "hand": "gripper"},
+                         "frame": {"role": "body", "rank": 0, "count": 3, "hand": "gripper"},
+                         "leg": {"role": "body", "rank": -1, "count": 2, "hand": "gripper"}},
+                  actions=[{"main": "panel", "part": "*", "motion": "place"}])
+    g = build(cat, repeated(manual("frame leg panel", "", "frame frame frame"), step_1=2))
+    assert units(g)[:5] == [(1, "panel", "frame", "detected"), (1, "panel", "leg", "detected"),
+                            (1, "panel", "frame", "repeated"), (1, "panel", "frame", "regrouped"),
+                            (1, "panel", "leg", "repeated")]
+    check_units(g, cat)

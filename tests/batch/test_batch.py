@@ -349,8 +349,10 @@ def test_a_killed_batch_leaves_no_half_written_manual_and_resumes(tmp_path: Path
     root = Path(__file__).resolve().parents[2]
     proc = subprocess.Popen([sys.executable, "-c", script, str(src), str(out)], cwd=root)
     deadline = time.monotonic() + 120
-    # good-1 recorded (its folder appears just before the batch hears of it and rewrites batch.json)
-    while not (out / BATCH_JSON).exists() and time.monotonic() < deadline:
+    # good-1 recorded (its folder appears just before the batch hears of it and rewrites batch.json), and
+    # slow-1 running in its staging folder (on a loaded machine its process may start after good-1 ends)
+    while not ((out / BATCH_JSON).exists() and list((out / ".staging").glob("slow-1.*"))) \
+            and time.monotonic() < deadline:
         time.sleep(0.2)
     assert (out / "good-1").exists()
     staged = list((out / ".staging").glob("slow-1.*"))

@@ -23,6 +23,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from ..ingest.blobs import bold_share, compact
 from .config import MarksConfig, ipx
 
 Mask = npt.NDArray[np.bool_]
@@ -36,10 +37,7 @@ def marks(ink: Mask, config: MarksConfig, dpi: float) -> Mask:
         return np.zeros(ink.shape, np.bool_)
     radius = ipx(config.solid_radius_mm, dpi)
     dash = ipx(config.dash_mm, dpi)
-    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
-    bold = cv2.morphologyEx(u, cv2.MORPH_OPEN, kernel) > 0
-    area = np.maximum(stats[:, cv2.CC_STAT_AREA], 1)
-    share = np.bincount(labels[bold], minlength=n) / area
+    share = bold_share(u, labels, stats, radius)
     # Bold *and* compact: a digit or a dot is a few strokes across, while a part drawn with lines
     # made thick by enlarging (a template pasted bigger) spans many times its stroke.
     height, width = ink.shape
@@ -47,12 +45,7 @@ def marks(ink: Mask, config: MarksConfig, dpi: float) -> Mask:
                  & (stats[:, cv2.CC_STAT_TOP] + stats[:, cv2.CC_STAT_HEIGHT] <= config.step_corner * height))
     drop = (share >= config.solid_share) & in_corner
     drop[0] = False
-    if drop.any():
-        dist = cv2.distanceTransform(u, cv2.DIST_L2, 3)
-        for i in np.flatnonzero(drop):
-            x, y, bw, bh = (int(v) for v in stats[i, :4])
-            depth = float(dist[y:y + bh, x:x + bw][labels[y:y + bh, x:x + bw] == i].max())
-            drop[i] = max(bw, bh) <= config.solid_extent * 2 * depth
+    drop = compact(u, labels, stats, drop, config.solid_extent)
     widths, heights = stats[:, cv2.CC_STAT_WIDTH], stats[:, cv2.CC_STAT_HEIGHT]
     long_side, short_side = np.maximum(widths, heights), np.minimum(widths, heights)
     stroke = (long_side <= dash) & (long_side >= config.dash_aspect * short_side) & (share == 0)

@@ -21,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import ManualError
+from .blobs import bold_share, compact
 from .model import InstructionImage, Page, Pixels, Region, grey
 
 Mask = npt.NDArray[np.bool_]
@@ -181,7 +182,7 @@ def has_number(mask: Mask, box: Region, options: SplitOptions) -> bool:
     at least ``options.number`` tall in its top left corner, where a manual prints the number of a step."""
     x1, y1, x2, y2 = box
     u = mask[y1:y2, x1:x2].astype(np.uint8)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(u, connectivity=8)
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(u, connectivity=8)
     w, h = x2 - x1, y2 - y1
     corner = ((stats[:, cv2.CC_STAT_LEFT] <= max(NUMBER_CORNER * w, options.corner))
               & (stats[:, cv2.CC_STAT_TOP] <= max(NUMBER_HIGH * h, options.corner))
@@ -189,16 +190,8 @@ def has_number(mask: Mask, box: Region, options: SplitOptions) -> bool:
     corner[0] = False
     if not corner.any():
         return False
-    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * options.bold + 1, 2 * options.bold + 1))
-    bold = cv2.morphologyEx(u, cv2.MORPH_OPEN, kernel) > 0
-    share = np.bincount(labels[bold], minlength=n) / np.maximum(stats[:, cv2.CC_STAT_AREA], 1)
-    dist = cv2.distanceTransform(u, cv2.DIST_L2, 3)
-    for i in np.flatnonzero(corner & (share >= SOLID)):
-        x, y, bw, bh = (int(v) for v in stats[i, :4])
-        depth = float(dist[y:y + bh, x:x + bw][labels[y:y + bh, x:x + bw] == i].max())
-        if max(bw, bh) <= COMPACT * 2 * depth:
-            return True
-    return False
+    share = bold_share(u, labels, stats, options.bold)
+    return bool(compact(u, labels, stats, corner & (share >= SOLID), COMPACT).any())
 
 
 def numbered(mask: Mask, steps: list[Region], options: SplitOptions) -> list[Region]:

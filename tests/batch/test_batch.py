@@ -389,3 +389,35 @@ print(sorted(m for m in set(sys.modules) - before if m.split(".")[0] in ("atsg",
     got = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert got.returncode == 0, got.stderr
     assert got.stdout.strip().splitlines()[-1] == "[]"
+
+
+_CLUSTER_JOBS = ("import ray, sys; ray.init(address=sys.argv[1], include_dashboard=False, log_to_driver=False); "
+                 "print(len(ray._private.state.jobs()))")
+_PRIVATE_BATCH = ("import sys; from pathlib import Path; from atsg.batch import Settings, read_sources, run_batch; "
+                  "run_batch(read_sources(Path(sys.argv[1])), Path(sys.argv[2]), "
+                  "Settings(detector='labels', labels=Path(sys.argv[3]), cell='none'), engine='ray', address=None)")
+
+
+@pytest.mark.slow
+def test_no_address_starts_a_private_ray_even_beside_a_running_cluster(tmp_path: Path, ray_address: str) -> None:
+    """With no --address, a batch runs on a Ray of its own: a bare ray.init() would join the cluster that
+    RAY_ADDRESS (or a head on this machine) names, and run strangers' manuals on someone else's workers."""
+    src = tmp_path / "sources"
+    (src / "one").mkdir(parents=True)
+    shutil.copy(EXAMPLE / "manual.pdf", src / "one" / "manual.pdf")
+    shutil.copy(EXAMPLE / "catalog.yaml", src / "one" / "catalog.yaml")
+    env = {**os.environ, "RAY_ADDRESS": ray_address}
+
+    def cluster_jobs() -> int:
+        got = subprocess.run([sys.executable, "-c", _CLUSTER_JOBS, ray_address], capture_output=True, text=True,
+                             timeout=120, env=env)
+        assert got.returncode == 0, got.stderr[-2000:]
+        return int(got.stdout.split()[-1])
+
+    before = cluster_jobs()
+    ran = subprocess.run([sys.executable, "-c", _PRIVATE_BATCH, str(src), str(tmp_path / "out"),
+                          str(EXAMPLE / "truth-detections.json")], capture_output=True, text=True, timeout=600, env=env)
+    assert ran.returncode == 0, ran.stderr[-2000:]
+    assert json.loads((tmp_path / "out" / BATCH_JSON).read_text())["manuals"][0]["status"] == "consistent"
+    # The second count's own driver is the one new job: the batch's driver joined no cluster.
+    assert cluster_jobs() == before + 1

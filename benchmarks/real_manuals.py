@@ -159,6 +159,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--manuals", nargs="*", type=Path, default=None)
     ap.add_argument("--generated", type=int, default=0, help="Also this many generated ikea-layout manuals.")
+    ap.add_argument("--first-seed", type=int, default=0,
+                    help="Seed of the first generated manual of each product (the readers were developed on 0-7: "
+                         "100 measures them on manuals never looked at).")
     ap.add_argument("--dpi", type=float, default=150.0)
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
@@ -168,17 +171,17 @@ def main() -> int:
         out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals", TARGETS)
     if args.generated:
         with tempfile.TemporaryDirectory() as tmp:
-            out["generated"] = measure(generated(args.generated, Path(tmp)), args.dpi,
+            out["generated"] = measure(generated(args.generated, Path(tmp), args.first_seed), args.dpi,
                                        "generated ikea-layout manuals (atsg synth --layout ikea)", GENERATED)
     return finish(out, args.json)
 
 
-def generated(count: int, folder: Path) -> list[tuple[str, Path]]:
+def generated(count: int, folder: Path, first_seed: int = 0) -> list[tuple[str, Path]]:
     """Return ``count`` manuals drawn by ``atsg synth --layout ikea`` into ``folder`` (the bundled
-    products in turn, seeds 0, 1, ...), each named and with its PDF."""
+    products in turn, seeds ``first_seed``, ``first_seed + 1``, ...), each named and with its PDF."""
     made = []
     for k in range(count):
-        product, seed = PRODUCTS[k % len(PRODUCTS)], k // len(PRODUCTS)
+        product, seed = PRODUCTS[k % len(PRODUCTS)], first_seed + k // len(PRODUCTS)
         into = folder / f"{product}-{seed}"
         subprocess.run([str(ATSG), "synth", product, "--layout", "ikea", "--seed", str(seed), "--out", str(into)],
                        check=True, capture_output=True)

@@ -85,3 +85,20 @@ def test_a_missing_model_is_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(ocr, "_MODULE", "no_such_module_here")
     with pytest.raises(ocr.OcrUnavailable, match="pip install --no-deps"):
         ocr.model_path()
+
+
+@pytest.mark.parametrize(("n", "size", "dpi"), [(2, 29, 150), (2, 30, 150), (3, 31, 150), (4, 30, 150),
+                                                (6, 40, 200), (8, 60, 300), (3, 60, 300)])
+def test_a_large_bold_repeat_mark_is_read_whole(recognizer: Recognizer, n: int, size: float, dpi: float) -> None:
+    """A "2x" printed bold and large beside a step (as the ikea layout prints it, 30 px at 150 dpi).
+    Its glyphs touch, so it is one blob: its strokes are weighed against its height, not its width
+    ("3x" seemed light and was not read at all). And it may lose its digit at PP-OCR's input height
+    (read "x", at 0.56 or 0.84), so it is read again small, where the reading that is a label ("2x") wins
+    over the surer one that is none ("x")."""
+    from PIL import Image
+
+    from atsg.synth import pictograms
+
+    canvas = Image.new("L", (round(2 * dpi), round(1.4 * dpi)), 255)
+    pictograms.text(canvas, (0.4 * dpi, 0.4 * dpi), f"{n}x", size, bold=True)
+    assert [(w.kind, w.value) for w in read_words(grey(canvas), dpi, recognizer)] == [(COUNT, str(n))]

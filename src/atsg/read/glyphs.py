@@ -185,7 +185,9 @@ def find_lines(grey: Grey, dpi: float) -> list[Line]:
         rim = cv2.dilate(mask, np.ones((3, 3), np.uint8)) > 0
         ink = np.where(rim, grey[by1:by2, bx1:bx2], 255).astype(np.uint8)
         dist = cv2.distanceTransform(mask // 255, cv2.DIST_L2, 3)
-        weight = 2.0 * float(dist.max()) / size
+        # A lone blob is read upright, so its strokes are weighed against its height: a bold "3x" whose
+        # glyphs touch is one blob wider than tall, and against its width its strokes would seem light.
+        weight = 2.0 * float(dist.max()) / (min(size, y2 - y1) if len(group) == 1 else size)
         crops: list[Grey] = []
         if len(group) == 1:
             if size < STEP_MM * dpi / 25.4 or weight < BOLD:

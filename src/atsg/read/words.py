@@ -12,6 +12,8 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import cv2
+
 from .glyphs import BOLD, STEP_MM, Grey, Line, find_lines
 from .ocr import Reading, Recognizer
 
@@ -19,6 +21,10 @@ COUNT = "count"
 ARTICLE = "article"
 NUMBER = "number"
 MIN_SCORE = 0.6
+# PP-OCR's strokes are thin for its 48 px input: a bold label printed large ("2x" by a step number, 36 px
+# at 150 dpi) can lose a glyph there, and reads whole at about this height, so an unsure large line is
+# looked at once more this small.
+SMALL = 24
 _SHAPES = ((COUNT, re.compile(r"^([1-9]\d{0,2})x$")), (ARTICLE, re.compile(r"^(\d{6})$")),
            (NUMBER, re.compile(r"^([1-9]\d?)$")))
 Box = tuple[float, float, float, float]
@@ -75,19 +81,32 @@ def read_words(grey: Grey, dpi: float, recognizer: Recognizer, text: Sequence[Wo
     """Return the words of a grey page at ``dpi``: pixel readings, and ``text`` (text-layer words in
     page pixels) in place of the readings they overlap."""
     lines = find_lines(grey, dpi)
-    # Read each line its first way round; only the unsure ones are read the other way too.
+    # Read each line its first way round; only the unsure ones are read the other way, and small.
     first = recognizer.read([ln.crops[0] for ln in lines])
-    unsure = [i for i, r in enumerate(first) if len(lines[i].crops) > 1 and (r.score < 0.95 or not r.agrees)]
-    second = recognizer.read([lines[i].crops[1] for i in unsure])
+    again = [(i, c) for i, r in enumerate(first) if r.score < 0.95 or not r.agrees
+             for c in (*lines[i].crops[1:], *_small(lines[i].crops[0]))]
     best = list(first)
-    for i, r in zip(unsure, second, strict=True):
-        if (r.agrees, r.score) > (best[i].agrees, best[i].score):
+    for (i, _), r in zip(again, recognizer.read([c for _, c in again]), strict=True):
+        # A reading that is one of our labels beats one that is not ("x" alone: a digit lost), then the surer.
+        if _rank(lines[i], r, dpi) > _rank(lines[i], best[i], dpi):
             best[i] = r
     words = [w for ln, r in zip(lines, best, strict=True) if (w := _word(ln, r, dpi)) is not None]
     if text:
         words = [w for w in words if not any(overlaps(w.box, t.box) for t in text)]
         words.extend(text)
     return sorted(words, key=lambda w: (w.box[1], w.box[0]))
+
+
+def _rank(line: Line, reading: Reading, dpi: float) -> tuple[bool, bool, float]:
+    return _word(line, reading, dpi) is not None, reading.agrees, reading.score
+
+
+def _small(crop: Grey) -> tuple[Grey, ...]:
+    """Return ``crop`` shrunk to :data:`SMALL` pixels high if it is much taller, else nothing."""
+    h, w = crop.shape
+    if h < 1.25 * SMALL:
+        return ()
+    return (cv2.resize(crop, (max(1, round(w * SMALL / h)), SMALL), interpolation=cv2.INTER_AREA),)
 
 
 def overlaps(a: Box, b: Box) -> bool:

@@ -165,11 +165,12 @@ def test_the_bundled_cells_plan_every_generated_product(cell_name: str) -> None:
         assert sum(len(lane.primitives) for lane in plan.lanes) >= 4 * len(graph.units), name
 
 
-def test_the_two_copies_of_each_bundled_cell_agree() -> None:
+def test_the_cells_folder_shows_the_bundled_cells_themselves() -> None:
+    """``cells/`` beside the README holds links to the cells the package ships, not copies to keep equal."""
     root = Path(__file__).parents[1]
     for name in BUNDLED_CELLS:
-        shipped = root / "src/atsg/plan/cells" / f"{name}.yaml"
-        assert (root / "cells" / f"{name}.yaml").read_text() == shipped.read_text()
+        shown = root / "cells" / f"{name}.yaml"
+        assert shown.is_symlink() and shown.resolve() == (root / "src/atsg/plan/cells" / f"{name}.yaml").resolve()
     assert BUNDLED_CELLS == ("dual-arm", "single-arm")
 
 

@@ -43,14 +43,15 @@ class OrientedLines:
 @dataclass(frozen=True, slots=True, eq=False)
 class OrientedRing:
     """Where a pose's precision looks (its silhouette and a ring around it, ``mask``), and there, per
-    bin, the closeness to its lines within 45 degrees of that bin."""
+    bin, the closeness to its lines within 45 degrees of that bin (``near[k]``, one array of all bins, so
+    that the drawn pixels of a placement gather their own bin's closeness at once)."""
 
-    near: tuple[Floats, ...]
+    near: Floats
     mask: Mask
 
     @property
     def nbytes(self) -> int:
-        return self.mask.nbytes + sum(a.nbytes for a in self.near)
+        return self.mask.nbytes + self.near.nbytes
 
 
 def oriented_lines(p: Pose, config: ChamferConfig) -> OrientedLines:
@@ -76,7 +77,7 @@ def oriented_ring(p: Pose, config: ChamferConfig) -> OrientedRing:
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * p.pad + 1, 2 * p.pad + 1))
         mask = np.asarray(cv2.dilate(silhouette(lines).astype(np.uint8), kernel), dtype=np.float32)
         loose, _ = direction_bins(lines, config)
-        p.ring[p.tolerance] = OrientedRing(tuple(closeness(m, p.tolerance) * mask for m in loose), mask > 0)
+        p.ring[p.tolerance] = OrientedRing(np.stack([closeness(m, p.tolerance) * mask for m in loose]), mask > 0)
     out: OrientedRing = p.ring[p.tolerance]
     return out
 
@@ -123,10 +124,18 @@ def oriented_at(scene: Scene, p: Pose, x: int, y: int, claimed: Floats | None = 
     cover = oriented_cover(scene, p, x, y)
     if claimed is None and score_bound(cover) < beat:
         return score_bound(cover)
-    explains, ring, win = _explains(scene, p, x, y)
-    explained = float(explains.sum())
-    drawn = scene.ink[win] & ring.mask
-    inside = float(np.count_nonzero(drawn))
+    if claimed is None:
+        # Only drawn pixels count, and few pixels are drawn: they are gathered, not the window multiplied.
+        ring = oriented_ring(p, scene.config.chamfer)
+        ys, xs, bins = scene.drawn().within(x, y, p.shape[1], p.shape[0])
+        ys, xs = ys - y, xs - x
+        explained = float(ring.near[bins, ys, xs].sum(dtype=np.float64))
+        inside = float(np.count_nonzero(ring.mask[ys, xs]))
+    else:
+        explains, ring, win = _explains(scene, p, x, y)
+        explained = float(explains.sum())
+        drawn = scene.ink[win] & ring.mask
+        inside = float(np.count_nonzero(drawn))
     # Too little drawn inside the silhouette to judge precision: the part is not there.
     if inside < scene.config.search.inside * p.n:
         return 0.0

@@ -3,12 +3,34 @@ per image and shared by all types (:mod:`atsg.detect.search`, :mod:`atsg.detect.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import numpy.typing as npt
 
-from .chamfer import Floats, Mask, closeness_of, direction_bins, distance, ink_of, pool
+from .chamfer import BINS, Floats, Mask, closeness_of, direction_bins, distance, ink_of, pool
 from .config import REFERENCE_DPI, DetectorConfig
 from .marks import line_art
+
+Index = npt.NDArray[np.intp]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class DrawnPixels:
+    """The drawn pixels of an image in reading order (row by row), each with the direction bin nearest to its
+    line; ``rows[r]`` is the index of the first pixel on row ``r`` or below."""
+
+    ys: Index
+    xs: Index
+    bins: Index
+    rows: Index
+
+    def within(self, x: int, y: int, w: int, h: int) -> tuple[Index, Index, Index]:
+        """Return the rows, columns and bins of the drawn pixels in the ``w`` by ``h`` window at (x, y)."""
+        a, b = int(self.rows[y]), int(self.rows[min(y + h, len(self.rows) - 1)])
+        xs = self.xs[a:b]
+        keep = (xs >= x) & (xs < x + w)
+        return self.ys[a:b][keep], xs[keep], self.bins[a:b][keep]
 
 
 class Scene:
@@ -26,6 +48,7 @@ class Scene:
         self._bin_distance: tuple[Floats | None, ...] | None = None
         self._oriented: dict[float, tuple[tuple[Floats, ...], tuple[Floats, ...]]] = {}
         self._bins: tuple[tuple[Mask, ...], tuple[Mask, ...]] | None = None
+        self._drawn: DrawnPixels | None = None
 
     def near(self, f: int, tolerance: float) -> Floats:
         """Return the closeness map pooled by ``f`` for a ``tolerance`` in full-resolution pixels."""
@@ -49,3 +72,17 @@ class Scene:
             self._oriented[tolerance] = (tuple(closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance),
                                          tuple(m.astype(np.float32) for m in strict))
         return self._oriented[tolerance]
+
+    def drawn(self) -> DrawnPixels:
+        """Return the drawn pixels with their nearest direction bins (the strict split of :meth:`oriented`)."""
+        if self._drawn is None:
+            if self._bins is None:
+                self._bins = direction_bins(self.ink, self.config.chamfer)
+            _, strict = self._bins
+            bins = np.zeros(self.ink.shape, np.intp)
+            for k in range(1, BINS):
+                bins[strict[k]] = k
+            ys, xs = np.nonzero(self.ink)
+            rows = np.searchsorted(ys, np.arange(self.ink.shape[0] + 1)).astype(np.intp)
+            self._drawn = DrawnPixels(ys.astype(np.intp), xs.astype(np.intp), bins[ys, xs], rows)
+        return self._drawn

@@ -12,7 +12,7 @@ rules the match out: precision is at most 1, so the score is at most ``2c / (1 +
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
@@ -28,16 +28,31 @@ Index = npt.NDArray[np.intp]
 @dataclass(frozen=True, slots=True, eq=False)
 class OrientedLines:
     """A full-resolution pose's line pixels, by the direction bin nearest to their line: per bin, their
-    rows and columns in the pose's array (bin ``k`` holds ``ys[starts[k]:starts[k + 1]]``)."""
+    rows and columns in the pose's array (bin ``k`` holds ``ys[starts[k]:starts[k + 1]]``), and which bins
+    each pixel of the pose's array lies within 45 degrees of (bit ``k`` of ``loose``: what its ring is made
+    from, so that the directions are not taken twice)."""
 
     ys: Index
     xs: Index
     starts: tuple[int, ...]
     n: float
+    loose: npt.NDArray[np.uint8]
+    _flat: dict[tuple[int, int], Index] = field(default_factory=dict)
 
     @property
     def nbytes(self) -> int:
-        return self.ys.nbytes + self.xs.nbytes
+        return self.ys.nbytes + self.xs.nbytes + self.loose.nbytes + sum(a.nbytes for a in self._flat.values())
+
+    def flat(self, shape: tuple[int, int]) -> Index:
+        """Return the line pixels as indices into a scene's closeness maps of all bins (``(BINS, *shape)``,
+        raveled) for a placement at (0, 0): a placement at (x, y) adds ``y * shape[1] + x``. Kept for the
+        last shape only (images differ in size)."""
+        if shape not in self._flat:
+            h, w = shape
+            bins = np.repeat(np.arange(BINS, dtype=np.intp), np.diff(self.starts))
+            self._flat.clear()
+            self._flat[shape] = (bins * (h * w) + self.ys * w + self.xs).astype(np.intp)
+        return self._flat[shape]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -58,12 +73,15 @@ def oriented_lines(p: Pose, config: ChamferConfig) -> OrientedLines:
     """Return ``p``'s line pixels split by direction bin (made once, kept on ``p``)."""
     if p.tolerance not in p.oriented:
         lines = p.points > 0
-        _, strict = direction_bins(lines, config)
+        loose, strict = direction_bins(lines, config)
         pts = [np.nonzero(m) for m in strict]
         starts = tuple(int(v) for v in np.cumsum([0, *(len(y) for y, _ in pts)]))
         ys = np.concatenate([y for y, _ in pts]).astype(np.intp)
         xs = np.concatenate([x for _, x in pts]).astype(np.intp)
-        p.oriented[p.tolerance] = OrientedLines(ys, xs, starts, p.n)
+        bits = np.zeros(lines.shape, np.uint8)
+        for k, m in enumerate(loose):
+            bits[m] |= np.uint8(1 << k)
+        p.oriented[p.tolerance] = OrientedLines(ys, xs, starts, p.n, bits)
     out: OrientedLines = p.oriented[p.tolerance]
     return out
 
@@ -76,7 +94,8 @@ def oriented_ring(p: Pose, config: ChamferConfig) -> OrientedRing:
         lines = p.points > 0
         kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * p.pad + 1, 2 * p.pad + 1))
         mask = np.asarray(cv2.dilate(silhouette(lines).astype(np.uint8), kernel), dtype=np.float32)
-        loose, _ = direction_bins(lines, config)
+        bits = oriented_lines(p, config).loose
+        loose = [(bits & np.uint8(1 << k)) > 0 for k in range(BINS)]
         p.ring[p.tolerance] = OrientedRing(np.stack([closeness(m, p.tolerance) * mask for m in loose]), mask > 0)
     out: OrientedRing = p.ring[p.tolerance]
     return out
@@ -92,12 +111,8 @@ def oriented_cover(scene: Scene, p: Pose, x: int, y: int) -> float:
     closeness to image lines of about their direction (within 45 degrees)."""
     o = oriented_lines(p, scene.config.chamfer)
     near, _ = scene.oriented(p.tolerance)
-    total = 0.0
-    for k in range(BINS):
-        a, b = o.starts[k], o.starts[k + 1]
-        if b > a:
-            total += float(near[k][o.ys[a:b] + y, o.xs[a:b] + x].sum(dtype=np.float64))
-    return total / o.n
+    h, w = scene.ink.shape
+    return float(np.take(near.reshape(-1), o.flat((h, w)) + (y * w + x)).sum(dtype=np.float64)) / o.n
 
 
 def _explains(scene: Scene, p: Pose, x: int, y: int) -> tuple[Floats, OrientedRing, tuple[slice, slice]]:

@@ -46,7 +46,7 @@ class Scene:
         self.levels: dict[tuple[int, float], Floats] = {}
         self._distance: dict[int, Floats | None] = {}  # per pooling factor: tolerances share one transform
         self._bin_distance: tuple[Floats | None, ...] | None = None
-        self._oriented: dict[float, tuple[tuple[Floats, ...], tuple[Floats, ...]]] = {}
+        self._oriented: dict[float, tuple[Floats, tuple[Floats, ...]]] = {}
         self._bins: tuple[tuple[Mask, ...], tuple[Mask, ...]] | None = None
         self._drawn: DrawnPixels | None = None
 
@@ -60,17 +60,18 @@ class Scene:
             self.levels[key] = closeness_of(self._distance[f], pooled.shape, max(1.0, tolerance / f))
         return self.levels[key]
 
-    def oriented(self, tolerance: float) -> tuple[tuple[Floats, ...], tuple[Floats, ...]]:
+    def oriented(self, tolerance: float) -> tuple[Floats, tuple[Floats, ...]]:
         """Return, per direction bin, the closeness to lines of about that direction (within 45
-        degrees) and the drawn pixels whose direction is nearest to that bin."""
+        degrees; one ``(BINS, h, w)`` array, so that a pose's line pixels gather all bins at once) and the
+        drawn pixels whose direction is nearest to that bin."""
         if tolerance not in self._oriented:
             if self._bins is None:
                 self._bins = direction_bins(self.ink, self.config.chamfer)
             loose, strict = self._bins
             if self._bin_distance is None:
                 self._bin_distance = tuple(distance(m) for m in loose)
-            self._oriented[tolerance] = (tuple(closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance),
-                                         tuple(m.astype(np.float32) for m in strict))
+            near = np.stack([closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance])
+            self._oriented[tolerance] = (near, tuple(m.astype(np.float32) for m in strict))
         return self._oriented[tolerance]
 
     def drawn(self) -> DrawnPixels:

@@ -71,7 +71,10 @@ class Scene:
             if self._bin_distance is None:
                 self._bin_distance = tuple(distance(m) for m in loose)
             near = np.stack([closeness_of(d, self.ink.shape, tolerance) for d in self._bin_distance])
-            self._oriented[tolerance] = (near, tuple(m.astype(np.float32) for m in strict))
+            # The drawn pixels by bin do not depend on the tolerance: one copy serves them all.
+            drawn = next(iter(self._oriented.values()))[1] if self._oriented else tuple(m.astype(np.float32)
+                                                                                        for m in strict)
+            self._oriented[tolerance] = (near, drawn)
         return self._oriented[tolerance]
 
     def drawn(self) -> DrawnPixels:

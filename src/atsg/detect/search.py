@@ -65,9 +65,10 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
     h, w = scene.ink.shape
     # Thousands of peaks per part type, of which the suppression keeps a few dozen: they stay arrays
     # (boxes, scores, and where they came from) until then.
-    boxes: list[npt.NDArray[np.int64]] = []
+    xy: list[npt.NDArray[np.int32]] = []
     scores: list[Floats] = []
     origins: list[tuple[float, tuple[int, bool]]] = []
+    sizes: list[tuple[int, int, int, int, int]] = []  # per peak array: pad, width, height, pooling, count
     for si in range(0, len(chamfer.scales), 2):
         scale = chamfer.scales[si]
         if not within[0] <= scale <= within[1]:
@@ -85,14 +86,20 @@ def coarse_candidates(scene: Scene, t: Template, index: int, poses: tuple[tuple[
             found = _peaks(cover, threshold * search.coarse, search.candidates, search.peak_px)
             if found is None:
                 continue
-            xs, ys = found[0].astype(np.int64), found[1].astype(np.int64)
-            boxes.append(np.stack(((xs + d) * f, (ys + d) * f, np.minimum(w, (xs + pw - d) * f),
-                                   np.minimum(h, (ys + ph - d) * f)), axis=1))
+            xy.append(found[0])
+            xy.append(found[1])
             scores.append(found[2])
-            origins.extend([(scale, pose)] * len(xs))
-    if not boxes:
+            sizes.append((d, pw, ph, f, len(found[0])))
+            origins.extend([(scale, pose)] * len(found[0]))
+    if not scores:
         return []
-    box, score = np.concatenate(boxes), np.concatenate(scores)
+    # The boxes of every peak at once (a few dozen per pose, in hundreds of poses).
+    xs, ys = (np.concatenate(xy[k::2]).astype(np.int64) for k in (0, 1))
+    counts = [c[4] for c in sizes]
+    pad, wide, high, by = (np.repeat(np.array([c[k] for c in sizes], np.int64), counts) for k in range(4))
+    box = np.stack(((xs + pad) * by, (ys + pad) * by, np.minimum(w, (xs + wide - pad) * by),
+                    np.minimum(h, (ys + high - pad) * by)), axis=1)
+    score = np.concatenate(scores)
     keep = nms(box.astype(np.float32), score, search.coarse_overlap, search.candidates)
     out = []
     for i in keep:

@@ -21,6 +21,10 @@ alternately, and prints the ratio: CPU time is what a shared machine does not di
 is what the change did.
 
     .venv/bin/python benchmarks/detect_speed.py --products office-chair --baseline /tmp/base/src
+
+With ``--wall-jobs N`` as well, the two checkouts' images per second with N jobs (wall-clock, the figure
+the issue sets) are measured alternately too, and their ratio printed: on a shared machine only the ratio
+of runs this close together says anything.
 """
 
 from __future__ import annotations
@@ -145,11 +149,13 @@ def cpu_per_image(product: str, seeds: list[int], folder: Path) -> float:
     return (time.process_time() - t0) / len(images)
 
 
-def baseline_cpu(src: Path, product: str, seeds: list[int], folder: Path) -> float:
-    """Return :func:`cpu_per_image` of the atsg at ``src``, measured in a subprocess."""
+def baseline_cpu(src: Path, product: str, seeds: list[int], folder: Path, jobs: int = 0) -> float:
+    """Return :func:`cpu_per_image` of the atsg at ``src`` (with ``jobs``: the images per second of
+    :func:`measure_speed` with that many jobs instead), measured in a subprocess."""
     env = {**os.environ, "PYTHONPATH": str(src)}
     out = subprocess.run([sys.executable, __file__, "--cpu-only", product, "--speed-seeds", *map(str, seeds),
-                          "--folder", str(folder)], check=True, capture_output=True, text=True, env=env)
+                          "--folder", str(folder), "--wall-jobs", str(jobs)], check=True, capture_output=True,
+                         text=True, env=env)
     return float(out.stdout.strip().splitlines()[-1])
 
 
@@ -164,8 +170,9 @@ def baseline_detections(src: Path, products: list[str], seeds: list[int], folder
     return manuals
 
 
-def compare(src: Path, product: str, seeds: list[int], folder: Path, rounds: int) -> None:
-    """Print this checkout's and the baseline's CPU seconds per image, ``rounds`` times alternately."""
+def compare(src: Path, product: str, seeds: list[int], folder: Path, rounds: int, jobs: int = 0) -> None:
+    """Print this checkout's and the baseline's CPU seconds per image, ``rounds`` times alternately (with
+    ``jobs``, also their images per second with that many jobs, wall-clock, alternately too)."""
     ours, theirs = [], []
     for _ in range(rounds):
         theirs.append(baseline_cpu(src, product, seeds, folder))
@@ -174,6 +181,13 @@ def compare(src: Path, product: str, seeds: list[int], folder: Path, rounds: int
     print(f"\nCPU per instruction image ({product}, seeds {seeds}, best of {rounds}): this checkout {a:.3f} s, "
           f"baseline {b:.3f} s: {b / a:.2f}x; on 2 cores with 2 jobs that is at most {2 / a:.2f} images/s "
           f"(baseline {2 / b:.2f})")
+    if jobs:
+        fast, slow = [], []
+        for _ in range(rounds):
+            slow.append(baseline_cpu(src, product, seeds, folder, jobs))
+            fast.append(baseline_cpu(ROOT / "src", product, seeds, folder, jobs))
+        print(f"images/s with {jobs} jobs, wall-clock (best of {rounds}, alternating): this checkout {max(fast):.2f}, "
+              f"baseline {max(slow):.2f}: {max(fast) / max(slow):.2f}x")
 
 
 def agreement(ours: list[Result], theirs: list[dict[str, object]]) -> tuple[int, int, int]:
@@ -223,8 +237,13 @@ def main() -> None:
         ap.add_argument("--cpu-only")
         ap.add_argument("--speed-seeds", nargs="+", type=int)
         ap.add_argument("--folder", type=Path)
+        ap.add_argument("--wall-jobs", type=int, default=0)
         a = ap.parse_args()
-        print(cpu_per_image(a.cpu_only, a.speed_seeds, a.folder))
+        if a.wall_jobs:
+            n, took = measure_speed(a.cpu_only, a.speed_seeds, a.folder, [a.wall_jobs])
+            print(n / took[a.wall_jobs])
+        else:
+            print(cpu_per_image(a.cpu_only, a.speed_seeds, a.folder))
         return
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--products", nargs="+", default=["office-chair", "stool", "bookshelf"])
@@ -234,6 +253,8 @@ def main() -> None:
     ap.add_argument("--json", type=Path, help="also write the figures here")
     ap.add_argument("--baseline", type=Path, help="the src folder of another checkout to compare CPU time with")
     ap.add_argument("--rounds", type=int, default=2, help="alternate rounds of the CPU comparison")
+    ap.add_argument("--wall-jobs", type=int, default=0, help="with --baseline, also compare images/s with this "
+                    "many jobs (wall-clock, alternating)")
     ap.add_argument("--speed-only", action="store_true", help="only the CPU comparison (needs --baseline)")
     ap.add_argument("--no-speed", action="store_true", help="only the detections, their scores and the ATSGs")
     ap.add_argument("--same", type=Path, help="the src folder of another checkout (or a --json file it wrote): "
@@ -244,7 +265,8 @@ def main() -> None:
         if args.baseline is None:
             ap.error("--speed-only needs --baseline")
         with tempfile.TemporaryDirectory() as tmp:
-            compare(args.baseline, args.products[0], args.speed_seeds, args.folder or Path(tmp), args.rounds)
+            compare(args.baseline, args.products[0], args.speed_seeds, args.folder or Path(tmp), args.rounds,
+                    args.wall_jobs)
         return
     results: list[Result] = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -266,7 +288,7 @@ def main() -> None:
         n_images, seconds = (0, {}) if args.no_speed else measure_speed(args.products[0], args.speed_seeds, folder,
                                                                         args.jobs)
         if args.baseline is not None:
-            compare(args.baseline, args.products[0], args.speed_seeds, folder, args.rounds)
+            compare(args.baseline, args.products[0], args.speed_seeds, folder, args.rounds, args.wall_jobs)
 
     per: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
     for r in results:

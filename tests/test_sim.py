@@ -190,6 +190,48 @@ def test_verifier_catches_a_colliding_trajectory(tiny_run: tuple[Any, Any, dict[
     assert any("collides" in v and "table" in v for v in verdict.violations)
 
 
+def side_screw_data() -> dict[str, Any]:
+    """The tiny product with its screw driven sideways into the block (along +y), made a post (7 cm tall)."""
+    data = geometry_data()
+    data["parts"]["block"] = [{"box": [0.012, 0.012, 0.035], "pos": [0, 0, 0.035]}]
+    data["slots"][2].update({"pos": [-0.01, -0.022, 0.06], "quat": [0.7071068, 0.7071068, 0, 0],
+                             "axis": [0, -1, 0]})
+    data["mates"] = [["block.0", "screw.0"]]
+    return data
+
+
+def _side_screw_run() -> tuple[Any, Any, dict[str, Any]]:
+    graph, cell, scene, geo, plan = tiny_inputs(side_screw_data())
+    prep = prepare(graph, cell, scene, geo, plan)
+    traj = Runner(graph, plan, prep).run()
+    value = json.loads(json.dumps(record(prep, plan, traj, simulate(prep, traj), "rrtconnect")))
+    return prep, plan, value
+
+
+def test_a_screw_waits_standing_and_is_driven_about_its_own_axis() -> None:
+    prep, plan, value = _side_screw_run()
+    # on the tray the screw stands on its axis, head up (its slot's axis, -y once joined, points up)
+    start = prep.layout.starts["screw.0"]
+    axis_part = prep.targets["screw.0"][:3, :3].T @ np.array([0.0, -1.0, 0.0])
+    assert float((start[:3, :3] @ axis_part)[2]) > 0.999
+    verdict = verify(prep, plan, value)
+    assert verdict.ok, verdict.violations
+    # the verifier held the screw's motion to its axis (check 5): there was one to hold
+    screwed = {p.unit for lane in plan.lanes for p in lane.primitives
+               if p.kind.value == "motion" and p.motion == "screw"}
+    assert screwed and screwed <= {e["unit"] for e in value["executed"]["arm"] if e["kind"] == "motion"}
+
+
+def test_the_verifier_refuses_a_screw_turned_about_another_axis(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The old behaviour: no tool drives about its axis, so the screw waits lying on its side as it is
+    # joined and is held from above, and the "screw" turns the tool about the tool's own axis, across the
+    # screw's: the verifier names it.
+    monkeypatch.setattr("atsg.sim.cellmodel.DRIVERS", frozenset())
+    prep, plan, value = _side_screw_run()
+    verdict = verify(prep, plan, value)
+    assert any("screw of" in v and "off the screw's axis" in v for v in verdict.violations), verdict.violations
+
+
 def test_collision_checker_sees_the_table_and_allows_what_it_is_told() -> None:
     graph, cell, scene, geo, plan = tiny_inputs()
     prep = prepare(graph, cell, scene, geo, plan)

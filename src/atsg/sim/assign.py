@@ -10,7 +10,7 @@ gets a slot; a geometry missing a type or with too few slots of one is refused, 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,13 +82,15 @@ def assign(graph: Atsg, geometry: Geometry) -> Assignment:
 
 
 def by_arm(assignment: Assignment, geometry: Geometry, worker: Mapping[int, Array], targets: Mapping[str, Array],
-           order: Sequence[int], batch: Mapping[int, int]) -> Assignment:
+           order: Sequence[int], batch: Mapping[int, int],
+           reach: Callable[[int, str], bool] = lambda inst, sid: True) -> Assignment:
     """Return ``assignment`` with interchangeable slots (one type, one parent, neither roots an assembly, and
     joined in one image: ``batch`` gives each instance's) dealt again: taking the instances in ``order`` (of
     their picks), each gets the free slot of its group nearest the base of the arm that picks it (``worker``:
-    the arm base's position). The joins stay as they were; the arms stop reaching across each other for
-    identical parts. Slots stay with their image: the bolts of a rack's bottom shelf are not put in the
-    holes of its top shelf, which is placed later."""
+    the arm base's position) among those that arm reaches (``reach(instance, slot)``; a screw's axis may
+    point where one arm cannot drive it), else among all. The joins stay as they were; the arms stop
+    reaching across each other for identical parts. Slots stay with their image: the bolts of a rack's
+    bottom shelf are not put in the holes of its top shelf, which is placed later."""
     parents = {s.parent for s in geometry.slots}
     group = {s.id: (s.type, s.parent) for s in geometry.slots if s.id not in parents}
     free: dict[tuple[str, str | None, int], list[str]] = {}
@@ -102,7 +104,8 @@ def by_arm(assignment: Assignment, geometry: Geometry, worker: Mapping[int, Arra
         if sid not in group or inst not in worker:
             continue
         pool = free[(*group[sid], batch.get(inst, 0))]
-        best = min(pool, key=lambda x: float(np.linalg.norm(targets[x][:2, 3] - worker[inst][:2])))
+        best = min(pool, key=lambda x: (not reach(inst, x),
+                                        float(np.linalg.norm(targets[x][:2, 3] - worker[inst][:2]))))
         pool.remove(best)
         out[inst] = best
     return Assignment(out, assignment.mismatched)

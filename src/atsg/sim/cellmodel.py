@@ -1,7 +1,8 @@
 """Everything the simulation derives before it moves: slots, stations, trays, targets and the MJCF text.
 
 :func:`prepare` checks that the geometry fits the ATSG (every type shaped, enough slots), assigns the
-instances to slots, gives each assembly a station and each waiting part a tray place, and checks that
+instances to slots, gives each assembly a station (turned about the vertical where the arms would not
+reach a slot of it otherwise, :mod:`.orient`) and each waiting part a tray place, and checks that
 the finished product is consistent: no two parts collide in their own slots unless the geometry lists
 them as mates (else :class:`GeometryError`, exit 2).
 """
@@ -19,8 +20,9 @@ from ..plan.timeline import Kind, Plan
 from .assign import Assignment, assign, by_arm
 from .geometry import Geometry, GeometryError
 from .mjcf import build_mjcf
+from .orient import choose_turns, reacher, turned
 from .robot import Array
-from .scene import Layout, Scene, layout, station_poses, target_poses
+from .scene import DRIVERS, Layout, Scene, layout, resting, station_poses, target_poses
 from .world import State, World
 
 
@@ -34,6 +36,7 @@ class Prepared:
     targets: Mapping[str, Array]  # slot -> world pose once joined (in its parent's station)
     finals: Mapping[str, Array]  # slot -> world pose in the finished product (at the product root's station)
     xml: str
+    driven: frozenset[str] = frozenset()  # the part types a driver or wrench turns: held along their axis
 
     @property
     def starts(self) -> dict[str, Array]:
@@ -47,11 +50,11 @@ def finished_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[st
     return {s.id: at @ s.matrix for s in geometry.slots}
 
 
-def _pickers(plan: Plan, scene: Scene) -> tuple[dict[int, Array], list[int]]:
-    """Return the base position of the arm that picks each part instance, and the instances in pick order."""
+def _pickers(plan: Plan) -> tuple[dict[int, str], list[int]]:
+    """Return the arm that picks each part instance, and the instances in pick order."""
     picks = sorted((p.start, lane.arm, p.part_instance) for lane in plan.lanes for p in lane.primitives
                    if p.kind is Kind.PICK and p.part_instance is not None)
-    return {i: scene.arm(arm).base[:3, 3] for _, arm, i in picks}, [i for _, _, i in picks]
+    return {i: arm for _, arm, i in picks}, [i for _, _, i in picks]
 
 
 def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Plan | None = None) -> Prepared:
@@ -63,15 +66,22 @@ def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Pla
     used = set(assignment.slots.values())
     geometry = Geometry(geometry.product, geometry.scale, geometry.parts,
                         tuple(s for s in geometry.slots if s.id in used), geometry.mates)
-    stations = station_poses(geometry, scene)
+    driven = frozenset(u.part for u in graph.units if u.hand in DRIVERS)
+    unturned = station_poses(geometry, scene)
+    stations = turned(geometry, unturned, choose_turns(geometry, scene, unturned, driven))
     targets = target_poses(geometry, stations)
     if plan is not None:
-        worker, order = _pickers(plan, scene)
+        picker, order = _pickers(plan)
         batch = {u.part_root: u.image for u in graph.units}
-        assignment = by_arm(assignment, geometry, worker, targets, order, batch)
+        index = {a.name: k for k, a in enumerate(scene.arms)}
+        reach = reacher(geometry, scene, stations, driven)
+        worker = {i: scene.arm(arm).base[:3, 3] for i, arm in picker.items()}
+        assignment = by_arm(assignment, geometry, worker, targets, order, batch,
+                            lambda inst, sid: reach(index[picker[inst]], sid))
     waiting = [s.id for s in geometry.slots if s.id not in stations]
     gripped = frozenset(u.part for u in graph.units if u.hand == "gripper")
-    lay = layout(geometry, scene, stations, targets, waiting, gripped)
+    # the trays do not turn with the assemblies: each part waits as it would at no turn
+    lay = layout(geometry, scene, stations, resting(geometry, unturned, waiting, driven), waiting, gripped)
     tools = {a.name: a.tools for a in cell.arms}
     xml = build_mjcf(scene, tools, geometry, lay)
     finals = finished_poses(geometry, stations)
@@ -84,4 +94,4 @@ def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Pla
         c = hits[0]
         raise GeometryError(f"slots: {c.a[5:]} and {c.b[5:]} collide in their own slots ({c.depth * 1000:.1f} mm "
                             "deep) and are not listed as mates: the geometry is inconsistent")
-    return Prepared(cell, scene, geometry, assignment, lay, targets, finals, xml)
+    return Prepared(cell, scene, geometry, assignment, lay, targets, finals, xml, driven)

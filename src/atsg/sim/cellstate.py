@@ -22,6 +22,7 @@ from ..plan.timeline import Plan
 from .cellmodel import Prepared
 from .motion import PLANNERS, tool_pose
 from .robot import Array
+from .scene import approach_axes
 from .world import Contact, State, World
 
 DT = 0.02  # seconds between the recorded samples of a trajectory
@@ -118,20 +119,8 @@ class CellState:
         self.motions: list[dict[str, Any]] = []
         self.delay = 0.0
         self.grasp: dict[str, Array] = {}  # per arm: the TCP pose relative to the held root, while held
-        self.approach = self._approach_axes()
+        self.approach = approach_axes(prep.geometry, prep.layout.stations)
         self._embed: dict[tuple[str, frozenset[str]], float] = {}  # (root, assembly) -> its depth in the assembly
-
-    def _approach_axes(self) -> dict[str, Array]:
-        g = self.prep.geometry
-        out = {}
-        for s in g.slots:
-            if s.parent is None:
-                out[s.id] = np.array([0.0, 0.0, 1.0])
-                continue
-            p = g.slot(s.parent)
-            rot = self.prep.layout.stations[p.id][:3, :3] @ p.matrix[:3, :3].T
-            out[s.id] = rot @ np.array(s.axis)
-        return out
 
     def _tcp(self, arm: str, q: Array, tool: str | None = None) -> Array:
         place = self.prep.scene.arm(arm)

@@ -8,8 +8,11 @@ the order of their scheduled start. Each primitive becomes motions:
   sub-assembly it roots, is carried from then on), a straight lift;
 - ``move``: a free motion to the approach pose, the part held out along its slot's axis where it is clear
   of its assembly: 1 cm beyond where it is out of it, at least 3.5 cm (:meth:`~.grasp.Grasping._out_of_slot`);
-- ``motion``: straight along the slot's axis into the slot; ``screw`` turns the tool a full turn about the
-  screw's axis while it advances; then the part is joined (welded) to its assembly;
+- ``motion``: straight along the slot's axis into the slot; ``screw`` comes along the screw's axis (a
+  driver or wrench holds a screw along it, :meth:`~.grasp.Grasping._axial_grasps`) until the screw's tip
+  meets its hole, then turns the tool a full turn about that axis while it advances the screw's length
+  (the thread's pitch in a pseudo model: one turn, as far as a UR3e's last joint turns without letting
+  go); then the part is joined (welded) to its assembly;
 - ``release``: the tool lets go and retreats along its axis (3, 6 or 9 cm), or else the way the part came in.
 
 The grasp is chosen at the pick among the faces of the part's box and four turns about the tool axis
@@ -34,8 +37,10 @@ from ..plan.cell import seconds
 from ..plan.timeline import Kind, Plan, Primitive
 from .cellmodel import Prepared
 from .cellstate import DT, Trajectories, UnreachableError
+from .coordinate import RESOLUTION
 from .grasp import APPROACH, LIFT, Grasping
-from .motion import straight
+from .motion import direct, straight
+from .robot import Array
 
 __all__ = ["Runner", "Trajectories", "UnreachableError", "run"]
 
@@ -86,11 +91,10 @@ class Runner(Grasping):
             out = place.copy()
             self.inserted[root] = self._out_of_slot(root, t)
             out[:3, 3] += self.approach[root] * self.inserted[root]
-            found = None
-            for spin in ((2 * math.pi, -2 * math.pi) if p.unit and self.motion_of.get(p.unit) == "screw" else (0.0,)):
-                found = self._entry(arm, out, place, t, into, spin)
-                if found is not None:
-                    break
+            screw = bool(p.unit) and self.motion_of.get(p.unit) == "screw"
+            thread = min(self.inserted[root], self._length_along_axis(root)) if screw else 0.0
+            found = self._nearest_entry(arm, out, place, t, into, (2 * math.pi, -2 * math.pi) if screw else (0.0,),
+                                        thread)
             if found is None:
                 raise UnreachableError(f"arm {arm} cannot reach the slot of part {root} "
                                        f"(instance {self.prep.assignment.instance(root)}) along its axis")
@@ -135,6 +139,27 @@ class Runner(Grasping):
         self.executed[arm].append({"kind": p.kind.value, "unit": p.unit, "part_instance": p.part_instance,
                                    "scheduled": [seconds(p.start), seconds(p.end)], "start": round(start, 4),
                                    "end": round(a.t, 4), "busy_until": round(t, 4)})
+
+    def _nearest_entry(self, arm: str, out: Array, place: Array, t: float, into: set[str],
+                       spins: tuple[float, ...], thread: float) -> tuple[Array, tuple[Array, ...]] | None:
+        """Return the insertion's start joints and path (:meth:`_entries`, turning by the first of ``spins``
+        that has one): the first IK branch whose straight joint segment from where the arm stands is free
+        (its free motion needs no search; a nearer branch may lie across the table, through a search that
+        fails), else the nearest."""
+        check = self._checker(arm, t, set())
+
+        def valid(q: Array) -> bool:
+            return not self._others_out(arm, check(q))
+
+        for spin in spins:
+            first = None
+            for entry in self._entries(arm, out, place, t, into, spin, thread=thread):
+                if direct(valid, self.arms[arm].q, entry[0], RESOLUTION):
+                    return entry
+                first = first or entry
+            if first is not None:
+                return first
+        return None
 
     def _ready(self, arm: str, p: Primitive) -> float:
         """Return the earliest start of ``p``: its scheduled start, or later once every primitive of the other

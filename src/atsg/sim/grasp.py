@@ -7,6 +7,7 @@ first that IK reaches collision-free at grasp, approach and insertion, preferrin
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Iterator
 
@@ -24,6 +25,7 @@ MARGIN = 0.01  # metres beyond where a part is clear of its assembly where an in
 LIFT = 0.03
 EMBED_STEP = 0.002  # metres between the poses tried along a slot's axis for where a part is clear
 EMBED_MAX = 0.6  # metres: no part of a bundled cell's products travels further inside its assembly
+AXIAL_DEPTH = 0.004  # metres a driver's tool centre point sits inside a screw's head end
 EMBED_PROBE = 0.005  # metres across its axis a part is moved to tell whether it is out of an opening
 
 
@@ -60,8 +62,13 @@ class Grasping(Coordinated):
 
 
     def _grasps(self, root: str) -> Iterator[Array]:
-        """Yield TCP poses relative to the part ``root``: each face of its box, four turns about the tool."""
-        lo, hi = self.prep.geometry.extent(self.prep.geometry.slot(root).type)
+        """Yield TCP poses relative to the part ``root``: each face of its box, four turns about the tool; a
+        part a driver or wrench turns only along its slot's axis (:meth:`_axial_grasps`)."""
+        kind = self.prep.geometry.slot(root).type
+        if kind in self.prep.driven:
+            yield from self._axial_grasps(root)
+            return
+        lo, hi = self.prep.geometry.extent(kind)
         centre, half = (lo + hi) / 2, (hi - lo) / 2
         for axis in range(3):
             for sign in (1.0, -1.0):
@@ -78,6 +85,33 @@ class Grasping(Coordinated):
                     m[:3, :3] = np.column_stack([xr, np.cross(z, xr), z])
                     m[:3, 3] = centre + n * (float(half[axis]) - depth)
                     yield m
+
+    def _axial_grasps(self, root: str) -> Iterator[Array]:
+        """Yield TCP poses relative to a screw ``root`` with the tool's axis on the screw's: pointing along
+        ``-axis`` (into the slot), at its head end (the box's centre line, ``AXIAL_DEPTH`` into the part, as a
+        bit sits in a screw head), eight turns about it. So the turn of a ``screw`` about the tool's axis
+        is a turn about the screw's own axis, and the insertion and the retreat along the tool follow it."""
+        lo, hi = self.prep.geometry.extent(self.prep.geometry.slot(root).type)
+        centre = (lo + hi) / 2
+        n = self.prep.targets[root][:3, :3].T @ self.approach[root]  # the axis in the part's frame
+        n /= np.linalg.norm(n)
+        reach = max(float((np.array(c) - centre) @ n) for c in itertools.product(*zip(lo, hi, strict=True)))
+        z = -n
+        x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+        x /= np.linalg.norm(x)
+        for turn in range(8):
+            ang = turn * math.pi / 4
+            xr = math.cos(ang) * x + math.sin(ang) * np.cross(z, x)
+            m = np.eye(4)
+            m[:3, :3] = np.column_stack([xr, np.cross(z, xr), z])
+            m[:3, 3] = centre + n * (reach - min(reach * 0.5, AXIAL_DEPTH))
+            yield m
+
+    def _length_along_axis(self, root: str) -> float:
+        """Return the part ``root``'s length along its slot's axis (its box's extent along it): a screw's."""
+        lo, hi = self.prep.geometry.extent(self.prep.geometry.slot(root).type)
+        n = self.prep.targets[root][:3, :3].T @ self.approach[root]
+        return float(np.abs(n) @ (hi - lo))
 
     def _choose_grasp(self, arm: str, root: str, t: float) -> tuple[Array, Array, Array]:
         """Return (grasp relative to the part, joints at the pre-grasp, joints at the grasp)."""
@@ -148,20 +182,31 @@ class Grasping(Coordinated):
         return embedded(self.world, self.state(t), at, into, self.approach[root])
 
     def _entry(self, arm: str, pre: Array, final: Array, t: float, touching: set[str], spin: float = 0.0,
-               near: Array | None = None) -> tuple[Array, tuple[Array, ...]] | None:
-        """Return joints at ``pre`` and the straight path from there to ``final`` (turning by ``spin``),
-        trying each IK branch at ``pre`` (nearest ``near`` first) until the whole path is collision-free
-        but for the other arms; None when no branch is."""
+               near: Array | None = None, thread: float = 0.0) -> tuple[Array, tuple[Array, ...]] | None:
+        """Return joints at ``pre`` and the straight path from there to ``final`` (turning by ``spin`` over
+        its last ``thread`` metres, or all of it), trying each IK branch at ``pre`` (nearest ``near``
+        first) until the whole path is collision-free but for the other arms; None when no branch is."""
+        return next(self._entries(arm, pre, final, t, touching, spin, near, thread), None)
+
+    def _entries(self, arm: str, pre: Array, final: Array, t: float, touching: set[str], spin: float = 0.0,
+                 near: Array | None = None, thread: float = 0.0) -> Iterator[tuple[Array, tuple[Array, ...]]]:
+        """Yield what :meth:`_entry` returns for every IK branch at ``pre`` whose path is free, nearest first."""
         place = self.prep.scene.arm(arm)
         length = self.prep.scene.tools[self.arms[arm].tool]
         check = self._checker(arm, t, touching)
+        engage = final.copy()
+        engage[:3, 3] -= final[:3, 2] * thread  # back along the tool, which points into the slot
         for q in solve(self.robot, place.base, length, pre, self.arms[arm].q if near is None else near):
-            path = straight(self.robot, place.base, length, q, final, spin=spin)
+            if thread > 0:
+                path = straight(self.robot, place.base, length, q, engage)
+                rest = None if path is None else straight(self.robot, place.base, length, path[-1], final, spin=spin)
+                path = None if path is None or rest is None else path + rest[1:]
+            else:
+                path = straight(self.robot, place.base, length, q, final, spin=spin)
             if path is None:
                 continue
             if all(not self._others_out(arm, check(x)) for x in path[::3] + path[-1:]):
-                return q, path
-        return None
+                yield q, path
 
     def _unreached(self, arm: str, pose: Array, near: Array, t: float, touching: set[str], name: str) -> str:
         place = self.prep.scene.arm(arm)

@@ -110,7 +110,9 @@ def build_mjcf(scene: Scene, tools: Mapping[str, Sequence[str]], geometry: Geome
                      f'pos="{_v((hi + lo) / 2)}" rgba="0.35 0.55 0.4 1"/>')
     for sid, st in layout.stations.items():
         x, y = st[0, 3], st[1, 3]
-        h = next(z for sx, sy, z in scene.stations if abs(sx - x) < 1e-9 and abs(sy - y) < 1e-9)
+        lo, hi = geometry.extent(geometry.slot(sid).type)  # the pedestal's top: the root's lowest point
+        h = min(float((st @ np.array([a, b, c, 1.0]))[2]) for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
+                for c in (lo[2], hi[2]))
         world.append(f'<geom name="pedestal/{sid}" type="cylinder" size="0.008 {h / 2:.4f}" pos="{x:.4f} {y:.4f} '
                      f'{h / 2:.4f}" rgba="0.4 0.4 0.45 1"/>')
     for place in scene.arms:

@@ -42,6 +42,8 @@ STANDS = 2.0  # a part taller than this many times its width stands upright (a l
 GRIP_REACH = 0.028  # metres from the tool centre to a gripper finger's outer face (mjcf: 0.027), and a margin
 INNER = 0.03  # metres beyond an arm's inner limit (its d4 from the base axis: no wrist comes nearer pointing
 # down) within which no part waits, so that a grasp has room round the part's centre
+# the tools that turn the part they hold about their own axis (a screw, a bolt, a cam lock)
+DRIVERS = frozenset({"wrench", "screwdriver", "driver", "hex_key"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,15 +185,54 @@ def target_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[str,
     return out
 
 
+def approach_axes(geometry: Geometry, stations: Mapping[str, Array]) -> dict[str, Array]:
+    """Return each slot's ``axis`` in the world once joined (the direction it comes from, out of its slot, as
+    the assembly it joins stands at its station); up for the product's root."""
+    out = {}
+    for s in geometry.slots:
+        if s.parent is None:
+            out[s.id] = np.array([0.0, 0.0, 1.0])
+            continue
+        p = geometry.slot(s.parent)
+        out[s.id] = stations[p.id][:3, :3] @ p.matrix[:3, :3].T @ np.array(s.axis, dtype=float)
+    return out
+
+
+def stand_on_axis(rot: Array, axis: Array) -> Array:
+    """Return ``rot`` turned (the least turn) so that ``axis`` (world, rotated with it) points up: a screw
+    that comes along ``axis`` into its slot waits standing on its tip, its head up, where a driver coming
+    down along it takes it."""
+    a = axis / np.linalg.norm(axis)
+    up = np.array([0.0, 0.0, 1.0])
+    c = float(a @ up)
+    v = np.cross(a, up)
+    if np.linalg.norm(v) < 1e-9:
+        return rot if c > 0 else np.diag([1.0, -1.0, -1.0]) @ rot
+    k = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    turn = np.eye(3) + k + k @ k / (1.0 + c)
+    return np.asarray(turn @ rot)
+
+
 def _corners(geometry: Geometry, part: str) -> list[Array]:
     lo, hi = geometry.extent(part)
     return [np.array([a, b, c]) for a in (lo[0], hi[0]) for b in (lo[1], hi[1]) for c in (lo[2], hi[2])]
 
 
-def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targets: Mapping[str, Array],
+def resting(geometry: Geometry, stations: Mapping[str, Array], waiting: Sequence[str],
+            driven: frozenset[str] = frozenset()) -> dict[str, Array]:
+    """Return the orientation (3x3, world) each slot of ``waiting`` rests in on its tray: as it is joined
+    with the assemblies at ``stations``, or, for ``driven`` types (a driver or wrench turns them about their
+    axis), stood on that axis, head up, so that the tool holds them along it from the tray to the slot."""
+    targets = target_poses(geometry, stations)
+    axes = approach_axes(geometry, stations)
+    return {sid: stand_on_axis(targets[sid][:3, :3], axes[sid]) if geometry.slot(sid).type in driven
+            else targets[sid][:3, :3] for sid in waiting}
+
+
+def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], rest: Mapping[str, Array],
            waiting: Sequence[str], gripped: frozenset[str] = frozenset()) -> Layout:
-    """Lay out the trays: each slot in ``waiting`` gets a start pose in the orientation of ``targets[slot]``
-    (its world pose once joined), resting on a tray of its type; rows along y, types in the given order
+    """Lay out the trays: each slot in ``waiting`` gets a start pose in the orientation ``rest[slot]``
+    (:func:`resting`), resting on a tray of its type; rows along y, types in the given order
     (``gripped``: the types a gripper picks, whose neighbours stay beyond its fingers).
     A part goes to the region being filled, else to the next one with room, else back to room left in an
     earlier one (a small part after a large one that moved on). Raises :class:`CellError` naming the part
@@ -230,7 +271,7 @@ def layout(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], targ
 
     for kind in sorted(by_type, key=footprint):  # the largest first, while the rows are empty
         for sid in by_type[kind]:
-            rot = targets[sid][:3, :3]
+            rot = rest[sid]
             pts = np.array([rot @ c for c in _corners(geometry, kind)])
             lo, hi = pts.min(axis=0), pts.max(axis=0)
             # A board standing on its edge (a drawer side, a back panel) or a part standing upright (a leg) gets

@@ -10,7 +10,10 @@ geometry), never the planner's own state. The checks, in the order their violati
    static ones (:class:`~atsg.sim.world.World`), a tool with the part (or sub-assembly) it picks from its
    pick to its release, that part and that tool with the assembly it is joined to from the motion to the
    release, and parts in their slots that the geometry lists as mates;
-4. every part at the end within 1 mm and 1 degree of its slot in the finished product.
+4. every part at the end within 1 mm and 1 degree of its slot in the finished product;
+5. every ``screw`` turned about its own axis: throughout its motion primitive the tool's axis within
+   3 degrees of the slot's axis (pointing into the slot) and its tool centre point within 1 mm of the
+   line along that axis through where it started, while the tool turns at least 300 degrees about it.
 """
 
 from __future__ import annotations
@@ -26,12 +29,17 @@ import numpy as np
 from ..plan.timeline import Plan
 from .cellmodel import Prepared
 from .geometry import matrix
+from .motion import tool_pose
 from .robot import Array, rotation_error
+from .scene import approach_axes
 from .world import State, World
 
 POSITION_TOL = 0.001  # metres
 ANGLE_TOL = 1.0  # degrees
 SPEED_MARGIN = 1.05
+SCREW_AXIS_TOL = 3.0  # degrees between the tool's axis and a screw slot's axis while it is driven
+SCREW_LINE_TOL = 0.001  # metres the tool centre point may leave the screw's axis line
+SCREW_TURN_MIN = 300.0  # degrees the tool turns about a screw's axis while driving it, at least
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,6 +98,40 @@ def _limits(prep: Prepared, times: Array, q: Mapping[str, Array]) -> list[str]:
                 k, j = over[0]
                 out.append(f"arm {arm}: joint {j + 1} turns at {v[k, j]:.2f} rad/s at {times[k]:.2f} s, over "
                            f"its limit {robot.max_velocity[j]:.2f} rad/s")
+    return out
+
+
+def _screws(prep: Prepared, plan: Plan, record: Mapping[str, Any], times: Array,
+            q: Mapping[str, Array]) -> list[str]:
+    """Check 5: each executed ``screw`` motion turned the tool about the screw slot's axis."""
+    axes = approach_axes(prep.geometry, prep.layout.stations)
+    slot_of = {int(k): v for k, v in record["assignment"].items()}
+    tools = {a: sorted((float(t), tool) for t, tool in v) for a, v in record["tools"].items()}
+    out = []
+    for lane in plan.lanes:
+        done = list(record["executed"].get(lane.arm, ()))
+        place = prep.scene.arm(lane.arm)
+        for p, e in zip(lane.primitives, done, strict=False):
+            if p.kind.value != "motion" or p.motion != "screw" or p.part_instance is None:
+                continue
+            axis = axes[slot_of[p.part_instance]]
+            t0, t1 = float(e["start"]), float(e["busy_until"])
+            tool = next((x for t, x in reversed(tools[lane.arm]) if t <= t0 + 1e-9), tools[lane.arm][0][1])
+            ks = np.flatnonzero((times >= t0 - 1e-9) & (times <= t1 + 1e-9))
+            poses = [tool_pose(prep.scene.robot, place.base, prep.scene.tools[tool], q[lane.arm][k]) for k in ks]
+            if not poses:
+                continue
+            tilt = max(math.degrees(math.acos(min(1.0, float(-m[:3, 2] @ axis)))) for m in poses)
+            off = max(float(np.linalg.norm(np.cross(m[:3, 3] - poses[0][:3, 3], axis))) for m in poses)
+            turn = sum(math.atan2(float(np.cross(a[:3, 0], b[:3, 0]) @ axis), float(a[:3, 0] @ b[:3, 0]))
+                       for a, b in itertools.pairwise(poses))
+            what = f"arm {lane.arm}: screw of {p.unit}"
+            if tilt > SCREW_AXIS_TOL:
+                out.append(f"{what}: the tool's axis is {tilt:.1f} degrees off the screw's axis")
+            elif off > SCREW_LINE_TOL:
+                out.append(f"{what}: the tool centre point leaves the screw's axis by {off * 1000:.1f} mm")
+            elif abs(math.degrees(turn)) < SCREW_TURN_MIN:
+                out.append(f"{what}: the tool turns {abs(math.degrees(turn)):.0f} degrees about the screw's axis")
     return out
 
 
@@ -170,4 +212,5 @@ def verify(prep: Prepared, plan: Plan, record: Mapping[str, Any]) -> Verdict:
     for sid, (mm, deg) in sorted(errors.items()):
         if mm > POSITION_TOL * 1000 or deg > ANGLE_TOL:
             violations.append(f"part {sid} ends {mm:.2f} mm and {deg:.2f} degrees from its slot")
+    violations += _screws(prep, plan, record, times, q)
     return Verdict(not violations, tuple(violations), checked, errors)

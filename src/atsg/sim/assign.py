@@ -81,31 +81,72 @@ def assign(graph: Atsg, geometry: Geometry) -> Assignment:
     return Assignment(out, tuple(mismatched))
 
 
+def interchangeable(assignment: Assignment, geometry: Geometry, order: Sequence[int],
+                    batch: Mapping[int, int]) -> list[tuple[list[int], list[str]]]:
+    """Return the groups of instances (in ``order``, of their picks) and the slots they share: one type, one
+    parent, neither roots an assembly, joined in one image (``batch`` gives each instance's); any other
+    instance of ``order`` alone with its slot."""
+    parents = {s.parent for s in geometry.slots}
+    kinds = {s.id: (s.type, s.parent) for s in geometry.slots if s.id not in parents}
+    groups: dict[tuple[str, str | None, int], tuple[list[int], list[str]]] = {}
+    for inst in order:
+        sid = assignment.slots[inst]
+        key = (*kinds[sid], batch.get(inst, 0)) if sid in kinds else (sid, "", -1)
+        members, slots = groups.setdefault(key, ([], []))
+        members.append(inst)
+        slots.append(sid)
+    return list(groups.values())
+
+
+def matching(wants: Sequence[int], slots: Sequence[str], ok: Callable[[int, str], bool]) -> dict[int, str]:
+    """Return a largest matching of the entries of ``wants`` (by index) to ``slots`` over the pairs ``ok``
+    allows (``ok(want, slot)``), each entry trying the slots in their order first (Kuhn's augmenting paths)."""
+    owner: dict[str, int] = {}
+
+    def place(i: int, seen: set[str]) -> bool:
+        for sid in slots:
+            if sid in seen or not ok(wants[i], sid):
+                continue
+            seen.add(sid)
+            if sid not in owner or place(owner[sid], seen):
+                owner[sid] = i
+                return True
+        return False
+
+    for i in range(len(wants)):
+        place(i, set())
+    return {i: sid for sid, i in owner.items()}
+
+
 def by_arm(assignment: Assignment, geometry: Geometry, worker: Mapping[int, Array], targets: Mapping[str, Array],
            order: Sequence[int], batch: Mapping[int, int],
            reach: Callable[[int, str], bool] = lambda inst, sid: True) -> Assignment:
-    """Return ``assignment`` with interchangeable slots (one type, one parent, neither roots an assembly, and
-    joined in one image: ``batch`` gives each instance's) dealt again: taking the instances in ``order`` (of
-    their picks), each gets the free slot of its group nearest the base of the arm that picks it (``worker``:
-    the arm base's position) among those that arm reaches (``reach(instance, slot)``; a screw's axis may
-    point where one arm cannot drive it), else among all. The joins stay as they were; the arms stop
-    reaching across each other for identical parts. Slots stay with their image: the bolts of a rack's
-    bottom shelf are not put in the holes of its top shelf, which is placed later."""
-    parents = {s.parent for s in geometry.slots}
-    group = {s.id: (s.type, s.parent) for s in geometry.slots if s.id not in parents}
-    free: dict[tuple[str, str | None, int], list[str]] = {}
-    for inst in order:
-        sid = assignment.slots[inst]
-        if sid in group:
-            free.setdefault((*group[sid], batch.get(inst, 0)), []).append(sid)
+    """Return ``assignment`` with interchangeable slots (:func:`interchangeable`) dealt again: as many of
+    the instances as can be get a slot that the arm that picks them reaches (``reach(instance, slot)``; a
+    screw's axis may point where one arm cannot drive it), each taking, in ``order`` (of their picks), the
+    nearest to the base of that arm (``worker``: the base's position) that leaves the others theirs; the
+    rest get the slots left, nearest first. The joins stay as they were; the arms stop reaching across
+    each other for identical parts. Slots stay with their image: the bolts of a rack's bottom shelf are
+    not put in the holes of its top shelf, which is placed later."""
     out = dict(assignment.slots)
-    for inst in order:
-        sid = assignment.slots[inst]
-        if sid not in group or inst not in worker:
+    for members, slots in interchangeable(assignment, geometry, [i for i in order if i in worker], batch):
+        if len(members) == 1:
             continue
-        pool = free[(*group[sid], batch.get(inst, 0))]
-        best = min(pool, key=lambda x: (not reach(inst, x),
-                                        float(np.linalg.norm(targets[x][:2, 3] - worker[inst][:2]))))
-        pool.remove(best)
-        out[inst] = best
+
+        def near(inst: int, sid: str) -> float:
+            return float(np.linalg.norm(targets[sid][:2, 3] - worker[inst][:2]))
+
+        got: dict[int, str] = {}
+        for k, inst in enumerate(members):  # each the nearest that keeps the largest matching of the rest
+            free = [s for s in slots if s not in got.values()]
+            rest = members[k + 1:]
+            need = len(matching(members[k:], free, reach))
+            for sid in sorted(free, key=lambda x: near(inst, x)):
+                left = [s for s in free if s != sid]
+                if len(matching(rest, left, reach)) + reach(inst, sid) == need:
+                    got[inst] = sid
+                    break
+            else:
+                got[inst] = min(free, key=lambda x: near(inst, x))
+        out.update(got)
     return Assignment(out, assignment.mismatched)

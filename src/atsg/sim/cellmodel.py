@@ -17,7 +17,7 @@ import numpy as np
 from ..model import Atsg
 from ..plan.cell import Cell
 from ..plan.timeline import Kind, Plan
-from .assign import Assignment, assign, by_arm
+from .assign import Assignment, assign, by_arm, interchangeable
 from .geometry import Geometry, GeometryError
 from .mjcf import build_mjcf
 from .orient import choose_turns, reacher, turned
@@ -50,6 +50,28 @@ def finished_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[st
     return {s.id: at @ s.matrix for s in geometry.slots}
 
 
+def _height(geometry: Geometry, sid: str, rot: Array) -> float:
+    """Return how tall slot ``sid``'s part stands in orientation ``rot``."""
+    lo, hi = geometry.extent(geometry.slot(sid).type)
+    z = [float((rot @ np.array([a, b, c]))[2]) for a in (lo[0], hi[0]) for b in (lo[1], hi[1]) for c in (lo[2], hi[2])]
+    return max(z) - min(z)
+
+
+def _still_waiting(geometry: Geometry, assignment: Assignment, graph: Atsg, plan: Plan | None,
+                   rest: Mapping[str, Array], tray: float) -> dict[str, float]:
+    """Return per waiting slot how high (over the table) the parts still on the trays when it is picked
+    reach: the tallest of those picked after it (in the plan's order, else the ATSG's), on its tray."""
+    if plan is not None:
+        order = [assignment.slots[i] for i in _pickers(plan)[1]]
+    else:
+        order = [assignment.slots[u.part_root] for u in graph.units]
+    out, tallest = {}, 0.0
+    for sid in reversed([s for s in order if s in rest]):
+        out[sid] = tray + tallest if tallest > 0 else 0.0
+        tallest = max(tallest, _height(geometry, sid, rest[sid]))
+    return out
+
+
 def _pickers(plan: Plan) -> tuple[dict[int, str], list[int]]:
     """Return the arm that picks each part instance, and the instances in pick order."""
     picks = sorted((p.start, lane.arm, p.part_instance) for lane in plan.lanes for p in lane.primitives
@@ -68,20 +90,26 @@ def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Pla
                         tuple(s for s in geometry.slots if s.id in used), geometry.mates)
     driven = frozenset(u.part for u in graph.units if u.hand in DRIVERS)
     unturned = station_poses(geometry, scene)
-    stations = turned(geometry, unturned, choose_turns(geometry, scene, unturned, driven))
-    targets = target_poses(geometry, stations)
+    waiting = [s.id for s in geometry.slots if s.id not in unturned]
+    # the trays do not turn with the assemblies: each part waits as it would at no turn
+    rest = resting(geometry, unturned, waiting, driven)
+    over = _still_waiting(geometry, assignment, graph, plan, rest, scene.tray_height)
+    index = {a.name: k for k, a in enumerate(scene.arms)}
+    batch = {u.part_root: u.image for u in graph.units}
+    demand: list[tuple[list[int], list[str]]] = []
     if plan is not None:
         picker, order = _pickers(plan)
-        batch = {u.part_root: u.image for u in graph.units}
-        index = {a.name: k for k, a in enumerate(scene.arms)}
-        reach = reacher(geometry, scene, stations, driven)
+        demand = [([index[picker[i]] for i in members], slots)
+                  for members, slots in interchangeable(assignment, geometry, order, batch)]
+    stations = turned(geometry, unturned, choose_turns(geometry, scene, unturned, driven, over, demand))
+    targets = target_poses(geometry, stations)
+    if plan is not None:
+        reach = reacher(geometry, scene, stations, driven, over)
         worker = {i: scene.arm(arm).base[:3, 3] for i, arm in picker.items()}
         assignment = by_arm(assignment, geometry, worker, targets, order, batch,
                             lambda inst, sid: reach(index[picker[inst]], sid))
-    waiting = [s.id for s in geometry.slots if s.id not in stations]
     gripped = frozenset(u.part for u in graph.units if u.hand == "gripper")
-    # the trays do not turn with the assemblies: each part waits as it would at no turn
-    lay = layout(geometry, scene, stations, resting(geometry, unturned, waiting, driven), waiting, gripped)
+    lay = layout(geometry, scene, stations, rest, waiting, gripped)
     tools = {a.name: a.tools for a in cell.arms}
     xml = build_mjcf(scene, tools, geometry, lay)
     finals = finished_poses(geometry, stations)

@@ -21,7 +21,7 @@ import numpy as np
 
 from .geometry import Geometry, matrix_to_quat
 from .robot import ArmModel, Array
-from .scene import Layout, Scene
+from .scene import Layout, Scene, lowest
 
 TIMESTEP = 0.002
 KP = 4000.0  # position gain (N m / rad): stiff enough that a carried part follows within a tenth of a mm
@@ -110,9 +110,7 @@ def build_mjcf(scene: Scene, tools: Mapping[str, Sequence[str]], geometry: Geome
                      f'pos="{_v((hi + lo) / 2)}" rgba="0.35 0.55 0.4 1"/>')
     for sid, st in layout.stations.items():
         x, y = st[0, 3], st[1, 3]
-        lo, hi = geometry.extent(geometry.slot(sid).type)  # the pedestal's top: the root's lowest point
-        h = min(float((st @ np.array([a, b, c, 1.0]))[2]) for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
-                for c in (lo[2], hi[2]))
+        h = lowest(geometry, sid, st)  # the pedestal's top: the root's lowest point
         world.append(f'<geom name="pedestal/{sid}" type="cylinder" size="0.008 {h / 2:.4f}" pos="{x:.4f} {y:.4f} '
                      f'{h / 2:.4f}" rgba="0.4 0.4 0.45 1"/>')
     for place in scene.arms:

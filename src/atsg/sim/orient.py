@@ -10,8 +10,8 @@ limit (the bookshelf's end dowels, 0.09 m from the left arm's base axis) cannot 
 :func:`choose_turns` leaves an assembly as it is where some arm reaches each of its slots (a product that
 runs stays as it was); else it tries the turns of :data:`YAWS` (about the centre of its footprint, where
 it is, then with that centre moved onto the station: the bookshelf's root has its frame at one end) and
-keeps the first that leaves fewest slots that no arm reaches, then fewest (slot, arm) pairs that an arm
-does not (the plan deals parts to arms without geometry: the bookshelf's end dowels go to the left arm).
+keeps the first that leaves no slot that no arm reaches (else the one that leaves fewest, then fewest
+(slot, arm) pairs that an arm does not reach).
 Reaching is kinematics only (an IK solution within the joint limits, no collisions): for a part a driver
 or wrench turns, the tool along the slot's axis at the slot and 4 cm out along it, at any of eight turns
 about it; for any other part, the tool pointing down at the part's centre in its slot and 4 cm out along
@@ -22,42 +22,56 @@ way (the grasp is kept from the tray to the slot).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Literal, overload
 
 import numpy as np
 
+from .assign import matching
 from .geometry import Geometry
 from .motion import solve
-from .robot import Array
-from .scene import Scene, approach_axes, target_poses, yaw_pose
+from .robot import Array, frames
+from .scene import Scene, approach_axes, lowest, target_poses, yaw_pose
 
-YAWS = tuple(float(d) for d in range(0, 360, 15))  # degrees about the vertical, tried in this order
+# degrees about the vertical, tried in this order: the quarter turns, the eighths, then every 15 degrees
+YAWS = (0.0, 180.0, 90.0, 270.0, 45.0, 135.0, 225.0, 315.0, *(float(d) for d in range(15, 360, 15) if d % 45))
 OUT = 0.04  # metres out of the slot along its axis where the reach is tested too
 TURNS = 8  # turns about the tool's axis tried for a driven part
 TRAY_MARGIN = 0.005  # metres an assembly's footprint keeps off a tray region
+ASSEMBLY_GAP = 0.06  # metres a turned assembly keeps from another (or as far as it was unturned, if nearer)
 
 
-def footprint(geometry: Geometry, stations: Mapping[str, Array], root: str) -> Array:
+@overload
+def footprint(geometry: Geometry, stations: Mapping[str, Array], root: str) -> Array: ...
+@overload
+def footprint(geometry: Geometry, stations: Mapping[str, Array], root: str,
+              heights: Literal[True]) -> tuple[Array, float]: ...
+
+
+def footprint(geometry: Geometry, stations: Mapping[str, Array], root: str,
+              heights: bool = False) -> Array | tuple[Array, float]:
     """Return the corners (n x 2, world x and y) of the boxes of the assembly rooted at ``root`` (its root
-    and every slot joined onto it) as it stands finished at its station."""
+    and every slot joined onto it) as it stands finished at its station (``heights``: and its top's height)."""
     targets = target_poses(geometry, stations)
     pts = []
     for s in geometry.slots:
         if s.id == root or s.parent == root:
             lo, hi = geometry.extent(s.type)
-            pts += [(targets[s.id] @ np.array([x, y, z, 1.0]))[:2] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+            pts += [(targets[s.id] @ np.array([x, y, z, 1.0]))[:3] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                     for z in (lo[2], hi[2])]
-    return np.array(pts)
+    arr = np.array(pts)
+    return (arr[:, :2], float(arr[:, 2].max())) if heights else arr[:, :2]
 
 
 @dataclass(frozen=True, slots=True)
 class Turn:
     """How an assembly stands at its station: turned ``yaw`` degrees about the vertical through the centre
-    of its footprint, then moved by ``shift`` (metres, x and y)."""
+    of its footprint, then moved by ``shift`` (metres: onto the station, or onto another one, free, and
+    up or down to its pedestal)."""
 
     yaw: float = 0.0
-    shift: tuple[float, float] = (0.0, 0.0)
+    shift: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 def turned(geometry: Geometry, stations: Mapping[str, Array], turns: Mapping[str, Turn]) -> dict[str, Array]:
@@ -68,7 +82,7 @@ def turned(geometry: Geometry, stations: Mapping[str, Array], turns: Mapping[str
             continue
         pts = footprint(geometry, stations, root)
         pivot = (pts.min(axis=0) + pts.max(axis=0)) / 2
-        spin = yaw_pose((pivot[0] + turn.shift[0], pivot[1] + turn.shift[1], 0.0), turn.yaw)
+        spin = yaw_pose((pivot[0] + turn.shift[0], pivot[1] + turn.shift[1], turn.shift[2]), turn.yaw)
         out[root] = spin @ yaw_pose((-pivot[0], -pivot[1], 0.0), 0.0) @ stations[root]
     return out
 
@@ -78,6 +92,12 @@ def clear_of_trays(scene: Scene, pts: Array) -> bool:
     g = TRAY_MARGIN
     return not any(((pts[:, 0] > lo[0] - g) & (pts[:, 0] < hi[0] + g) & (pts[:, 1] > lo[1] - g)
                     & (pts[:, 1] < hi[1] + g)).any() for lo, hi in scene.tray_regions)
+
+
+def _gap(a: Array, b: Array) -> float:
+    """Return how far apart the xy boxes round two footprints are (negative where they overlap)."""
+    return float(max(a[:, 0].min() - b[:, 0].max(), b[:, 0].min() - a[:, 0].max(),
+                     a[:, 1].min() - b[:, 1].max(), b[:, 1].min() - a[:, 1].max()))
 
 
 def _tool_poses(centre: Array, down: Array, axis: Array, along: bool) -> Iterator[Array]:
@@ -96,9 +116,25 @@ def _tool_poses(centre: Array, down: Array, axis: Array, along: bool) -> Iterato
         yield m
 
 
-def reaches(scene: Scene, arm: int, tool: float, centre: Array, axis: Array, along: bool) -> bool:
+Keep = tuple[tuple[float, float], tuple[float, float], float]  # an xy box, and how high what stands on it is
+
+
+def _clear(scene: Scene, base: Array, q: Array, keep: Sequence[Keep]) -> bool:
+    """Whether the wrist of joints ``q`` (its joints and flange) keeps above what stands on each box of
+    ``keep`` (the tray regions, as high as the parts waiting there) wherever it is over one."""
+    r = max(scene.robot.link_radius)
+    for f in frames(scene.robot, q)[4:]:
+        x, y, z = (base @ f)[:3, 3]
+        if any(z < top + r and lo[0] - r < x < hi[0] + r and lo[1] - r < y < hi[1] + r for lo, hi, top in keep):
+            return False
+    return True
+
+
+def reaches(scene: Scene, arm: int, tool: float, centre: Array, axis: Array, along: bool,
+            keep: Sequence[Keep] = ()) -> bool:
     """Whether arm ``arm`` of ``scene`` (with a tool ``tool`` metres long) has an IK solution at a tool pose
-    at ``centre`` and at the same pose ``OUT`` metres out along ``axis``."""
+    at ``centre`` and at the same pose ``OUT`` metres out along ``axis``, its wrist clear of ``keep``
+    (:func:`_clear`: a driver along a low horizontal bolt reaches back over the trays beside the station)."""
     place = scene.arms[arm]
     home = np.array(place.home)
     if along and axis[2] < -0.35:
@@ -106,65 +142,95 @@ def reaches(scene: Scene, arm: int, tool: float, centre: Array, axis: Array, alo
     for m in _tool_poses(centre, np.array([0.0, 0.0, -1.0]), axis, along):
         out = m.copy()
         out[:3, 3] += axis * OUT
-        if solve(scene.robot, place.base, tool, m, home, first=True) and \
-                solve(scene.robot, place.base, tool, out, home, first=True):
+        if all(any(_clear(scene, place.base, q, keep)
+                   for q in solve(scene.robot, place.base, tool, pose, home, first=not keep)) for pose in (m, out)):
             return True
     return False
 
 
 def reacher(geometry: Geometry, scene: Scene, stations: Mapping[str, Array],
-            driven: frozenset[str]) -> Callable[[int, str], bool]:
+            driven: frozenset[str], over: Mapping[str, float] | None = None) -> Callable[[int, str], bool]:
     """Return whether arm ``k`` of ``scene`` reaches slot ``sid`` (:func:`reaches`: along its axis for a
-    ``driven`` type, else pointing down at its centre) with the assemblies standing at ``stations``."""
+    ``driven`` type, its wrist above the trays where ``over[sid]`` says the parts still waiting when it is
+    joined reach; else pointing down at its centre) with the assemblies standing at ``stations``."""
     targets = target_poses(geometry, stations)
     axes = approach_axes(geometry, stations)
     tool = max(scene.tools.values())
+    others: dict[str, Keep] = {}
+    for root in stations:
+        pts, top = footprint(geometry, stations, root, heights=True)
+        others[root] = ((float(pts[:, 0].min()), float(pts[:, 1].min())),
+                        (float(pts[:, 0].max()), float(pts[:, 1].max())), top)
 
     def reach(k: int, sid: str) -> bool:
-        kind = geometry.slot(sid).type
-        lo, hi = geometry.extent(kind)
+        slot = geometry.slot(sid)
+        lo, hi = geometry.extent(slot.type)
         centre = targets[sid][:3, :3] @ ((lo + hi) / 2) + targets[sid][:3, 3]
-        return reaches(scene, k, tool, centre, axes[sid], kind in driven)
+        keep: list[Keep] = []
+        if slot.type in driven:  # the wrist behind a driver along a horizontal screw reaches back a long way
+            high = (over or {}).get(sid, 0.0)
+            keep += [(a, b, high) for a, b in scene.tray_regions] if high > 0 else []
+            keep += [box for root, box in others.items() if root not in (sid, slot.parent)]
+        return reaches(scene, k, tool, centre, axes[sid], slot.type in driven, keep)
 
     return reach
 
 
-def score(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root: str,
-          driven: frozenset[str]) -> tuple[int, int]:
-    """Return (slots of the assembly rooted at ``root`` that no arm reaches, (slot, arm) pairs not reached)
-    with the assemblies standing at ``stations``."""
-    reach = reacher(geometry, scene, stations, driven)
-    none = pairs = 0
-    for s in geometry.slots:
-        if s.parent != root:
-            continue
-        got = [reach(k, s.id) for k in range(len(scene.arms))]
-        none += not any(got)
-        pairs += got.count(False)
-    return none, pairs
+Demand = tuple[Sequence[int], Sequence[str]]  # the arms (indices) picking a group of instances, their slots
 
 
-def choose_turns(geometry: Geometry, scene: Scene, stations: Mapping[str, Array],
-                 driven: frozenset[str]) -> dict[str, Turn]:
+def score(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root: str, driven: frozenset[str],
+          over: Mapping[str, float] | None = None, demand: Sequence[Demand] = (), worst: int = 1 << 30
+          ) -> tuple[int, int]:
+    """Return (the slots of the assembly rooted at ``root`` that no arm reaches, or with ``demand`` (the plan's
+    dealing: :func:`assign.interchangeable` by arm) the instances that get no slot their arm reaches;
+    the (slot, arm) pairs not reached) with the assemblies standing at ``stations``."""
+    reach = reacher(geometry, scene, stations, driven, over)
+    mine = [s.id for s in geometry.slots if s.parent == root]
+    got: dict[tuple[int, str], bool] = {}
+    for sid in mine:
+        for k in range(len(scene.arms)):
+            got[(k, sid)] = reach(k, sid)
+    pairs = sum(not v for v in got.values())
+    if not demand:
+        return sum(not any(got[(k, sid)] for k in range(len(scene.arms))) for sid in mine), pairs
+    unmet = 0
+    for arms, slots in demand:
+        if slots and slots[0] in mine:
+            unmet += len(arms) - len(matching(arms, slots, lambda k, sid: got[(k, sid)]))
+    return unmet, pairs
+
+
+def choose_turns(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], driven: frozenset[str],
+                 over: Mapping[str, float] | None = None, demand: Sequence[Demand] = ()) -> dict[str, Turn]:
     """Return how each assembly stands at its station: as it is when some arm reaches every slot of it (a
     product that runs is not moved), else the first of the turns of :data:`YAWS`, about its footprint's
-    centre where it is or with that centre moved onto the station, with the least :func:`score` that
-    keeps it off the trays."""
+    centre where it is, with that centre moved onto its station, or onto a station no assembly takes (on
+    that one's pedestal), with the least :func:`score` that keeps it off the trays (``over``: per slot,
+    how high the parts still waiting on the trays when it is joined reach)."""
     turns: dict[str, Turn] = {}
     for root in stations:
-        best = (score(geometry, scene, stations, root, driven), Turn())
+        best = (score(geometry, scene, stations, root, driven, over, demand), Turn())
         pts = footprint(geometry, stations, root)
         centre = (pts.min(axis=0) + pts.max(axis=0)) / 2
-        onto = (float(stations[root][0, 3] - centre[0]), float(stations[root][1, 3] - centre[1]))
-        candidates = [Turn(yaw, shift) for shift in ((0.0, 0.0), onto) for yaw in YAWS]
+        at_z = lowest(geometry, root, stations[root])
+        free = scene.stations[len(stations):]
+        shifts = [(0.0, 0.0, 0.0), (float(stations[root][0, 3] - centre[0]), float(stations[root][1, 3] - centre[1]),
+                                    0.0)]
+        shifts += [(x - float(centre[0]), y - float(centre[1]), h - at_z) for x, y, h in free]
+        shifts = [x for k, x in enumerate(shifts) if k == 0 or np.abs(np.array(x)).max() > 1e-3]
+        candidates = [Turn(yaw, shift) for yaw in YAWS for shift in shifts]  # the least turn first
+        others = [footprint(geometry, turned(geometry, stations, turns), r) for r in stations if r != root]
+        room = min([ASSEMBLY_GAP, *(_gap(pts, o) for o in others)])
         for turn in candidates[1:] if best[0][0] > 0 else ():
             at = turned(geometry, stations, {root: turn})
-            if not clear_of_trays(scene, footprint(geometry, at, root)):
-                continue  # turned onto the trays, where its parts wait
-            got = score(geometry, scene, at, root, driven)
+            mine = footprint(geometry, at, root)
+            if not clear_of_trays(scene, mine) or any(_gap(mine, o) < room - 1e-9 for o in others):
+                continue  # turned onto the trays, where its parts wait, or nearer another assembly
+            got = score(geometry, scene, at, root, driven, over, demand)
             if got < best[0]:
                 best = (got, turn)
-            if got == (0, 0):
-                break
+            if got[0] == 0:
+                break  # every slot reached by an arm (that picks it): the first such turn, the least
         turns[root] = best[1]
     return turns

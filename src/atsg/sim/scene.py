@@ -42,8 +42,9 @@ STANDS = 2.0  # a part taller than this many times its width stands upright (a l
 GRIP_REACH = 0.028  # metres from the tool centre to a gripper finger's outer face (mjcf: 0.027), and a margin
 INNER = 0.03  # metres beyond an arm's inner limit (its d4 from the base axis: no wrist comes nearer pointing
 # down) within which no part waits, so that a grasp has room round the part's centre
-# the tools that turn the part they hold about their own axis (a screw, a bolt, a cam lock)
-DRIVERS = frozenset({"wrench", "screwdriver", "driver", "hex_key"})
+# the tools that hold a fastener along its own axis and drive it along it: turning it (a screw, a bolt, a
+# cam lock) or striking it (a nail, which a hammer drives as a nailer does)
+DRIVERS = frozenset({"wrench", "screwdriver", "driver", "hex_key", "hammer"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,6 +171,11 @@ def station_poses(geometry: Geometry, scene: Scene) -> dict[str, Array]:
         m[:3, 3] = (x, y, h - low)
         out[slot.id] = m
     return out
+
+
+def lowest(geometry: Geometry, sid: str, pose: Array) -> float:
+    """Return the height of the lowest corner of slot ``sid``'s part at ``pose``: a root's pedestal top."""
+    return min(float((pose @ np.array([*c, 1.0]))[2]) for c in _corners(geometry, geometry.slot(sid).type))
 
 
 def target_poses(geometry: Geometry, stations: Mapping[str, Array]) -> dict[str, Array]:

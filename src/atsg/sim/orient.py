@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Literal, overload
 
 import numpy as np
@@ -39,6 +40,8 @@ YAWS = (0.0, 180.0, 90.0, 270.0, 45.0, 135.0, 225.0, 315.0, *(float(d) for d in 
 OUT = 0.04  # metres out of the slot along its axis where the reach is tested too
 TURNS = 8  # turns about the tool's axis tried for a driven part
 TRAY_MARGIN = 0.005  # metres an assembly's footprint keeps off a tray region
+KEEP_MARGIN = 0.02  # metres a wrist keeps, beyond its links' radius, off what it must stay above (its joints
+# stand for its links: the capsules reach beyond them)
 ASSEMBLY_GAP = 0.06  # metres a turned assembly keeps from another (or as far as it was unturned, if nearer)
 
 
@@ -122,7 +125,7 @@ Keep = tuple[tuple[float, float], tuple[float, float], float]  # an xy box, and 
 def _clear(scene: Scene, base: Array, q: Array, keep: Sequence[Keep]) -> bool:
     """Whether the wrist of joints ``q`` (its joints and flange) keeps above what stands on each box of
     ``keep`` (the tray regions, as high as the parts waiting there) wherever it is over one."""
-    r = max(scene.robot.link_radius)
+    r = max(scene.robot.link_radius) + KEEP_MARGIN
     for f in frames(scene.robot, q)[4:]:
         x, y, z = (base @ f)[:3, 3]
         if any(z < top + r and lo[0] - r < x < hi[0] + r and lo[1] - r < y < hi[1] + r for lo, hi, top in keep):
@@ -179,25 +182,31 @@ def reacher(geometry: Geometry, scene: Scene, stations: Mapping[str, Array],
 Demand = tuple[Sequence[int], Sequence[str]]  # the arms (indices) picking a group of instances, their slots
 
 
+def _known(got: Mapping[tuple[int, str], bool], k: int, sid: str) -> bool:
+    return got[(k, sid)]
+
+
 def score(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root: str, driven: frozenset[str],
           over: Mapping[str, float] | None = None, demand: Sequence[Demand] = (), worst: int = 1 << 30
           ) -> tuple[int, int]:
     """Return (the slots of the assembly rooted at ``root`` that no arm reaches, or with ``demand`` (the plan's
     dealing: :func:`assign.interchangeable` by arm) the instances that get no slot their arm reaches;
-    the (slot, arm) pairs not reached) with the assemblies standing at ``stations``."""
+    the (slot, arm) pairs not reached) with the assemblies standing at ``stations``. Once the first exceeds
+    ``worst`` the count stops there (no better than a placement already tried)."""
     reach = reacher(geometry, scene, stations, driven, over)
-    mine = [s.id for s in geometry.slots if s.parent == root]
-    got: dict[tuple[int, str], bool] = {}
-    for sid in mine:
-        for k in range(len(scene.arms)):
-            got[(k, sid)] = reach(k, sid)
-    pairs = sum(not v for v in got.values())
-    if not demand:
-        return sum(not any(got[(k, sid)] for k in range(len(scene.arms))) for sid in mine), pairs
-    unmet = 0
-    for arms, slots in demand:
-        if slots and slots[0] in mine:
-            unmet += len(arms) - len(matching(arms, slots, lambda k, sid: got[(k, sid)]))
+    mine = {s.id for s in geometry.slots if s.parent == root}
+    arms = range(len(scene.arms))
+    groups = [g for g in demand if g[1] and g[1][0] in mine] or [((), (sid,)) for sid in sorted(mine)]
+    unmet = pairs = 0
+    for wants, slots in groups:
+        got = {(k, sid): reach(k, sid) for sid in slots for k in arms}
+        pairs += sum(not v for v in got.values())
+        if wants:
+            unmet += len(wants) - len(matching(wants, slots, partial(_known, got)))
+        else:
+            unmet += sum(not any(got[(k, sid)] for k in arms) for sid in slots)
+        if unmet > worst:
+            break
     return unmet, pairs
 
 
@@ -227,7 +236,7 @@ def choose_turns(geometry: Geometry, scene: Scene, stations: Mapping[str, Array]
             mine = footprint(geometry, at, root)
             if not clear_of_trays(scene, mine) or any(_gap(mine, o) < room - 1e-9 for o in others):
                 continue  # turned onto the trays, where its parts wait, or nearer another assembly
-            got = score(geometry, scene, at, root, driven, over, demand)
+            got = score(geometry, scene, at, root, driven, over, demand, best[0][0])
             if got < best[0]:
                 best = (got, turn)
             if got[0] == 0:

@@ -20,7 +20,7 @@ from ..plan.timeline import Kind, Plan
 from .assign import Assignment, assign, by_arm, interchangeable
 from .geometry import Geometry, GeometryError
 from .mjcf import build_mjcf
-from .orient import choose_turns, reacher, turned
+from .orient import choose_turns, reacher, reaches, turned
 from .robot import Array
 from .scene import DRIVERS, Layout, Scene, layout, resting, station_poses, target_poses
 from .world import State, World
@@ -103,13 +103,21 @@ def prepare(graph: Atsg, cell: Cell, scene: Scene, geometry: Geometry, plan: Pla
                   for members, slots in interchangeable(assignment, geometry, order, batch)]
     stations = turned(geometry, unturned, choose_turns(geometry, scene, unturned, driven, over, demand))
     targets = target_poses(geometry, stations)
-    if plan is not None:
-        reach = reacher(geometry, scene, stations, driven, over)
-        worker = {i: scene.arm(arm).base[:3, 3] for i, arm in picker.items()}
-        assignment = by_arm(assignment, geometry, worker, targets, order, batch,
-                            lambda inst, sid: reach(index[picker[inst]], sid))
     gripped = frozenset(u.part for u in graph.units if u.hand == "gripper")
     lay = layout(geometry, scene, stations, rest, waiting, gripped)
+    if plan is not None:  # an instance is picked from its slot's tray: its arm must reach both
+        reach = reacher(geometry, scene, stations, driven, over)
+        tool = max(scene.tools.values())
+        up = np.array([0.0, 0.0, 1.0])
+
+        def picks(k: int, sid: str) -> bool:
+            lo, hi = geometry.extent(geometry.slot(sid).type)
+            start = lay.starts[sid]
+            return reaches(scene, k, tool, start[:3, :3] @ ((lo + hi) / 2) + start[:3, 3], up, False)
+
+        worker = {i: scene.arm(arm).base[:3, 3] for i, arm in picker.items()}
+        assignment = by_arm(assignment, geometry, worker, targets, order, batch,
+                            lambda inst, sid: reach(index[picker[inst]], sid) and picks(index[picker[inst]], sid))
     tools = {a.name: a.tools for a in cell.arms}
     xml = build_mjcf(scene, tools, geometry, lay)
     finals = finished_poses(geometry, stations)

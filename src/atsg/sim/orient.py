@@ -40,8 +40,8 @@ YAWS = (0.0, 180.0, 90.0, 270.0, 45.0, 135.0, 225.0, 315.0, *(float(d) for d in 
 OUT = 0.04  # metres out of the slot along its axis where the reach is tested too
 TURNS = 8  # turns about the tool's axis tried for a driven part
 TRAY_MARGIN = 0.005  # metres an assembly's footprint keeps off a tray region
-KEEP_MARGIN = 0.02  # metres a wrist keeps, beyond its links' radius, off what it must stay above (its joints
-# stand for its links: the capsules reach beyond them)
+KEEP_MARGIN = 0.02  # metres a wrist keeps, beyond its links' radius, off another assembly (its joints stand
+# for its links, whose capsules reach beyond them: a 0.4 mm graze of the colour box by a wrist at the drawer)
 ASSEMBLY_GAP = 0.06  # metres a turned assembly keeps from another (or as far as it was unturned, if nearer)
 
 
@@ -122,10 +122,10 @@ def _tool_poses(centre: Array, down: Array, axis: Array, along: bool) -> Iterato
 Keep = tuple[tuple[float, float], tuple[float, float], float]  # an xy box, and how high what stands on it is
 
 
-def _clear(scene: Scene, base: Array, q: Array, keep: Sequence[Keep]) -> bool:
-    """Whether the wrist of joints ``q`` (its joints and flange) keeps above what stands on each box of
-    ``keep`` (the tray regions, as high as the parts waiting there) wherever it is over one."""
-    r = max(scene.robot.link_radius) + KEEP_MARGIN
+def _clear(scene: Scene, base: Array, q: Array, keep: Sequence[Keep], margin: float = 0.0) -> bool:
+    """Whether the wrist of joints ``q`` (its joints and flange, its links' radius and ``margin`` round them)
+    keeps above what stands on each box of ``keep`` wherever it is over one."""
+    r = max(scene.robot.link_radius) + margin
     for f in frames(scene.robot, q)[4:]:
         x, y, z = (base @ f)[:3, 3]
         if any(z < top + r and lo[0] - r < x < hi[0] + r and lo[1] - r < y < hi[1] + r for lo, hi, top in keep):
@@ -134,10 +134,11 @@ def _clear(scene: Scene, base: Array, q: Array, keep: Sequence[Keep]) -> bool:
 
 
 def reaches(scene: Scene, arm: int, tool: float, centre: Array, axis: Array, along: bool,
-            keep: Sequence[Keep] = ()) -> bool:
+            keep: Sequence[Keep] = (), near: Sequence[Keep] = ()) -> bool:
     """Whether arm ``arm`` of ``scene`` (with a tool ``tool`` metres long) has an IK solution at a tool pose
-    at ``centre`` and at the same pose ``OUT`` metres out along ``axis``, its wrist clear of ``keep``
-    (:func:`_clear`: a driver along a low horizontal bolt reaches back over the trays beside the station)."""
+    at ``centre`` and at the same pose ``OUT`` metres out along ``axis``, its wrist clear of ``keep`` (the
+    trays) and, by ``KEEP_MARGIN`` more, of ``near`` (the other assemblies) (:func:`_clear`: a driver along
+    a low horizontal bolt reaches back over the trays beside the station or the assembly at the other)."""
     place = scene.arms[arm]
     home = np.array(place.home)
     if along and axis[2] < -0.35:
@@ -145,8 +146,9 @@ def reaches(scene: Scene, arm: int, tool: float, centre: Array, axis: Array, alo
     for m in _tool_poses(centre, np.array([0.0, 0.0, -1.0]), axis, along):
         out = m.copy()
         out[:3, 3] += axis * OUT
-        if all(any(_clear(scene, place.base, q, keep)
-                   for q in solve(scene.robot, place.base, tool, pose, home, first=not keep)) for pose in (m, out)):
+        if all(any(_clear(scene, place.base, q, keep) and _clear(scene, place.base, q, near, KEEP_MARGIN)
+                   for q in solve(scene.robot, place.base, tool, pose, home, first=not (keep or near)))
+               for pose in (m, out)):
             return True
     return False
 
@@ -170,11 +172,12 @@ def reacher(geometry: Geometry, scene: Scene, stations: Mapping[str, Array],
         lo, hi = geometry.extent(slot.type)
         centre = targets[sid][:3, :3] @ ((lo + hi) / 2) + targets[sid][:3, 3]
         keep: list[Keep] = []
+        near: list[Keep] = []
         if slot.type in driven:  # the wrist behind a driver along a horizontal screw reaches back a long way
             high = (over or {}).get(sid, 0.0)
             keep += [(a, b, high) for a, b in scene.tray_regions] if high > 0 else []
-            keep += [box for root, box in others.items() if root not in (sid, slot.parent)]
-        return reaches(scene, k, tool, centre, axes[sid], slot.type in driven, keep)
+            near += [box for root, box in others.items() if root not in (sid, slot.parent)]
+        return reaches(scene, k, tool, centre, axes[sid], slot.type in driven, keep, near)
 
     return reach
 

@@ -38,6 +38,7 @@ from .scene import Scene, approach_axes, lowest, target_poses, yaw_pose
 # degrees about the vertical, tried in this order: the quarter turns, the eighths, then every 15 degrees
 YAWS = (0.0, 180.0, 90.0, 270.0, 45.0, 135.0, 225.0, 315.0, *(float(d) for d in range(15, 360, 15) if d % 45))
 OUT = 0.04  # metres out of the slot along its axis where the reach is tested too
+DRIVEN_OUT = 0.01  # metres further out for a driven fastener: its head, and its insertion starting further out
 TURNS = 8  # turns about the tool's axis tried for a driven part
 TRAY_MARGIN = 0.005  # metres an assembly's footprint keeps off a tray region
 KEEP_MARGIN = 0.02  # metres a wrist keeps, beyond its links' radius, off another assembly (its joints stand
@@ -174,6 +175,9 @@ def reacher(geometry: Geometry, scene: Scene, stations: Mapping[str, Array],
         keep: list[Keep] = []
         near: list[Keep] = []
         if slot.type in driven:  # the wrist behind a driver along a horizontal screw reaches back a long way
+            # the driver's tool centre point sits in the screw's head, as the grasp puts it
+            half = float(np.abs(targets[sid][:3, :3].T @ axes[sid]) @ (hi - lo)) / 2
+            centre = centre + axes[sid] * (half + DRIVEN_OUT)
             high = (over or {}).get(sid, 0.0)
             keep += [(a, b, high) for a, b in scene.tray_regions] if high > 0 else []
             near += [box for root, box in others.items() if root not in (sid, slot.parent)]

@@ -15,8 +15,9 @@
       fixture_height: 0.12
       trays: {regions: [[[0.17, 0.16], [0.33, 0.26]]], height: 0.03, gap: 0.012}   # filled in turn
 
-:func:`parse_scene` validates it against the cell. :func:`layout` assigns every assembly a station and
-lays out the trays from the parts' sizes: each part waits in the orientation it is joined in, resting on a
+:func:`parse_scene` validates it against the cell. :func:`station_poses` gives every assembly a station
+and :func:`layout` lays out the trays from the parts' sizes: each part waits in the orientation it is
+joined in (a fastener a tool of :data:`DRIVERS` drives stands on its own axis instead, head up), resting on a
 pad of the tray, packed by type (the largest first) in rows along y inside the regions in turn (a board
 standing on its edge with room of half its height around it); regions too small are an error naming the part.
 """

@@ -141,7 +141,8 @@ def test_the_steel_rack_is_planned_simulated_and_verified(tmp_path: Path) -> Non
     built = runner.invoke(app, ["build", "--catalog", str(base / "catalog.yaml"), "--detections",
                                 str(base / "detections.json"), "--out", str(plan_dir), "--no-render"])
     assert built.exit_code == 0, built.output
-    planned = runner.invoke(app, ["plan", str(plan_dir / "atsg.json"), "--cell", "single-arm", "--scheduler", "list",
+    # the dual-arm cell: with its bolts driven along their axis, the single-arm run stops at a pick (README)
+    planned = runner.invoke(app, ["plan", str(plan_dir / "atsg.json"), "--cell", "dual-arm", "--scheduler", "list",
                                   "--out", str(plan_dir)])
     assert planned.exit_code == 0, planned.output
     out = tmp_path / "sim"

@@ -64,8 +64,10 @@ def _geometry_files(path: Path) -> tuple[Any, dict[str, bytes]]:
         raise exc.with_path(path) from None
 
 
-def _prepare(graph_path: Path, plan_path: Path, geometry_path: Path, cell: str, use_plan: bool) -> tuple[
+def _prepare(graph_path: Path, plan_path: Path, geometry_path: Path, cell: str) -> tuple[
         Any, Any, Prepared, dict[str, bytes]]:
+    # With the plan, as the run was prepared: where the assemblies stand depends on the arms it deals the
+    # parts to (atsg.sim.orient), so the slots a re-check holds the parts to are the run's.
     from ..plan import plan_json, problem
     from ..plan.validate import validate
     from ..sim.cellmodel import prepare
@@ -90,7 +92,7 @@ def _prepare(graph_path: Path, plan_path: Path, geometry_path: Path, cell: str, 
     except AtsgError as exc:
         raise exc.with_path(where) from None
     try:
-        prep = prepare(graph, the_cell, scene, geometry, plan if use_plan else None)
+        prep = prepare(graph, the_cell, scene, geometry, plan)
     except AtsgError as exc:
         raise exc.with_path(geometry_path) from None
     files["plan.json"] = plan_path.read_bytes()
@@ -147,7 +149,7 @@ def sim(
         if lack := [k for k in _RUN_KEYS if k not in rec]:
             raise FileFormatError(f"not a run written by atsg sim: no {', '.join(lack)}", check / rf.SIM)
         _, plan, prep, _ = _prepare(check / "atsg.json", check / "plan.json", check / "geometry.yaml",
-                                    str(check / "cell.yaml"), False)
+                                    str(check / "cell.yaml"))
         verdict = verify(prep, plan, rec)
         if not verdict.ok:
             raise fail(f"{check}: {verdict.violations[0]}", EXIT_INCONSISTENT)
@@ -159,7 +161,7 @@ def sim(
     if planner not in PLANNERS:
         raise InputError(f"--planner: unknown planner {planner!r}; choose from {', '.join(PLANNERS)}")
     graph, plan, prep, files = _prepare(plan_dir / "atsg.json", plan_dir / "plan.json",
-                                        geometry or plan_dir / "geometry.yaml", cell, True)
+                                        geometry or plan_dir / "geometry.yaml", cell)
     started = time.perf_counter()
     runner = Runner(graph, plan, prep, planner)
     try:

@@ -118,7 +118,7 @@ def _tcp_by_mujoco(run: Path, value: dict[str, Any], k: int) -> dict[str, np.nda
 
     from atsg.cli.sim_cmd import _prepare
 
-    _, _, prep, _ = _prepare(run / "atsg.json", run / "plan.json", run / "geometry.yaml", str(run / "cell.yaml"), False)
+    _, _, prep, _ = _prepare(run / "atsg.json", run / "plan.json", run / "geometry.yaml", str(run / "cell.yaml"))
     model = mujoco.MjModel.from_xml_string(prep.xml)
     data = mujoco.MjData(model)
     t = value["times"][k]
@@ -196,7 +196,7 @@ def test_at_the_end_every_part_is_at_its_slot(replay: Page, sim_run: Path, shots
 
     value = json.loads((sim_run / "sim.json").read_text())
     _, _, prep, _ = _prepare(sim_run / "atsg.json", sim_run / "plan.json", sim_run / "geometry.yaml",
-                             str(sim_run / "cell.yaml"), False)
+                             str(sim_run / "cell.yaml"))
     state = replay.js("atsgReplay.setTime(atsgReplay.end())")
     assert state["now"]["arm"] == "idle"
     assert set(state["parts"]) == {p["slot"] for p in value["parts"]} == set(prep.finals)

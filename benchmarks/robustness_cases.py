@@ -23,7 +23,7 @@ from atsg import build  # noqa: E402
 from atsg.catalog import Catalog, parse_catalog  # noqa: E402
 from atsg.eval.units import UnitKey  # noqa: E402
 from atsg.io.detections import parse_detections  # noqa: E402
-from atsg.model import Atsg, Detection, Fate, Image, Manual  # noqa: E402
+from atsg.model import Atsg, Detection, Fate, Image, ImageKind, Manual  # noqa: E402
 from benchmarks.synth_manuals import synthesize as synth_modules  # noqa: E402
 
 DROPS = (0.0, 0.1, 0.2, 0.3, 0.5)
@@ -185,5 +185,5 @@ def perturb(case: Case, drop: float, false: float, faults: Faults, rng: random.R
         x, y = rng.uniform(0.0, max(0.0, w - bw)), rng.uniform(0.0, max(0.0, h - bh))
         box = (round(x, 1), round(y, 1), round(x + bw, 1), round(y + bh, 1))
         out[i].insert(rng.randint(0, len(out[i])), Detection(label, round(rng.uniform(*faults.false_score), 3), box))
-    images = tuple(Image(im.name, tuple(d), "step") for im, d in zip(case.images, out, strict=True))
+    images = tuple(Image(im.name, tuple(d), ImageKind.STEP) for im, d in zip(case.images, out, strict=True))
     return Manual(images, f"{case.name} with {drop:.0%} dropped, {false:.0%} false"), _level(case, gone)

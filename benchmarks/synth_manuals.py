@@ -36,7 +36,7 @@ from pathlib import Path
 
 from atsg.catalog import Catalog, parse_catalog
 from atsg.io.detections import dump_detections
-from atsg.model import Detection, Image, Manual
+from atsg.model import Detection, Image, ImageKind, Manual
 
 BRANCHING = 4  # sub-assemblies per inner assembly
 PER_MERGE = 2  # sub-assemblies joined per merge image
@@ -156,7 +156,7 @@ class _Writer:
         return Detection(label, score, box)
 
     def image(self, name: str, dets: list[Detection], kind: str = "step") -> None:
-        self.images.append(Image(name, tuple(dets), kind))
+        self.images.append(Image(name, tuple(dets), ImageKind(kind)))
         if kind == "step":
             self.dets += len(dets)
 

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
+import numpy as np
 
 from .glyphs import BOLD, STEP_MM, Grey, Line, find_lines
 from .ocr import Reading, Recognizer
@@ -106,7 +107,8 @@ def _small(crop: Grey) -> tuple[Grey, ...]:
     h, w = crop.shape
     if h < 1.25 * SMALL:
         return ()
-    return (cv2.resize(crop, (max(1, round(w * SMALL / h)), SMALL), interpolation=cv2.INTER_AREA),)
+    small = cv2.resize(crop, (max(1, round(w * SMALL / h)), SMALL), interpolation=cv2.INTER_AREA)
+    return (np.asarray(small, np.uint8),)
 
 
 def overlaps(a: Box, b: Box) -> bool:

@@ -12,7 +12,9 @@ import pytest
 from PIL import Image, ImageDraw
 
 from atsg.model import Detection
+from atsg.read.blanking import blanks
 from atsg.read.bodies import Shape, alike, propose_bodies, shape
+from atsg.read.containers import CIRCLE, FRAME, Container
 from atsg.read.edges import along_lines
 from atsg.read.glyphs import INK
 from atsg.read.model import Callout, Step
@@ -214,3 +216,63 @@ def test_hardware_along_a_longer_line_or_too_small_is_dropped(box: tuple[int, in
     assert (along_lines(grey(img), found, {"bolt"}, DPI) == found) is kept
     # only the hardware types named are looked at
     assert along_lines(grey(img), found, {"other"}, DPI) == found
+
+
+def test_a_step_drawn_twice_counts_its_parts_twice() -> None:
+    steps, greys = steps_of(*first_and_second(list(LEGS)))
+    steps[1] = Step(2, 2, steps[1].mark, steps[1].region, repeat=2)  # "2x" by the step: done twice
+    bodies = propose_bodies(steps, greys, [[], []], [[], []], DPI)
+    assert [(b.first_step, len(b.boxes), b.count) for b in bodies] == [(1, 1, 1), (2, 3, 6)]
+
+
+def test_a_small_part_by_a_large_assembly_is_a_part() -> None:
+    # a caster by a chair's base: 20 mm long, a sixth of the assembly's side
+    drawn = first_and_second([])
+    leg(ImageDraw.Draw(drawn[1]), (500, 300), length=100)
+    assert propose(drawn) == [(1, 1, 1), (2, 1, 1)]
+
+
+def dashed(d: ImageDraw.ImageDraw, a: Point, b: Point, dash: float = 8.0) -> None:
+    """Draw a guide line from ``a`` to ``b``: dashes ``dash`` px long, as far apart."""
+    n = int(math.dist(a, b) // (2 * dash))
+    for k in range(n):
+        t0, t1 = 2 * k * dash / math.dist(a, b), (2 * k + 1) * dash / math.dist(a, b)
+        d.line([(a[0] + t0 * (b[0] - a[0]), a[1] + t0 * (b[1] - a[1])),
+                (a[0] + t1 * (b[0] - a[0]), a[1] + t1 * (b[1] - a[1]))], fill=0, width=3)
+
+
+def test_a_part_held_above_the_assembly_by_guide_lines_is_found() -> None:
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    d = ImageDraw.Draw(two)
+    board(d, TOP, at=(0, 100), turn=25)  # the assembly, turned: a new view
+    leg(d, (300, 200), turn=90, length=300)  # a rail lying above it, led down by its screws' lines
+    for x, y in ((330, 744), (560, 800)):  # to the board's back edge
+        dashed(d, (x, 230), (x, y))
+    assert propose([one, two]) == [(1, 1, 1), (2, 1, 1)]
+
+
+def test_circles_and_frames_blanked_are_those_drawn_as_containers() -> None:
+    img = page((W, H))
+    d = ImageDraw.Draw(img)
+    board(d, TOP)
+    d.ellipse([750, 50, 950, 250], outline=0, width=3)  # a zoom circle
+    d.rectangle([60, 60, 300, 300], outline=0, width=3)  # a detail frame, holding a drawing
+    leg(d, (180, 280), length=180)
+    d.rectangle([400, 60, 560, 240], outline=0, width=3)  # a frame holding nothing
+    leg(d, (990, 900), length=600)  # a square leg drawn upright: its face is a long frame
+    for r in (60, 67):  # a round seat's top and lower edge
+        d.ellipse([300 - r, 880 - r, 300 + r, 880 + r], outline=0, width=3)
+    g = grey(img)
+    zoom = Container(CIRCLE, (750.0, 50.0, 950.0, 250.0), (851.0, 149.0), 98.0)
+    corner = Container(CIRCLE, (570.0, 420.0, 730.0, 580.0), (650.0, 500.0), 80.0)  # found on the board's corner
+    seat = Container(CIRCLE, (240.0, 820.0, 360.0, 940.0), (300.0, 880.0), 60.0)  # on a round part's edges
+    detail, empty, face = (Container(FRAME, b, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2), 0.0)
+                           for b in ((60.0, 60.0, 300.0, 300.0), (400.0, 60.0, 560.0, 240.0),
+                                     (970.0, 300.0, 1010.0, 900.0)))
+    grow = 1.0 * DPI / 25.4
+    got = blanks([zoom, corner, seat, detail, empty, face], (), g, DPI)
+    assert got == [zoom.box, (60 - grow, 60 - grow, 300 + grow, 300 + grow)]
+    # a circle a callout is read in is blanked, drawn or not
+    held = Callout(1, 1, 4, None, (10.0, 10.0, 40.0, 30.0), corner)
+    assert corner.box in blanks([zoom, corner], (held,), g, DPI)

@@ -72,13 +72,16 @@ def read_file(manual: Path, dpi: float, counter: Counter | None = None) -> tuple
 
 def propose_file(manual: Path, rgb: PackedPages, read: ManualText, product: str | None) -> Proposal:
     """Return the catalog proposed from a read manual; raise :class:`ManualError` if it has no inventory."""
+    from ..read.blanking import blanks
     from ..read.bodies import propose_bodies
     from ..read.propose import propose
 
     if not read.items:
         raise ManualError(NO_INVENTORY, manual)
     greys = rgb.greys
-    blanked = [[k.box for k in p.containers] for p in read.pages]
+    blanked = [blanks(p.containers, [c for c in read.callouts if c.page == p.number], greys[p.number - 1],
+                      read.dpi)
+               for p in read.pages]
     bodies = propose_bodies(read.steps, greys, [p.words for p in read.pages], blanked, read.dpi, read.callouts)
     name = product or re.sub(r"[^a-z0-9]+", "-", manual.stem.lower()).strip("-") or "product"
     return propose(read, greys, bodies, name)

@@ -1,8 +1,10 @@
 """Body parts proposed from the steps: large drawings that are neither hardware nor marks.
 
 The inventory draws only hardware; panels, legs and tops appear first in the steps. In each step
-region the step number, the labels, the callout containers and the detail panels (:func:`panels`:
-upright frames with three sides drawn, and all they hold) are blanked. The first step's drawings are
+region the step number, the labels, the callout containers (:func:`.blanking.blanks`: those drawn as
+containers, not circles found on a board's corner or frames that are a leg's face), the detail panels
+(:func:`panels`: upright frames with three sides drawn, and all they hold) and the dashes of guide
+lines (:func:`.blanking.undash`) are blanked. The first step's drawings are
 its parts (the largest is the first part itself). A later step's largest drawing
 (:func:`.inventory.drawings`) is the assembly, and its new parts are
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
@@ -20,7 +22,8 @@ hulls' smallest boxes within :data:`SIZE_RATIO`, hulls turned along those boxes 
 :data:`ALIKE`, either flipped: a copy turned, lying or mirrored): the first step that draws a shape
 proposes it, with as many copies as that step draws; where that step proposes one part only and prints
 a callout with a count but no article (no hardware: "4x" by a leg's joint), the larger of the two is
-its count. Everything here is a guess for a person to review.
+its count; a step done more than once ("2x" by its number) multiplies it. Everything here is a guess
+for a person to review.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from .blanking import undash
 from .glyphs import INK, Grey
 from .inventory import drawings
 from .model import Callout, Step
@@ -40,7 +44,7 @@ from .words import Box, Word
 
 MIN_SIDE_MM = 15.0
 MIN_THICK_MM = 4.0
-SIDE_SHARE = 0.25  # of the assembly's longest side
+SIDE_SHARE = 0.1  # of the assembly's longest side (a caster by a chair base)
 SIZE_RATIO = 1.35
 ALIKE = 0.75
 ASSEMBLY_HU = 0.05  # a copy of an earlier assembly at any size (a turn-over pictogram)
@@ -212,6 +216,7 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         local = page[y1:y2, x1:x2]
         for px1, py1, px2, py2 in panels(np.asarray(local < INK, np.uint8), least):
             local[int(py1):int(py2) + 1, int(px1):int(px2) + 1] = 255  # a detail panel is no part drawn
+        undash(local, dpi)
         ink = np.asarray(local < INK, np.uint8)
         found = drawings(local, dpi, [])
         if not found:
@@ -259,7 +264,7 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         for g in groups:
             fx1, fy1, fx2, fy2 = (int(v) for v in g[0].box)
             crop = np.where(cuts[id(g[0])] > 0, local[fy1:fy2 + 1, fx1:fx2 + 1], 255)
-            count = max([len(g), *printed]) if len(groups) == 1 else len(g)
+            count = (max([len(g), *printed]) if len(groups) == 1 else len(g)) * s.repeat
             out.append(Body(s.number, s.page, tuple((b.box[0] + x1, b.box[1] + y1, b.box[2] + x1, b.box[3] + y1)
                                                     for b in g), np.asarray(crop, np.uint8), count))
             known.extend(g)

@@ -18,6 +18,7 @@ CIRCLE = "circle"
 FRAME = "frame"
 MIN_RADIUS_MM, MAX_RADIUS_MM = 6.0, 40.0
 MIN_FRAME_MM = 10.0
+REFIT_MM, RING_MM = 1.35, 1.0
 _ROUND = 0.75  # the ALT transform's circle-perfectness threshold
 Box = tuple[float, float, float, float]
 
@@ -81,6 +82,34 @@ def frames(grey: Grey, dpi: float) -> list[Container]:
                    < 0.5 * side for o in out):
             out.append(Container(FRAME, box, (x + w / 2, y + h / 2), 0.0))
     return out
+
+
+def rim(grey: Grey, circle: Container, dpi: float) -> tuple[float, float]:
+    """Return how much of a circle's rim is drawn, and how much of the rings :data:`RING_MM` inside and
+    outside it (the larger): of 360 points round each, those on ink (within a pixel), at the centre and
+    radius within :data:`REFIT_MM` of the found ones that put the most on the rim (the Hough circle is
+    found at half resolution and is off by a few pixels). A zoom circle's rim is drawn all round but
+    where a leader or its detail breaks it, with white on both sides; the gradient transform also finds
+    circles on the corners of boards and on the ellipses of round parts, where less of the rim is ink,
+    or the drawing goes on beside it."""
+    ink = np.asarray(cv2.dilate((grey < INK).astype(np.uint8), np.ones((3, 3), np.uint8)), np.uint8)
+    h, w = ink.shape
+    turn = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
+    cos, sin = np.cos(turn), np.sin(turn)
+
+    def share(cx: float, cy: float, r: float) -> float:
+        xs, ys = np.round(cx + r * cos).astype(np.int64), np.round(cy + r * sin).astype(np.int64)
+        seen = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
+        return float((ink[ys[seen], xs[seen]] > 0).sum()) / len(turn)
+
+    px = dpi / 25.4
+    reach, step = max(1, round(REFIT_MM * px)), max(1, round(REFIT_MM * px / 4))
+    offsets = range(-reach, reach + 1, step)
+    best = max((share(circle.centre[0] + dx, circle.centre[1] + dy, circle.radius + dr), dx, dy, dr)
+               for dr in offsets for dx in offsets for dy in offsets)
+    on, dx, dy, dr = best
+    cx, cy, r = circle.centre[0] + dx, circle.centre[1] + dy, circle.radius + dr
+    return on, max(share(cx, cy, r - RING_MM * px), share(cx, cy, r + RING_MM * px))
 
 
 def containers(grey: Grey, dpi: float) -> list[Container]:

@@ -276,3 +276,11 @@ def test_circles_and_frames_blanked_are_those_drawn_as_containers() -> None:
     # a circle a callout is read in is blanked, drawn or not
     held = Callout(1, 1, 4, None, (10.0, 10.0, 40.0, 30.0), corner)
     assert corner.box in blanks([zoom, corner], (held,), g, DPI)
+
+
+def test_a_new_assembly_begun_apart_is_a_part() -> None:
+    # step 2 begins another assembly (a chair's base): the board is not drawn, the long leg is new
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    leg(ImageDraw.Draw(two), (400, 900), turn=20, length=700)
+    assert propose([one, two]) == [(1, 1, 1), (2, 1, 1)]

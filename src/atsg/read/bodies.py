@@ -10,7 +10,10 @@ its parts (the largest is the first part itself). A later step's largest drawing
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
   onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
   the top, its shelf leaning in the frame), cut into pieces (:func:`_pieces`);
-- where the view changed, the pieces apart from the assembly.
+- where the view changed, the pieces apart from the assembly;
+- where the previous assembly fits nowhere (less than :data:`NEW_ASSEMBLY` of its ink lands on ink) and
+  the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
+  base, Agam's legs and rungs): as in the first step, all its drawings.
 
 A piece is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of
 the assembly's), no line (:data:`MIN_THICK_MM` across), drawn mostly in straight lines (at least
@@ -39,7 +42,7 @@ from .blanking import undash
 from .glyphs import INK, Grey
 from .inventory import drawings
 from .model import Callout, Step
-from .newink import Ink, added
+from .newink import Ink, added, fit
 from .words import Box, Word
 
 MIN_SIDE_MM = 15.0
@@ -52,6 +55,7 @@ STRAIGHT = 0.55
 FRAME_SHARE = 0.7
 PIECE_MM = 1.5  # as the inventory joins a drawing's strokes
 HIDDEN_MM = 5.0
+NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
 
 
@@ -223,17 +227,21 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             continue
         largest = max(found, key=_area)
         boxes = [(b[0] - x1, b[1] - y1, b[2] - x1, b[3] - y1) for b in blanked[s.page - 1]]
-        new = added(previous, ink, dpi) if previous is not None else None
+        fitted = fit(previous, ink) if previous is not None else None
+        new = added(previous, ink, dpi, fitted) if previous is not None else None
         apart = [largest]  # boxes a candidate must not lie in to be tested for a copy of the assembly
+        begun = previous is None or (fitted is not None and fitted[0] < NEW_ASSEMBLY and not any(
+            alike(shape(ink[int(largest[1]):int(largest[3]) + 1, int(largest[0]):int(largest[2]) + 1], largest),
+                  a, any_size=True) for a in assemblies))
         if new is not None:
             candidates, apart = _pieces(new.ink, new.covered, dpi), [new.box]
-        elif previous is None:  # the first step: all its drawings are parts
+        elif begun:  # the first step, or a new assembly begun: all its drawings are parts
             candidates = _pieces(ink, None, dpi)
         else:  # the drawings apart from the assembly
             candidates = [p for p in _pieces(ink, None, dpi) if not _touches(p[0], [largest], 0.0)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
         # The first step's largest drawing is its first part, even joined to a callout by its leader.
-        first = max((b for b, _ in candidates), key=_area) if previous is None and candidates else None
+        first = max((b for b, _ in candidates), key=_area) if begun and candidates else None
         shapes: list[Shape] = []
         cuts: dict[int, Ink] = {}
         for b, cut in candidates:

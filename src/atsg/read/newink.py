@@ -54,10 +54,12 @@ class Added:
     box: tuple[float, float, float, float]
 
 
-def added(previous: Ink, current: Ink, dpi: float) -> Added | None:
+def added(previous: Ink, current: Ink, dpi: float,
+          fitted: tuple[float, float, tuple[int, int]] | None = None) -> Added | None:
     """Return ``current``'s ink that the previous step's assembly ``previous`` does not cover once fitted
-    (see the module), or None where it does not fit (the view changed)."""
-    cover, scale, (x, y) = fit(previous, current)
+    (see the module; ``fitted``: :func:`fit`'s answer, if known), or None where it does not fit (the
+    view changed)."""
+    cover, scale, (x, y) = fitted or fit(previous, current)
     if cover < MIN_COVER:
         return None
     scaled = cv2.resize(previous.astype(np.uint8), None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)

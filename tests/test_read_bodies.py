@@ -284,3 +284,22 @@ def test_a_new_assembly_begun_apart_is_a_part() -> None:
     board(ImageDraw.Draw(one), TOP)
     leg(ImageDraw.Draw(two), (400, 900), turn=20, length=700)
     assert propose([one, two]) == [(1, 1, 1), (2, 1, 1)]
+
+
+def test_parts_drawn_touching_in_the_first_step_are_told_apart() -> None:
+    # two legs stood on the seat by their pins, in the step that first draws them all
+    one = page((W, H))
+    d = ImageDraw.Draw(one)
+    board(d, TOP)
+    for x in (300, 500):
+        y = 600 - 0.2 * (x - 150)  # on the board's back edge
+        d.line([(x, y), (x, y - 24)], fill=0, width=4)  # the pin
+        leg(d, (x, y - 24))
+    assert sorted(propose([one])) == [(1, 1, 1), (1, 2, 2)]
+
+
+def test_a_filled_arrow_is_no_part() -> None:
+    drawn = first_and_second(list(LEGS))
+    ImageDraw.Draw(drawn[1]).polygon([(500, 60), (700, 60), (700, 20), (800, 100), (700, 180), (700, 140),
+                                      (500, 140)], fill=0)
+    assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]

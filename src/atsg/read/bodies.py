@@ -15,9 +15,12 @@ its parts (the largest is the first part itself). A later step's largest drawing
   the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
   base, Agam's legs and rungs): as in the first step, all its drawings.
 
-A piece is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of
-the assembly's), no line (:data:`MIN_THICK_MM` across), drawn mostly in straight lines (at least
-:data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands and arrows are not),
+Each piece is cut into the solids it draws (:func:`_solids`: parts drawn touching meet over lines,
+pins or leaders thinner than a part). A piece is kept if it is large (longest side at least
+:data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of the assembly's), no line (:data:`MIN_THICK_MM` across),
+not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight
+lines (at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands
+and arrows are not),
 no piece of a callout (touching a zoom circle's or frame's box) and, lying apart from the assembly, no
 copy of an earlier assembly at any size (a turn-over pictogram: Hu's moment invariants of the hulls
 within :data:`ASSEMBLY_HU`). Pieces alike in shape are copies of one part (:func:`alike`: sides of their
@@ -55,6 +58,8 @@ STRAIGHT = 0.55
 FRAME_SHARE = 0.7
 PIECE_MM = 1.5  # as the inventory joins a drawing's strokes
 HIDDEN_MM = 5.0
+SOLID_MM, REACH_MM = 1.5, 5.0
+FILLED = 0.3  # of its hull on ink: a part drawn filled is an arrow or a pictogram
 NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
 
@@ -194,6 +199,41 @@ def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Piece]:
     return out
 
 
+def _solids(piece: Piece, dpi: float) -> list[Piece]:
+    """Return a piece cut into the solids it draws: parts drawn touching (a stool's legs on its seat, a
+    backrest in a seat) meet over lines, dowels or leaders thinner than a part (:data:`MIN_THICK_MM`).
+    The piece's closed outlines are filled and eroded by :data:`SOLID_MM`; each core left large enough
+    is a solid, and takes the ink nearest to it within :data:`REACH_MM` (thin ink farther off is a
+    dowel or a leader: left out). A piece with fewer than two cores is returned whole."""
+    box, cut = piece
+    r = max(1, round(SOLID_MM * dpi / 25.4))
+    closed = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
+    h, w = closed.shape
+    outside = np.pad(1 - closed, 1, constant_values=1).astype(np.uint8)
+    mask = np.zeros((h + 4, w + 4), np.uint8)
+    cv2.floodFill(outside, mask, (0, 0), 2)
+    filled = np.asarray(outside[1:-1, 1:-1] != 2, np.uint8)
+    disc = np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
+    core = np.asarray(cv2.erode(filled, disc), np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=8)
+    big = [k for k in range(1, n) if stats[k, cv2.CC_STAT_AREA] >= (2 * r) ** 2]
+    if len(big) < 2:
+        return [piece]
+    seeds = np.where(np.isin(labels, big), 0, 1).astype(np.uint8)
+    dist, nearest = cv2.distanceTransformWithLabels(seeds, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL)
+    zeros = labels.ravel()[np.flatnonzero(seeds.ravel() == 0)]
+    owner = zeros[np.asarray(nearest, np.int64) - 1]
+    near = (dist <= REACH_MM * dpi / 25.4) & (cut > 0)
+    out = []
+    for k in big:
+        own = near & (owner == k)
+        ys, xs = np.nonzero(own)
+        if len(xs):
+            sub = np.asarray(own[ys.min():ys.max() + 1, xs.min():xs.max() + 1], np.uint8)
+            out.append(((box[0] + xs.min(), box[1] + ys.min(), box[0] + xs.max(), box[1] + ys.max()), sub))
+    return out
+
+
 def _area(b: Box) -> float:
     return (b[2] - b[0]) * (b[3] - b[1])
 
@@ -239,6 +279,7 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             candidates = _pieces(ink, None, dpi)
         else:  # the drawings apart from the assembly
             candidates = [p for p in _pieces(ink, None, dpi) if not _touches(p[0], [largest], 0.0)]
+        candidates = [p for c in candidates for p in _solids(c, dpi)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
         # The first step's largest drawing is its first part, even joined to a callout by its leader.
         first = max((b for b, _ in candidates), key=_area) if begun and candidates else None
@@ -255,6 +296,8 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             sh = shape(cut, b)
             if sh.sides[0] < MIN_THICK_MM * dpi / 25.4:
                 continue  # a line: no part is drawn so thin
+            if cut.sum() > FILLED * cv2.contourArea(sh.outline):
+                continue  # drawn filled: an arrow, not a part's outline
             inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
             if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
                 shapes.append(sh)

@@ -1,18 +1,26 @@
 """Body parts proposed from the steps: large drawings that are neither hardware nor marks.
 
 The inventory draws only hardware; panels, legs and tops appear first in the steps. In each step
-region the step number, the labels, the callout containers and the detail panels (:func:`panels`:
-upright frames with three sides drawn, and all they hold) are blanked. The first step's drawings are
+region the step number, the labels, the callout containers (:func:`.blanking.blanks`: those drawn as
+containers, not circles found on a board's corner or frames that are a leg's face), the detail panels
+(:func:`panels`: upright frames with three sides drawn, and all they hold) and the dashes of guide
+lines (:func:`.blanking.undash`) are blanked. The first step's drawings are
 its parts (the largest is the first part itself). A later step's largest drawing
 (:func:`.inventory.drawings`) is the assembly, and its new parts are
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
   onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
   the top, its shelf leaning in the frame), cut into pieces (:func:`_pieces`);
-- where the view changed, the pieces apart from the assembly.
+- where the view changed, the pieces apart from the assembly;
+- where the previous assembly fits nowhere (less than :data:`NEW_ASSEMBLY` of its ink lands on ink) and
+  the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
+  base, Agam's legs and rungs): as in the first step, all its drawings.
 
-A piece is kept if it is large (longest side at least :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of
-the assembly's), no line (:data:`MIN_THICK_MM` across), drawn mostly in straight lines (at least
-:data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands and arrows are not),
+Each piece is cut into the solids it draws (:func:`_solids`: parts drawn touching meet over lines,
+pins or leaders thinner than a part). A piece is kept if it is large (longest side at least
+:data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of the assembly's), no line (:data:`MIN_THICK_MM` across),
+not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight
+lines (at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands
+and arrows are not),
 no piece of a callout (touching a zoom circle's or frame's box) and, lying apart from the assembly, no
 copy of an earlier assembly at any size (a turn-over pictogram: Hu's moment invariants of the hulls
 within :data:`ASSEMBLY_HU`). Pieces alike in shape are copies of one part (:func:`alike`: sides of their
@@ -20,7 +28,8 @@ hulls' smallest boxes within :data:`SIZE_RATIO`, hulls turned along those boxes 
 :data:`ALIKE`, either flipped: a copy turned, lying or mirrored): the first step that draws a shape
 proposes it, with as many copies as that step draws; where that step proposes one part only and prints
 a callout with a count but no article (no hardware: "4x" by a leg's joint), the larger of the two is
-its count. Everything here is a guess for a person to review.
+its count; a step done more than once ("2x" by its number) multiplies it. Everything here is a guess
+for a person to review.
 """
 
 from __future__ import annotations
@@ -32,15 +41,16 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from .blanking import undash
 from .glyphs import INK, Grey
 from .inventory import drawings
 from .model import Callout, Step
-from .newink import Ink, added
+from .newink import Ink, added, fit
 from .words import Box, Word
 
 MIN_SIDE_MM = 15.0
 MIN_THICK_MM = 4.0
-SIDE_SHARE = 0.25  # of the assembly's longest side
+SIDE_SHARE = 0.1  # of the assembly's longest side (a caster by a chair base)
 SIZE_RATIO = 1.35
 ALIKE = 0.75
 ASSEMBLY_HU = 0.05  # a copy of an earlier assembly at any size (a turn-over pictogram)
@@ -48,6 +58,9 @@ STRAIGHT = 0.55
 FRAME_SHARE = 0.7
 PIECE_MM = 1.5  # as the inventory joins a drawing's strokes
 HIDDEN_MM = 5.0
+SOLID_MM, REACH_MM = 1.5, 5.0
+FILLED = 0.3  # of its hull on ink: a part drawn filled is an arrow or a pictogram
+NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
 
 
@@ -186,6 +199,41 @@ def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Piece]:
     return out
 
 
+def _solids(piece: Piece, dpi: float) -> list[Piece]:
+    """Return a piece cut into the solids it draws: parts drawn touching (a stool's legs on its seat, a
+    backrest in a seat) meet over lines, dowels or leaders thinner than a part (:data:`MIN_THICK_MM`).
+    The piece's closed outlines are filled and eroded by :data:`SOLID_MM`; each core left large enough
+    is a solid, and takes the ink nearest to it within :data:`REACH_MM` (thin ink farther off is a
+    dowel or a leader: left out). A piece with fewer than two cores is returned whole."""
+    box, cut = piece
+    r = max(1, round(SOLID_MM * dpi / 25.4))
+    closed = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
+    h, w = closed.shape
+    outside = np.pad(1 - closed, 1, constant_values=1).astype(np.uint8)
+    mask = np.zeros((h + 4, w + 4), np.uint8)
+    cv2.floodFill(outside, mask, (0, 0), 2)
+    filled = np.asarray(outside[1:-1, 1:-1] != 2, np.uint8)
+    disc = np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
+    core = np.asarray(cv2.erode(filled, disc), np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=8)
+    big = [k for k in range(1, n) if stats[k, cv2.CC_STAT_AREA] >= (2 * r) ** 2]
+    if len(big) < 2:
+        return [piece]
+    seeds = np.where(np.isin(labels, big), 0, 1).astype(np.uint8)
+    dist, nearest = cv2.distanceTransformWithLabels(seeds, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL)
+    zeros = labels.ravel()[np.flatnonzero(seeds.ravel() == 0)]
+    owner = zeros[np.asarray(nearest, np.int64) - 1]
+    near = (dist <= REACH_MM * dpi / 25.4) & (cut > 0)
+    out = []
+    for k in big:
+        own = near & (owner == k)
+        ys, xs = np.nonzero(own)
+        if len(xs):
+            sub = np.asarray(own[ys.min():ys.max() + 1, xs.min():xs.max() + 1], np.uint8)
+            out.append(((box[0] + xs.min(), box[1] + ys.min(), box[0] + xs.max(), box[1] + ys.max()), sub))
+    return out
+
+
 def _area(b: Box) -> float:
     return (b[2] - b[0]) * (b[3] - b[1])
 
@@ -212,23 +260,29 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         local = page[y1:y2, x1:x2]
         for px1, py1, px2, py2 in panels(np.asarray(local < INK, np.uint8), least):
             local[int(py1):int(py2) + 1, int(px1):int(px2) + 1] = 255  # a detail panel is no part drawn
+        undash(local, dpi)
         ink = np.asarray(local < INK, np.uint8)
         found = drawings(local, dpi, [])
         if not found:
             continue
         largest = max(found, key=_area)
         boxes = [(b[0] - x1, b[1] - y1, b[2] - x1, b[3] - y1) for b in blanked[s.page - 1]]
-        new = added(previous, ink, dpi) if previous is not None else None
+        fitted = fit(previous, ink) if previous is not None else None
+        new = added(previous, ink, dpi, fitted) if previous is not None else None
         apart = [largest]  # boxes a candidate must not lie in to be tested for a copy of the assembly
+        begun = previous is None or (fitted is not None and fitted[0] < NEW_ASSEMBLY and not any(
+            alike(shape(ink[int(largest[1]):int(largest[3]) + 1, int(largest[0]):int(largest[2]) + 1], largest),
+                  a, any_size=True) for a in assemblies))
         if new is not None:
             candidates, apart = _pieces(new.ink, new.covered, dpi), [new.box]
-        elif previous is None:  # the first step: all its drawings are parts
+        elif begun:  # the first step, or a new assembly begun: all its drawings are parts
             candidates = _pieces(ink, None, dpi)
         else:  # the drawings apart from the assembly
             candidates = [p for p in _pieces(ink, None, dpi) if not _touches(p[0], [largest], 0.0)]
+        candidates = [p for c in candidates for p in _solids(c, dpi)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
         # The first step's largest drawing is its first part, even joined to a callout by its leader.
-        first = max((b for b, _ in candidates), key=_area) if previous is None and candidates else None
+        first = max((b for b, _ in candidates), key=_area) if begun and candidates else None
         shapes: list[Shape] = []
         cuts: dict[int, Ink] = {}
         for b, cut in candidates:
@@ -242,6 +296,8 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             sh = shape(cut, b)
             if sh.sides[0] < MIN_THICK_MM * dpi / 25.4:
                 continue  # a line: no part is drawn so thin
+            if cut.sum() > FILLED * cv2.contourArea(sh.outline):
+                continue  # drawn filled: an arrow, not a part's outline
             inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
             if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
                 shapes.append(sh)
@@ -259,7 +315,7 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         for g in groups:
             fx1, fy1, fx2, fy2 = (int(v) for v in g[0].box)
             crop = np.where(cuts[id(g[0])] > 0, local[fy1:fy2 + 1, fx1:fx2 + 1], 255)
-            count = max([len(g), *printed]) if len(groups) == 1 else len(g)
+            count = (max([len(g), *printed]) if len(groups) == 1 else len(g)) * s.repeat
             out.append(Body(s.number, s.page, tuple((b.box[0] + x1, b.box[1] + y1, b.box[2] + x1, b.box[3] + y1)
                                                     for b in g), np.asarray(crop, np.uint8), count))
             known.extend(g)

@@ -17,9 +17,9 @@ from atsg.detect import DetectorInput
 from atsg.detect.callouts import callouts, inside
 from atsg.detect.chamfer import Template
 from atsg.detect.config import DetectorConfig
-from atsg.detect.explain import explain_away
+from atsg.detect.explain import drawn_to_scale, explain_away
 from atsg.detect.marks import line_art, marks
-from atsg.detect.search import Scene, oriented_at
+from atsg.detect.search import Hit, Scene, oriented_at
 from atsg.detect.template import TemplateDetector, create
 from atsg.ingest import instruction_images
 from atsg.io.catalog import read_catalog
@@ -113,6 +113,49 @@ def test_a_match_reading_lines_another_part_explains_is_not_kept() -> None:
     scene = Scene(np.pad(canvas, 8, constant_values=255), FAST)
     assert any(det.templates[h.template].label == "bracket" and h.score >= 0.7 for h in det.hits(scene))
     assert [d.label for d in det(image_of(canvas))] == ["plate"]
+
+
+# --- one camera, one scale -------------------------------------------------------------------------------
+
+
+def _hit(label: int, scale: float, score: float, side: float) -> Hit:
+    return Hit((0.0, 0.0, side, side), score, label, scale, (0, False))
+
+
+def test_a_fastener_drawn_far_smaller_than_the_image_s_parts_is_dropped_a_body_is_not() -> None:
+    names = ("plate", "screw")
+    label = lambda h: names[h.template]  # noqa: E731
+    thresholds = {"plate": 0.5, "screw": 0.6}
+    plate = _hit(0, 1.0, 0.8, 100)  # the image's scale: 1.0, read off its largest drawing
+    screw = _hit(1, 0.95, 0.7, 10)
+    tiny = _hit(1, 0.6, 0.9, 6)  # a screw at 0.6 of the image's scale: its template fitted to other lines
+    weak_tiny = _hit(1, 0.6, 0.5, 6)  # ... below its threshold too (a candidate for decoding)
+    small_plate = _hit(0, 0.5, 0.55, 50)  # a body at the wrong size is most often a real part, poorly boxed
+    hits = [plate, tiny, screw, weak_tiny, small_plate]
+    kept = drawn_to_scale(hits, label, thresholds, frozenset({"screw"}), CFG.explain)
+    assert kept == [plate, screw, small_plate]
+    assert drawn_to_scale(hits, label, thresholds, frozenset(), CFG.explain) == hits  # no fastener named
+    # Within the factor, a smaller fastener stays: 0.7 of the image's scale.
+    assert drawn_to_scale([plate, _hit(1, 0.7, 0.9, 7)], label, thresholds, frozenset({"screw"}), CFG.explain)[1:]
+    # The scale is the area-weighted median of the sure matches: many tiny screws do not outvote the plate.
+    many = [plate, *(_hit(1, 0.6, 0.9, 6) for _ in range(5))]
+    assert drawn_to_scale(many, label, thresholds, frozenset({"screw"}), CFG.explain) == [plate]
+
+
+def test_the_template_detector_drops_a_screw_drawn_at_half_the_step_s_scale() -> None:
+    from tests.test_detect import posed
+
+    templates = tuple(Template.prepare(k, draw(k), FAST.chamfer) for k in ("plate", "screw"))
+    canvas = np.full((300, 420), 255, np.uint8)
+    paste(canvas, draw("plate"), 30, 60)
+    paste(canvas, draw("screw"), 240, 60)
+    paste(canvas, posed(draw("screw"), 0.6), 340, 120)
+    found = TemplateDetector(templates, {"plate": 0.6, "screw": 0.6}, FAST)(image_of(canvas))
+    assert sorted(d.label for d in found) == ["plate", "screw", "screw"]  # found, when nothing is a fastener
+    found = TemplateDetector(templates, {"plate": 0.6, "screw": 0.6}, FAST,
+                             fasteners=frozenset({"screw"}))(image_of(canvas))
+    assert sorted(d.label for d in found) == ["plate", "screw"]
+    assert next(d for d in found if d.label == "screw").box[0] < 300  # the one drawn to the step's scale
 
 
 # --- callouts ------------------------------------------------------------------------------------------

@@ -117,6 +117,10 @@ class ExplainConfig:
     scale_gap: float = 1.3  # scale ratio from which two nested same-type matches are drawn by different cameras
     redundant: float = 0.3  # a match whose lines are more than this share explained already is no new part
     claim: float = 0.5  # a kept match claims the drawn pixels it explains at least this well (0..1)
+    fastener_scale: float = 1.5  # a fastener drawn smaller than the image's scale by more than this factor is
+    # a small template fitted to other lines (one camera draws a step: its true parts agree within ~1.3 in the
+    # generated manuals; false fasteners sit at the ladder's 0.5 where the rest is drawn at 0.8-1.7; tuned on
+    # seeds 20-29 of the bundled products, 1.25 and 2.0 worse)
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,10 +14,18 @@ makes redundant besides: another match overlapping it by more than
 ``overlap`` IoU (whatever its type), and a match of the *same* type nested in it (or it in that
 match) at a clearly different scale (``scale_gap``), which is the template fitting the outline of a bigger drawing
 (a plate's rectangle fitting the seat it lies on): one camera draws one type at one size in an image.
+
+The same camera draws every part of an image at one scale: :func:`drawn_to_scale` drops the fastener
+matches drawn much smaller than the image's other parts (a screw's template fitted at half its size on
+a leg's outline, or on the head of a screw driven in already, in the generated stools' glide step). A
+fastener match is always a new part to the method, so a false one always costs a join; a body match at
+the wrong size is most often a real part found with a poor box (a leg fitted along half its length),
+which still tells that its assembly is there, so bodies are left alone.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
@@ -62,6 +70,24 @@ def explain_away(scene: Scene, hits: Sequence[Hit], label: Callable[[Hit], str],
         lowered = {k: v * share for k, v in thresholds.items()}
         _accept(scene, rest, kept, claimed, label, lowered, pose_of, overlap, config)
     return kept
+
+
+def drawn_to_scale(hits: Sequence[Hit], label: Callable[[Hit], str], thresholds: Mapping[str, float],
+                   fasteners: frozenset[str], config: ExplainConfig) -> list[Hit]:
+    """Return ``hits`` (one image's, in their order) without the fastener matches drawn at less than
+    1 / ``fastener_scale`` of the image's scale: the median, weighted by box area (large drawings are
+    the surest), of the scales of the matches at or above their thresholds. A scale is a match's size
+    against its template's in the parts list, so that the image's scale reads the same off every type."""
+    sure = [h for h in hits if h.score >= thresholds[label(h)]]
+    if not sure or not fasteners:
+        return list(hits)
+    weights = np.array([max(1e-9, (h.box[2] - h.box[0]) * (h.box[3] - h.box[1])) for h in sure])
+    logs = np.array([math.log(h.scale) for h in sure])
+    order = np.argsort(logs, kind="stable")
+    cumulative = np.cumsum(weights[order])
+    median = float(logs[order][int(np.searchsorted(cumulative, cumulative[-1] / 2))])
+    least = median - math.log(config.fastener_scale)
+    return [h for h in hits if label(h) not in fasteners or math.log(h.scale) >= least]
 
 
 def _suppresses(best: Hit, h: Hit, label: Callable[[Hit], str], overlap: float, config: ExplainConfig) -> bool:

@@ -8,7 +8,8 @@ is not reported: the step draws that part already.
 The threshold of a type is raised above the base one when its template also fits *another* part's
 template well (a plain rectangle fits inside many drawings): such a type needs a clearer match. And no
 image shows more parts of a type than the catalog counts (one more, for a callout not recognised as
-one): past that, the weakest matches of the type are dropped.
+one): past that, the weakest matches of the type are dropped. A fastener drawn far smaller than the
+image's other parts is dropped too (:func:`atsg.detect.explain.drawn_to_scale`).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from .base import DetectorBase, DetectorInput
 from .callouts import callouts, inside
 from .chamfer import Pose, Template, distinct_poses, ink_of, make_pose
 from .config import DetectorConfig, ipx
-from .explain import explain_away
+from .explain import drawn_to_scale, explain_away
 from .nms import nms, reading_order
 from .search import Hit, Scene, coarse_candidates, refine
 
@@ -40,10 +41,12 @@ class TemplateDetector(DetectorBase):
     """Chamfer template matching over scales and poses; see the module's docstring."""
 
     def __init__(self, templates: tuple[Template, ...], thresholds: Mapping[str, float],
-                 config: DetectorConfig | None = None, limits: Mapping[str, int] | None = None) -> None:
+                 config: DetectorConfig | None = None, limits: Mapping[str, int] | None = None,
+                 fasteners: frozenset[str] = frozenset()) -> None:
         self.templates = templates
         self.thresholds = dict(thresholds)
         self.limits = dict(limits or {})
+        self.fasteners = fasteners  # the types the catalog names fasteners (see drawn_to_scale)
         self.config = config or DetectorConfig()
         self.poses = tuple(distinct_poses(t, self.config.chamfer) for t in templates)
         self._cache: dict[_Key, Pose | None] = {}
@@ -54,10 +57,11 @@ class TemplateDetector(DetectorBase):
         ship = self.config.template.ship_bytes
         coarse = {k: p for k, p in self._cache.items() if k[2] > 1 or p is None or p.nbytes <= ship}
         return {"templates": self.templates, "thresholds": self.thresholds, "config": self.config,
-                "limits": self.limits, "cache": coarse}
+                "limits": self.limits, "fasteners": self.fasteners, "cache": coarse}
 
     def __setstate__(self, state: dict[str, object]) -> None:
-        self.__init__(state["templates"], state["thresholds"], state["config"], state.get("limits"))  # type: ignore[misc]
+        self.__init__(state["templates"], state["thresholds"], state["config"], state.get("limits"),  # type: ignore[misc]
+                      state.get("fasteners", frozenset()))
         for key, pose in (state.get("cache") or {}).items():  # type: ignore[attr-defined]
             self._cache[key] = pose
             self._kept += 0 if pose is None else pose.nbytes
@@ -128,9 +132,9 @@ class TemplateDetector(DetectorBase):
         shown: dict[str, int] = {}
         kept = explain_away(scene, own, label, thresholds, lambda hit: self.pose_of(hit, dpi),
                             cfg.template.overlap, cfg.explain, weaker, share)
-        for hit in kept:
-            if any(inside(hit.box, c, cfg.callouts) for c in boxes):
-                continue  # a part repeated in a callout: drawn in the step already
+        # A part repeated in a callout is drawn in the step already (and larger: it would tell a wrong scale).
+        drawn = [hit for hit in kept if not any(inside(hit.box, c, cfg.callouts) for c in boxes)]
+        for hit in drawn_to_scale(drawn, label, thresholds, self.fasteners, cfg.explain):
             name = label(hit)  # best first: past its limit a type's weaker matches are dropped
             shown[name] = shown.get(name, 0) + 1
             if name in self.limits and shown[name] > self.limits[name]:
@@ -214,7 +218,9 @@ def create(config: DetectorInput, settings: DetectorConfig | None = None,
     base = config.threshold if config.threshold is not None else cfg.template.threshold
     # No image shows more of a type than the product holds, and a few more in a callout not recognised.
     limits = {p.name: p.count + cfg.template.callout_extra for p in config.catalog.parts}
-    detector = TemplateDetector(tuple(templates), {t.label: base for t in templates}, cfg, limits=limits)
+    fasteners = frozenset(p.name for p in config.catalog.parts if p.is_fastener)
+    detector = TemplateDetector(tuple(templates), {t.label: base for t in templates}, cfg, limits=limits,
+                                fasteners=fasteners)
     if auto_thresholds and config.threshold is None:
         detector.thresholds = calibrate(detector, base)
     return detector

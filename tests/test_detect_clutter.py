@@ -155,7 +155,8 @@ def test_the_template_detector_drops_a_screw_drawn_at_half_the_step_s_scale() ->
     found = TemplateDetector(templates, {"plate": 0.6, "screw": 0.6}, FAST,
                              fasteners=frozenset({"screw"}))(image_of(canvas))
     assert sorted(d.label for d in found) == ["plate", "screw"]
-    assert next(d for d in found if d.label == "screw").box[0] < 300  # the one drawn to the step's scale
+    box = next(d for d in found if d.label == "screw").box
+    assert box is not None and box[0] < 300  # the one drawn to the step's scale
 
 
 # --- callouts ------------------------------------------------------------------------------------------

@@ -250,15 +250,16 @@ def test_bundled_office_chair_manual_from_its_pixels(tmp_path: Path) -> None:
     example = Path(__file__).resolve().parents[1] / "examples" / "office-chair-manual"
     assert run_cli("run", example / "manual.pdf", "--catalog", example / "catalog.yaml", "--out", tmp_path / "o",
                    "--no-render", "--cell", "none") == (
-        0, "office-chair: 7 images (1 parts list), 32 detections, 17 units (14 from detections, 3 added by the count "
+        0, "office-chair: 7 images (1 parts list), 31 detections, 17 units (14 from detections, 3 added by the count "
         "check), consistent; wrote images/, overlays/, "
         f"detections.json, decode.json, atsg.json, report.md to {tmp_path / 'o'}\n"
-        # decoding takes what the detector keeps on its own: 25 of its 69 candidates in the step images
-        "decoding: took 25 of 69 candidates, refused 0 above their threshold, took 0 below it\n", "")
+        # decoding takes what the detector keeps on its own: 24 of its 59 candidates in the step images
+        "decoding: took 24 of 59 candidates, refused 0 above their threshold, took 0 below it\n", "")
     assert run_cli("eval", tmp_path / "o", "--truth", example / "truth.json") == (0, CHAIR_PIXELS_EVAL, "")
 
 
-# 23 of the 34 parts found and 2 false screws; the count check removes those and adds the three casters
+# 23 of the 34 parts found and 1 false screw (a second, fitted at half the step's scale, is dropped by the
+# detector); the count check removes it and adds the three casters
 # step 4 missed, which gives the true ATSG.
 CHAIR_PIXELS_EVAL = "\n".join([
     "    Detection (assembly-step images, IoU 0.5)     ",
@@ -269,16 +270,14 @@ CHAIR_PIXELS_EVAL = "\n".join([
     "│ base       │  2 │  0 │  1 │      1.00 │   0.67 │",
     "│ caster     │  5 │  0 │  7 │      1.00 │   0.42 │",
     "│ cylinder   │  2 │  0 │  0 │      1.00 │   1.00 │",
-    "│ screw      │  8 │  2 │  0 │      0.80 │   1.00 │",
+    "│ screw      │  8 │  1 │  0 │      0.89 │   1.00 │",
     "│ seat       │  2 │  0 │  2 │      1.00 │   0.50 │",
     "│ seat_plate │  2 │  0 │  1 │      1.00 │   0.67 │",
-    "│ all        │ 23 │  2 │ 11 │      0.92 │   0.68 │",
+    "│ all        │ 23 │  1 │ 11 │      0.96 │   0.68 │",
     "└────────────┴────┴────┴────┴───────────┴────────┘",
     "ATSG: 17 units vs 17 true: exact match",
-    "corrections needed: 3 added, 2 removed",
-    "  removed: screw (image 5): the catalog counts 8 screw, the units held 10: ",
-    "removed the weakest, latest one (image 5, detection 2, score 0.6958)",
-    "  removed: screw (image 6): the catalog counts 8 screw, the units held 10: ",
+    "corrections needed: 3 added, 1 removed",
+    "  removed: screw (image 6): the catalog counts 8 screw, the units held 9: ",
     "removed the weakest, latest one (image 6, detection 3, score 0.7051)",
     "  added: caster (image 4): the catalog counts 5 caster, the units held 2: added ",
     "after the last caster unit",

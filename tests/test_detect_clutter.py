@@ -20,7 +20,7 @@ from atsg.detect.config import DetectorConfig
 from atsg.detect.explain import drawn_to_scale, explain_away
 from atsg.detect.marks import line_art, marks
 from atsg.detect.search import Hit, Scene, oriented_at
-from atsg.detect.template import TemplateDetector, create
+from atsg.detect.template import TemplateDetector, create, to_scale
 from atsg.ingest import instruction_images
 from atsg.io.catalog import read_catalog
 from atsg.model import Detection
@@ -255,3 +255,14 @@ def test_the_bundled_manual_read_at_150_and_300_dpi_gives_the_same_clear_detecti
         assert all(near(d, low, 0.5) for d in clear(high)), name
         total += len(clear(low))
     assert total >= 10  # 12 today: the test compares something
+
+
+def test_only_fasteners_drawn_at_the_bodies_resolution_are_weighed_by_scale() -> None:
+    """A catalog read from a manual cuts its hardware from the inventory at a guessed resolution (5.5x the
+    page's) and its bodies from the steps: those fasteners' scales say nothing against the bodies'."""
+    blank = np.full((20, 20), 255, np.uint8)
+    one_list = [Template("seat", blank, 150.0), Template("screw", blank, 150.0)]
+    read = [Template("part-1", blank, 150.0), Template("a100001", blank, 825.0), Template("a100002", blank, 150.0)]
+    assert to_scale(one_list, frozenset({"screw"})) == {"screw"}
+    assert to_scale(read, frozenset({"a100001", "a100002"})) == {"a100002"}
+    assert to_scale([Template("screw", blank, 825.0)], frozenset({"screw"})) == {"screw"}  # no body to differ from

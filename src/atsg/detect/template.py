@@ -15,7 +15,7 @@ image's other parts is dropped too (:func:`atsg.detect.explain.drawn_to_scale`).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import cv2
@@ -202,6 +202,19 @@ def calibrate(detector: TemplateDetector, base: float) -> dict[str, float]:
     return out
 
 
+def to_scale(templates: Sequence[Template], fasteners: frozenset[str]) -> frozenset[str]:
+    """Return the ``fasteners`` whose drawn scale may be weighed against the bodies' (see
+    :func:`~atsg.detect.explain.drawn_to_scale`): those whose templates are all drawn at a resolution some
+    body's template is drawn at, one parts list's. A catalog read from a manual has its hardware cut from
+    the inventory, drawn 3-10 times larger than in the steps, and states a guessed resolution for it
+    (5.5 times the page's), while its bodies are cut from the steps: such a fastener's scale says
+    nothing against theirs (Lack's and Agam's true screws and bolts were dropped as drawn too small)."""
+    bodies = {round(t.dpi, 3) for t in templates if t.label not in fasteners}
+    if not bodies:
+        return fasteners
+    return frozenset(f for f in fasteners if {round(t.dpi, 3) for t in templates if t.label == f} <= bodies)
+
+
 def create(config: DetectorInput, settings: DetectorConfig | None = None,
            auto_thresholds: bool = True) -> TemplateDetector:
     """Return the template detector of the catalog's ``templates``; raise :class:`DetectorError` when
@@ -218,7 +231,7 @@ def create(config: DetectorInput, settings: DetectorConfig | None = None,
     base = config.threshold if config.threshold is not None else cfg.template.threshold
     # No image shows more of a type than the product holds, and a few more in a callout not recognised.
     limits = {p.name: p.count + cfg.template.callout_extra for p in config.catalog.parts}
-    fasteners = frozenset(p.name for p in config.catalog.parts if p.is_fastener)
+    fasteners = to_scale(templates, frozenset(p.name for p in config.catalog.parts if p.is_fastener))
     detector = TemplateDetector(tuple(templates), {t.label: base for t in templates}, cfg, limits=limits,
                                 fasteners=fasteners)
     if auto_thresholds and config.threshold is None:

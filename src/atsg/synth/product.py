@@ -222,6 +222,24 @@ def _fail(exc: ValidationError, prefix: tuple[int | str, ...] = ()) -> ProductEr
     return ProductError(describe(exc, prefix))
 
 
+# Every number of a product is a length in mm, an angle in degrees, a count or a factor; none of them is
+# anywhere near this, and past it the geometry's products of coordinates overflow to inf.
+MAGNITUDE = 1e6
+
+
+def _bounded(value: object, where: tuple[int | str, ...]) -> None:
+    """Raise :class:`ProductError` naming the first number (of a validated document) that is not finite or
+    beyond ``MAGNITUDE``."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _bounded(v, (*where, str(k)))
+    elif isinstance(value, list | tuple):
+        for i, v in enumerate(value):
+            _bounded(v, (*where, i))
+    elif isinstance(value, int | float) and not isinstance(value, bool) and not abs(value) <= MAGNITUDE:
+        raise ProductError(f"{_where(where)}: {value!r} is out of range (every number is within +-{MAGNITUDE:g})")
+
+
 def _primitive(raw: dict[str, Any], where: tuple[int | str, ...]) -> Primitive:
     kind = raw.get("kind")
     if not isinstance(kind, str) or kind not in _KIND_MODELS:
@@ -232,6 +250,7 @@ def _primitive(raw: dict[str, Any], where: tuple[int | str, ...]) -> Primitive:
     except ValidationError as exc:
         raise _fail(exc, where) from None
     values = m.model_dump()
+    _bounded(values, where)  # after validation: "1e300" is a number once the schema has read it
     params = tuple((k, v) for k, v in values.items() if k not in ("kind", "at", "rot", "tone"))
     try:
         BUILDERS[kind](**dict(params))
@@ -255,6 +274,7 @@ def parse_product(data: object) -> Product:
         raw = _Product.model_validate(data)
     except ValidationError as exc:
         raise _fail(exc) from None
+    _bounded(raw.model_dump(exclude={"parts": {"__all__": {"shape"}}}), ())  # shapes: as each is built
     # Counted before a part is placed or drawn: a ring of two million screws is refused, not drawn.
     instances = 0
     for i, s in enumerate(raw.steps):

@@ -181,6 +181,19 @@ def pass1_facts(catalog: Catalog, manual: Manual) -> tuple[dict[tuple[int, str],
     return made, [(j.main, j.part) for j in p1.joins]
 
 
+def test_a_repeated_step_is_replayed_as_pass_1_does_it_twice() -> None:
+    # "2x" base onto seat makes two seat assemblies; a later image with two bases would then join seat onto
+    # seat, which no rule knows: the replay must build both copies to see it (Hypothesis found it).
+    catalog = parse_catalog({"product": "thing", "actions": [{"main": "*", "part": "base", "motion": "place"}],
+                             "parts": {"base": {"role": "body", "rank": 0, "count": 2, "hand": "gripper"},
+                                       "seat": {"role": "body", "rank": 1, "count": 2, "hand": "gripper"}}})
+    twice = dataclasses.replace(Image("step-1", step(("base", 1.0), ("seat", 1.0))), repeat=2)
+    decoded = decode(catalog, Manual((twice, Image("step-2", step(("base", 1.0), ("base", 1.0))))), 0.5)
+    _, joins = pass1_facts(catalog, decoded.manual)
+    assert ("seat", "seat") not in joins
+    assert len(decoded.manual.images[1].detections) < 2
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.data())
 def test_decoded_manuals_join_only_known_pairs_and_no_image_exceeds_a_count(data: st.DataObject) -> None:

@@ -1,13 +1,13 @@
 """Pass 1 replayed image by image on the detections chosen so far, to try a choice for the next image.
 
-A trial runs the method's own steps (:func:`atsg.method.presence.see`, :func:`atsg.method.expand.expand`)
-on a copy of the state, so that what decoding calls consistent is what the method will build, and
-says why a choice is not: a join that no action rule knows, or more new parts of a type in one image
-than the catalog counts (no image can show more). An excess over the whole manual is no fault here: it
-is what pass 2 corrects, removing the weakest parts of all once it has seen every image, where refusing
-it image by image refuses the true parts that come after false ones (a parts list not told apart from
-a step uses up every count). A trial says which types it leaves over their count, so that a part taken
-below the threshold is never one too many.
+A trial runs the method's own reading of an image (:func:`atsg.method.pass1.read_image`, a "2x" step done
+twice as pass 1 does it) on a copy of the state, so that what decoding calls consistent is what the method
+will build, and says why a choice is not: a join that no action rule knows, or more new parts of a type in
+one image than the catalog counts (no image can show more). An excess over the whole manual is no fault
+here: it is what pass 2 corrects, removing the weakest parts of all once it has seen every image, where
+refusing it image by image refuses the true parts that come after false ones (a parts list not told apart
+from a step uses up every count). A trial says which types it leaves over their count, so that a part
+taken below the threshold is never one too many.
 """
 
 from __future__ import annotations
@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 
 from ..catalog import Catalog
 from ..errors import MissingActionError
-from ..method.expand import expand
-from ..method.presence import see
+from ..method.pass1 import read_image
 from ..method.state import Live, TypeFacts, Units
 from ..model import Detection, Fate, Instance
 
@@ -56,8 +55,7 @@ class Replay:
     def _run(self, dets: tuple[Detection, ...]) -> Trial:
         image = self.image + 1
         start, first = len(self.units.order), self.units.seq
-        seen = see(self.live, self.facts, image, dets, self.instances)
-        expand(self.live, self.units, self.facts, image, seen)
+        seen, _ = read_image(self.live, self.units, self.facts, image, dets, self.instances, self.repeat)
         new: dict[str, int] = {}
         for r in seen.records:
             if r.fate is Fate.NEW:

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..catalog import Catalog
-from ..model import ImageRecord, Instance, Manual
+from ..model import Detection, ImageRecord, Instance, Manual
 from .expand import expand
-from .presence import see
+from .presence import Seen, see
 from .repeat import others_of, repeat
 from .state import ImageTrace, Join, Live, TypeFacts, Units
 
@@ -25,6 +25,22 @@ class Pass1:
     lone: tuple[int, ...]
 
 
+def read_image(live: Live, units: Units, facts: TypeFacts, image: int, dets: tuple[Detection, ...],
+               instances: list[Instance], n: int = 1) -> tuple[Seen, list[tuple[int, str]]]:
+    """Read one instruction image into ``live``, ``units`` and ``instances`` (all changed in place), done
+    ``n`` times when it is marked "Nx"; return what it saw and the (root, type) of every part regrouped out.
+
+    The one reading of an image, so that decoding's replay of pass 1 builds what pass 1 will."""
+    seen = see(live, facts, image, dets, instances)
+    if n <= 1:
+        return seen, expand(live, units, facts, image, seen)
+    # "Nx": read once, then done again (spec, "Repeated steps")
+    others, order, inserted = others_of(live, seen, n), len(units.order), len(units.inserted)
+    moved = expand(live, units, facts, image, seen)
+    repeat(live, units, instances, image, n, seen, units.made_since(order, inserted), others)
+    return seen, moved
+
+
 def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -> Pass1:
     """Run pass 1 over the instruction images of ``manual`` (numbered from 1).
 
@@ -37,13 +53,7 @@ def read_images(catalog: Catalog, manual: Manual, below: tuple[int, ...] = ()) -
     traces: list[ImageTrace] = []
     records: list[ImageRecord] = []
     for i, img in enumerate(manual.steps, start=1):
-        seen = see(live, facts, i, img.detections, instances)
-        if img.repeat > 1:  # "Nx": read once, then done again (spec, "Repeated steps")
-            others, order, inserted = others_of(live, seen, img.repeat), len(units.order), len(units.inserted)
-            moved = expand(live, units, facts, i, seen)
-            repeat(live, units, instances, i, img.repeat, seen, units.made_since(order, inserted), others)
-        else:
-            moved = expand(live, units, facts, i, seen)
+        seen, moved = read_image(live, units, facts, i, img.detections, instances, img.repeat)
         present = tuple((a.root, seen.main_position.get(a.root, -1)) for a, _ in seen.present)
         traces.append(ImageTrace(i, present, tuple(seen.incorporated), tuple(moved)))
         records.append(ImageRecord(i, img.name, tuple(seen.records), below[i - 1] if below else 0, img.repeat,

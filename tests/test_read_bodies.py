@@ -303,3 +303,38 @@ def test_a_filled_arrow_is_no_part() -> None:
     ImageDraw.Draw(drawn[1]).polygon([(500, 60), (700, 60), (700, 20), (800, 100), (700, 180), (700, 140),
                                       (500, 140)], fill=0)
     assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_a_part_held_above_the_assembly_in_a_new_view_is_found_though_their_boxes_overlap() -> None:
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    d = ImageDraw.Draw(two)
+    board(d, TOP, at=(0, 150), turn=25)  # the assembly, turned: a new view
+    # a rail held above it: its box overlaps the board's (the board's box is wide), its ink does not
+    leg(d, (300, 735), turn=90, length=300)
+    assert propose([one, two]) == [(1, 1, 1), (2, 1, 1)]
+
+
+def test_the_first_steps_round_part_is_a_part() -> None:
+    # a round seat drawn alone in the first step: no straight lines, still the first part
+    one = page((W, H))
+    d = ImageDraw.Draw(one)
+    for r in (300, 312):
+        d.ellipse([550 - r, 600 - r // 3, 550 + r, 600 + r // 3], outline=0, width=4)
+    assert propose([one]) == [(1, 1, 1)]
+
+
+def turn_arrow(d: ImageDraw.ImageDraw, at: Point) -> None:
+    """Draw a curved arrow (turn the assembly over): an open arc of ~17 mm and its filled head."""
+    x, y = at
+    d.arc([x, y, x + 100, y + 60], 200, 340, fill=0, width=4)
+    d.polygon([(x + 88, y + 8), (x + 104, y + 30), (x + 76, y + 26)], fill=0)
+
+
+def test_a_curved_arrow_apart_from_the_assembly_is_no_part() -> None:
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    d = ImageDraw.Draw(two)
+    board(d, TOP, at=(0, 150), turn=25)  # a new view: only drawings apart are new
+    turn_arrow(d, (850, 120))
+    assert propose([one, two]) == [(1, 1, 1)]

@@ -10,7 +10,8 @@ its parts (the largest is the first part itself). A later step's largest drawing
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
   onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
   the top, its shelf leaning in the frame), cut into pieces (:func:`_pieces`);
-- where the view changed, the pieces apart from the assembly;
+- where the view changed, the pieces apart from the assembly (at most :data:`APART` of their box in
+  the assembly's: a board held above a frame drawn in perspective has its box overlap the frame's);
 - where the previous assembly fits nowhere (less than :data:`NEW_ASSEMBLY` of its ink lands on ink) and
   the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
   base, Agam's legs and rungs): as in the first step, all its drawings.
@@ -20,7 +21,10 @@ pins or leaders thinner than a part). A piece is kept if it is large (longest si
 :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of the assembly's), no line (:data:`MIN_THICK_MM` across),
 not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight
 lines (at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands
-and arrows are not),
+and arrows are not; the first step's largest drawing is its first part, round or not: a stool's
+seat), drawn whole with closed outlines where it is a drawing of its own (apart, or in a first or
+new assembly: at least :data:`ENCLOSED` of its hull enclosed, which a curved turn arrow is not; what
+a step adds to an assembly is a part's visible rest and need not close),
 no piece of a callout (touching a zoom circle's or frame's box) and, lying apart from the assembly, no
 copy of an earlier assembly at any size (a turn-over pictogram: Hu's moment invariants of the hulls
 within :data:`ASSEMBLY_HU`). Pieces alike in shape are copies of one part (:func:`alike`: sides of their
@@ -59,7 +63,9 @@ FRAME_SHARE = 0.7
 PIECE_MM = 1.5  # as the inventory joins a drawing's strokes
 HIDDEN_MM = 5.0
 SOLID_MM, REACH_MM = 1.5, 5.0
+ENCLOSED = 0.05  # of its hull at least, enclosed by a drawing apart's outlines: no arrow
 FILLED = 0.3  # of its hull on ink: a part drawn filled is an arrow or a pictogram
+APART = 0.5  # of a drawing's box in the assembly's at most: drawn apart from it (beside or above)
 NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
 
@@ -199,6 +205,24 @@ def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Piece]:
     return out
 
 
+def _filled(cut: Ink) -> Ink:
+    """Return the ink with the areas its closed outlines enclose filled (lines a pixel apart closed)."""
+    closed = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
+    h, w = closed.shape
+    outside = np.pad(1 - closed, 1, constant_values=1).astype(np.uint8)
+    cv2.floodFill(outside, np.zeros((h + 4, w + 4), np.uint8), (0, 0), 2)
+    return np.asarray(outside[1:-1, 1:-1] != 2, np.uint8)
+
+
+def enclosed(cut: Ink, hull_area: float) -> float:
+    """Return the share of a drawing's hull (of area ``hull_area``) that its closed outlines enclose
+    without ink: a part drawn whole closes its outline round its faces; an arrow, a leader or a
+    bracket of lines encloses nothing."""
+    filled = _filled(cut)
+    grown = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
+    return float(filled.sum() - grown.sum()) / max(1.0, hull_area)
+
+
 def _solids(piece: Piece, dpi: float) -> list[Piece]:
     """Return a piece cut into the solids it draws: parts drawn touching (a stool's legs on its seat, a
     backrest in a seat) meet over lines, dowels or leaders thinner than a part (:data:`MIN_THICK_MM`).
@@ -207,12 +231,7 @@ def _solids(piece: Piece, dpi: float) -> list[Piece]:
     dowel or a leader: left out). A piece with fewer than two cores is returned whole."""
     box, cut = piece
     r = max(1, round(SOLID_MM * dpi / 25.4))
-    closed = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
-    h, w = closed.shape
-    outside = np.pad(1 - closed, 1, constant_values=1).astype(np.uint8)
-    mask = np.zeros((h + 4, w + 4), np.uint8)
-    cv2.floodFill(outside, mask, (0, 0), 2)
-    filled = np.asarray(outside[1:-1, 1:-1] != 2, np.uint8)
+    filled = _filled(cut)
     disc = np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
     core = np.asarray(cv2.erode(filled, disc), np.uint8)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=8)
@@ -236,6 +255,13 @@ def _solids(piece: Piece, dpi: float) -> list[Piece]:
 
 def _area(b: Box) -> float:
     return (b[2] - b[0]) * (b[3] - b[1])
+
+
+def _inside(box: Box, other: Box) -> float:
+    """Return the share of ``box``'s area that lies in ``other``."""
+    w = min(box[2], other[2]) - max(box[0], other[0])
+    h = min(box[3], other[3]) - max(box[1], other[1])
+    return max(0.0, w) * max(0.0, h) / max(1.0, _area(box))
 
 
 def _touches(box: Box, others: Sequence[Box], slack: float) -> bool:
@@ -273,12 +299,13 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         begun = previous is None or (fitted is not None and fitted[0] < NEW_ASSEMBLY and not any(
             alike(shape(ink[int(largest[1]):int(largest[3]) + 1, int(largest[0]):int(largest[2]) + 1], largest),
                   a, any_size=True) for a in assemblies))
+        whole = new is None  # drawings apart or a new assembly: drawn whole, not what a step adds to one
         if new is not None:
             candidates, apart = _pieces(new.ink, new.covered, dpi), [new.box]
         elif begun:  # the first step, or a new assembly begun: all its drawings are parts
             candidates = _pieces(ink, None, dpi)
         else:  # the drawings apart from the assembly
-            candidates = [p for p in _pieces(ink, None, dpi) if not _touches(p[0], [largest], 0.0)]
+            candidates = [p for p in _pieces(ink, None, dpi) if _inside(p[0], largest) < APART]
         candidates = [p for c in candidates for p in _solids(c, dpi)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
         # The first step's largest drawing is its first part, even joined to a callout by its leader.
@@ -291,13 +318,15 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
                 continue
             if b != first and _touches(b, boxes, 2.0):
                 continue  # a piece of a callout's drawing, cut by its circle or frame
-            if straight_share(cut) < STRAIGHT:
+            if b != first and straight_share(cut) < STRAIGHT:
                 continue
             sh = shape(cut, b)
             if sh.sides[0] < MIN_THICK_MM * dpi / 25.4:
                 continue  # a line: no part is drawn so thin
             if cut.sum() > FILLED * cv2.contourArea(sh.outline):
                 continue  # drawn filled: an arrow, not a part's outline
+            if whole and b != first and enclosed(cut, cv2.contourArea(sh.outline)) < ENCLOSED:
+                continue  # a drawing apart that closes no outline: an arrow or a bracket
             inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
             if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
                 shapes.append(sh)

@@ -14,7 +14,7 @@ from PIL import Image, ImageDraw
 from atsg.model import Detection
 from atsg.read.blanking import blanks
 from atsg.read.bodies import Shape, alike, propose_bodies, shape
-from atsg.read.containers import CIRCLE, FRAME, Container
+from atsg.read.containers import CIRCLE, FRAME, Container, rim
 from atsg.read.edges import along_lines
 from atsg.read.glyphs import INK
 from atsg.read.model import Callout, Step
@@ -338,3 +338,17 @@ def test_a_curved_arrow_apart_from_the_assembly_is_no_part() -> None:
     board(d, TOP, at=(0, 150), turn=25)  # a new view: only drawings apart are new
     turn_arrow(d, (850, 120))
     assert propose([one, two]) == [(1, 1, 1)]
+
+
+@pytest.mark.parametrize(("centre", "drawn"), [((550, 500), 1.0), ((40, 500), 0.75), ((1060, 960), 0.5)])
+def test_a_circles_rim_is_measured_in_a_crop_round_it_even_at_the_pages_edge(centre: Point, drawn: float) -> None:
+    img = page((W, H))
+    d = ImageDraw.Draw(img)
+    x, y = centre
+    d.ellipse([x - 80, y - 80, x + 80, y + 80], outline=0, width=3)
+    board(d, TOP, at=(-100, 300))  # ink elsewhere on the page is not looked at
+    found = Container(CIRCLE, (x - 83, y - 83, x + 77, y + 77), (x - 3, y - 3), 80.0)  # found a little off
+    on, beside = rim(grey(img), found, DPI)
+    # the share of the rim inside the page (a circle cut by the page's edge keeps the rest)
+    assert drawn - 0.12 <= on <= drawn + 0.02
+    assert beside <= 0.1

@@ -92,21 +92,36 @@ def rim(grey: Grey, circle: Container, dpi: float) -> tuple[float, float]:
     where a leader or its detail breaks it, with white on both sides; the gradient transform also finds
     circles on the corners of boards and on the ellipses of round parts, where less of the rim is ink,
     or the drawing goes on beside it."""
-    ink = np.asarray(cv2.dilate((grey < INK).astype(np.uint8), np.ones((3, 3), np.uint8)), np.uint8)
+    px = dpi / 25.4
+    reach, step = max(1, round(REFIT_MM * px)), max(1, round(REFIT_MM * px / 4))
+    # Only the crop round the circle is looked at (every radius and centre tried, the ring outside, a
+    # pixel for the dilation): dilating the whole page for each circle cost a page's work per circle.
+    margin = circle.radius + 2 * reach + RING_MM * px + 2
+    ox, oy = max(0, int(circle.centre[0] - margin)), max(0, int(circle.centre[1] - margin))
+    crop = grey[oy:int(circle.centre[1] + margin) + 1, ox:int(circle.centre[0] + margin) + 1]
+    ink = np.asarray(cv2.dilate((crop < INK).astype(np.uint8), np.ones((3, 3), np.uint8)), np.uint8)
     h, w = ink.shape
     turn = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
     cos, sin = np.cos(turn), np.sin(turn)
 
     def share(cx: float, cy: float, r: float) -> float:
-        xs, ys = np.round(cx + r * cos).astype(np.int64), np.round(cy + r * sin).astype(np.int64)
+        xs, ys = np.round(cx - ox + r * cos).astype(np.int64), np.round(cy - oy + r * sin).astype(np.int64)
         seen = (xs >= 0) & (xs < w) & (ys >= 0) & (ys < h)
         return float((ink[ys[seen], xs[seen]] > 0).sum()) / len(turn)
 
-    px = dpi / 25.4
-    reach, step = max(1, round(REFIT_MM * px)), max(1, round(REFIT_MM * px / 4))
-    offsets = range(-reach, reach + 1, step)
-    best = max((share(circle.centre[0] + dx, circle.centre[1] + dy, circle.radius + dr), dx, dy, dr)
-               for dr in offsets for dx in offsets for dy in offsets)
+    offsets = np.arange(-reach, reach + 1, step)
+    best = (-1.0, 0, 0, 0)
+    for grow in offsets:  # every centre at once for each radius: the share of the rim on ink
+        r = circle.radius + float(grow)
+        xs = np.round((circle.centre[0] + offsets.astype(np.float64))[:, None] - ox + r * cos).astype(np.int64)
+        ys = np.round((circle.centre[1] + offsets.astype(np.float64))[:, None] - oy + r * sin).astype(np.int64)
+        inx, iny = (xs >= 0) & (xs < w), (ys >= 0) & (ys < h)
+        hit_x = np.where(inx, xs, 0)[:, None, :]  # [dx, dy, point]
+        hit_y = np.where(iny, ys, 0)[None, :, :]
+        on_ink = (ink[hit_y, hit_x] > 0) & inx[:, None, :] & iny[None, :, :]
+        shares = on_ink.sum(axis=2) / len(turn)
+        for i, j in zip(*np.nonzero(shares == shares.max()), strict=True):
+            best = max(best, (float(shares[i, j]), int(offsets[i]), int(offsets[j]), int(grow)))
     on, dx, dy, dr = best
     cx, cy, r = circle.centre[0] + dx, circle.centre[1] + dy, circle.radius + dr
     return on, max(share(cx, cy, r - RING_MM * px), share(cx, cy, r + RING_MM * px))

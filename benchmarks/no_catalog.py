@@ -3,6 +3,7 @@
     .venv/bin/python benchmarks/no_catalog.py                      # the manuals in ../shared/real-manuals/
     .venv/bin/python benchmarks/no_catalog.py --generated 4        # and 4 generated ikea-layout manuals
     .venv/bin/python benchmarks/no_catalog.py --manuals A.pdf --json out/no-catalog.json
+    .venv/bin/python benchmarks/no_catalog.py --generated 8 --bodies-only   # the body columns, no run
 
 Each manual is run as ``atsg run MANUAL.pdf --cell none`` runs it (the catalog read from the print
 first, then the template detector and the method, 150 dpi), and compared with its truth (the real
@@ -64,8 +65,9 @@ def true_fasteners(step: dict[str, Any]) -> Counter[str]:
     return got
 
 
-def run_one(pdf: Path, dpi: float, out: Path) -> dict[str, Any]:
-    """Run one manual with no catalog and score it against its truth."""
+def run_one(pdf: Path, dpi: float, out: Path, bodies_only: bool = False) -> dict[str, Any]:
+    """Run one manual with no catalog and score it against its truth; ``bodies_only``: the reading and
+    the proposal alone (the body columns, which the run does not change), not the run."""
     truth = truth_of(pdf)
     t0 = time.perf_counter()
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
@@ -73,7 +75,8 @@ def run_one(pdf: Path, dpi: float, out: Path) -> dict[str, Any]:
         proposal = propose_file(pdf, rgb, read, None)
         reading = Reading(pdf, rgb, read, proposal)
         try:
-            result = run_manual(pdf, reading.catalog_path, out, RunOptions(dpi=dpi, cell=None), reading=reading)
+            result = None if bodies_only else run_manual(pdf, reading.catalog_path, out,
+                                                         RunOptions(dpi=dpi, cell=None), reading=reading)
         finally:
             reading.close()
     spent = time.perf_counter() - t0
@@ -85,6 +88,12 @@ def run_one(pdf: Path, dpi: float, out: Path) -> dict[str, Any]:
     named = match_bodies(proposed, bodies)
     true_count = {str(b["name"]): int(b["count"]) for b in bodies}
     counts_right = sum(1 for n, t in named.items() if proposed[n][1] == true_count[t])
+    row: dict[str, Any] = {"bodies_proposed": len(proposed), "bodies_true": len(bodies),
+                           "bodies_matched": len(named), "body_counts_right": counts_right,
+                           "proposed": {n: list(v) for n, v in proposed.items()}, "named": named,
+                           "seconds": spent}
+    if result is None:
+        return row
     per_step: list[str] = []
     det_total = true_total = over = added = 0
     by_number = {s["number"]: s for s in truth["steps"]}
@@ -105,44 +114,48 @@ def run_one(pdf: Path, dpi: float, out: Path) -> dict[str, Any]:
     want_final = Counter({str(k): int(v) for k, v in truth["final"]["parts"].items()})
     kinds = set(final) | set(want_final)
     final_right = sum(1 for k in want_final if final.get(k, 0) == want_final[k])
-    return {"bodies_proposed": len(proposed), "bodies_true": len(bodies), "bodies_matched": len(named),
-            "body_counts_right": counts_right, "proposed": {n: list(v) for n, v in proposed.items()},
-            "named": named, "fasteners_detected": det_total, "fasteners_true": true_total, "over": over,
-            "callout_added": added, "per_step": " ".join(per_step), "consistent": graph.consistent,
-            "final_right": final_right, "final_types": len(want_final), "final_exact": final == want_final,
-            "final_wrong": sorted(f"{k} {final.get(k, 0)}/{want_final.get(k, 0)}" for k in kinds
-                                  if final.get(k, 0) != want_final.get(k, 0)),
-            "seconds": spent}
+    return row | {"fasteners_detected": det_total, "fasteners_true": true_total, "over": over,
+                  "callout_added": added, "per_step": " ".join(per_step), "consistent": graph.consistent,
+                  "final_right": final_right, "final_types": len(want_final), "final_exact": final == want_final,
+                  "final_wrong": sorted(f"{k} {final.get(k, 0)}/{want_final.get(k, 0)}" for k in kinds
+                                        if final.get(k, 0) != want_final.get(k, 0))}
 
 
-def measure(manuals: list[tuple[str, Path]], dpi: float, title: str, keep: Path | None = None) -> list[dict[str, Any]]:
+def measure(manuals: list[tuple[str, Path]], dpi: float, title: str, keep: Path | None = None,
+            bodies_only: bool = False) -> list[dict[str, Any]]:
     """Run and score each manual; print its row, its per-step fasteners and what the final got wrong;
-    the run folders go into ``keep`` (one per manual), else into a temporary folder."""
+    the run folders go into ``keep`` (one per manual), else into a temporary folder; ``bodies_only``:
+    the body columns alone (see :func:`run_one`)."""
     print(f"\n{title}")
-    print(f"{'manual':<22} {'bodies':>7} {'matched':>7} {'counts':>6} {'fast det/true':>13} {'over':>4} "
-          f"{'callout':>7} {'verdict':>14} {'final right':>11} {'s':>5}")
+    print(f"{'manual':<22} {'bodies':>7} {'matched':>7} {'counts':>6}"
+          + ("" if bodies_only else f" {'fast det/true':>13} {'over':>4} {'callout':>7} {'verdict':>14} "
+             f"{'final right':>11}") + f" {'s':>5}")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, pdf in manuals:
-            row = run_one(pdf, dpi, (keep or Path(tmp)) / re.sub(r"[^A-Za-z0-9]+", "-", name)) | {"manual": name}
+            row = run_one(pdf, dpi, (keep or Path(tmp)) / re.sub(r"[^A-Za-z0-9]+", "-", name),
+                          bodies_only) | {"manual": name}
             rows.append(row)
+            ran = "" if bodies_only else (
+                f" {row['fasteners_detected']:>6}/{row['fasteners_true']:<6} {row['over']:>4} "
+                f"{row['callout_added']:>7} {'consistent' if row['consistent'] else 'NOT consistent':>14} "
+                f"{row['final_right']:>5}/{row['final_types']:<5}")
             print(f"{name:<22} {row['bodies_proposed']:>3}/{row['bodies_true']:<3} {row['bodies_matched']:>7} "
-                  f"{row['body_counts_right']:>6} {row['fasteners_detected']:>6}/{row['fasteners_true']:<6} "
-                  f"{row['over']:>4} {row['callout_added']:>7} "
-                  f"{'consistent' if row['consistent'] else 'NOT consistent':>14} "
-                  f"{row['final_right']:>5}/{row['final_types']:<5} {row['seconds']:>5.0f}")
-            print(f"{'':<22} fasteners per step (detected/true): {row['per_step']}")
+                  f"{row['body_counts_right']:>6}{ran} {row['seconds']:>5.0f}")
+            if not bodies_only:
+                print(f"{'':<22} fasteners per step (detected/true): {row['per_step']}")
             print(f"{'':<22} proposed (first step, count): {row['proposed']}, matched: {row['named']}")
-            if row["final_wrong"]:
+            if row.get("final_wrong"):
                 print(f"{'':<22} final, got/true: {', '.join(row['final_wrong'])}")
     n = max(1, len(rows))
+    ran = "" if bodies_only else (
+        f", consistent {sum(bool(r['consistent']) for r in rows)}/{len(rows)}, "
+        f"final exact {sum(bool(r['final_exact']) for r in rows)}/{len(rows)}, "
+        f"fasteners detected {sum(r['fasteners_detected'] for r in rows)} for "
+        f"{sum(r['fasteners_true'] for r in rows)} true, {sum(r['over'] for r in rows)} over")
     print(f"\nall: body types matched {sum(r['bodies_matched'] for r in rows)}/"
           f"{sum(r['bodies_true'] for r in rows)} (proposed {sum(r['bodies_proposed'] for r in rows)}), "
-          f"counts right {sum(r['body_counts_right'] for r in rows)}, "
-          f"consistent {sum(bool(r['consistent']) for r in rows)}/{len(rows)}, "
-          f"final exact {sum(bool(r['final_exact']) for r in rows)}/{len(rows)}, "
-          f"fasteners detected {sum(r['fasteners_detected'] for r in rows)} for "
-          f"{sum(r['fasteners_true'] for r in rows)} true, {sum(r['over'] for r in rows)} over; "
+          f"counts right {sum(r['body_counts_right'] for r in rows)}{ran}; "
           f"{sum(r['seconds'] for r in rows) / n:.0f} s a manual")
     return rows
 
@@ -155,15 +168,18 @@ def main() -> int:
     ap.add_argument("--dpi", type=float, default=150.0)
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--keep", type=Path, default=None, help="Keep each run's folder in this folder.")
+    ap.add_argument("--bodies-only", action="store_true",
+                    help="The reading and the body proposals alone (the body columns), without the run.")
     args = ap.parse_args()
     manuals = [] if args.no_real else (args.manuals if args.manuals else sorted(SHARED.glob("*.pdf")))
     out: dict[str, object] = {}
     if manuals:
-        out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals, no catalog", args.keep)
+        out["real"] = measure([(m.stem, m) for m in manuals], args.dpi, "real manuals, no catalog", args.keep,
+                              args.bodies_only)
     if args.generated:
         with tempfile.TemporaryDirectory() as tmp:
             out["generated"] = measure(generated(args.generated, Path(tmp)), args.dpi,
-                                       "generated ikea-layout manuals, no catalog", args.keep)
+                                       "generated ikea-layout manuals, no catalog", args.keep, args.bodies_only)
     return finish(out, args.json)
 
 

@@ -352,3 +352,12 @@ def test_a_circles_rim_is_measured_in_a_crop_round_it_even_at_the_pages_edge(cen
     # the share of the rim inside the page (a circle cut by the page's edge keeps the rest)
     assert drawn - 0.12 <= on <= drawn + 0.02
     assert beside <= 0.1
+
+
+def test_a_drawing_cut_by_the_steps_region_is_no_part() -> None:
+    drawn = first_and_second(list(LEGS))
+    leg(ImageDraw.Draw(drawn[1]), (560, 990))  # a leg of the next step's drawing, reaching up past the cut
+    steps, greys = steps_of(*drawn)
+    steps[1] = Step(2, 2, steps[1].mark, (0, 0, W, 900))  # the region ends at the next number's top
+    bodies = propose_bodies(steps, greys, [[], []], [[], []], DPI)
+    assert [(b.first_step, len(b.boxes)) for b in bodies] == [(1, 1), (2, 3)]

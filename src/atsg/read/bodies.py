@@ -16,24 +16,24 @@ its parts (the largest is the first part itself). A later step's largest drawing
   the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
   base, Agam's legs and rungs): as in the first step, all its drawings.
 
-Each piece is cut into the solids it draws (:func:`_solids`: parts drawn touching meet over lines,
-pins or leaders thinner than a part). A piece is kept if it is large (longest side at least
+Each piece is cut into the solids it draws (:func:`_solids`: parts drawn touching meet over lines, pins
+or leaders thinner than a part). A piece is kept if it is large (longest side at least
 :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of the assembly's), no line (:data:`MIN_THICK_MM` across),
-not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight
-lines (at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands
-and arrows are not; the first step's largest drawing is its first part, round or not: a stool's
-seat), drawn whole with closed outlines where it is a drawing of its own (apart, or in a first or
-new assembly: at least :data:`ENCLOSED` of its hull enclosed, which a curved turn arrow is not; what
-a step adds to an assembly is a part's visible rest and need not close),
-no piece of a callout (touching a zoom circle's or frame's box) and, lying apart from the assembly, no
-copy of an earlier assembly at any size (a turn-over pictogram: Hu's moment invariants of the hulls
-within :data:`ASSEMBLY_HU`). Pieces alike in shape are copies of one part (:func:`alike`: sides of their
-hulls' smallest boxes within :data:`SIZE_RATIO`, hulls turned along those boxes overlapping by
-:data:`ALIKE`, either flipped: a copy turned, lying or mirrored): the first step that draws a shape
-proposes it, with as many copies as that step draws; where that step proposes one part only and prints
-a callout with a count but no article (no hardware: "4x" by a leg's joint), the larger of the two is
-its count; a step done more than once ("2x" by its number) multiplies it. Everything here is a guess
-for a person to review.
+not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight lines
+(at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands and arrows
+are not; the first step's largest drawing is its first part, round or not: a stool's seat), drawn whole
+with closed outlines where it is a drawing of its own (apart, or in a first or new assembly: at least
+:data:`ENCLOSED` of its hull enclosed, which a curved turn arrow is not; what a step adds to an assembly
+is a part's visible rest and need not close), no piece of a callout (touching a zoom circle's or frame's
+box), not cut by the step's region (its box within :data:`EDGE_PX` of the region's border: Agam's step 9
+drew a leg's end cut so) and, lying apart from the assembly, no copy of an earlier assembly at any size
+(a turn-over pictogram: Hu's moment invariants of the hulls within :data:`ASSEMBLY_HU`). Pieces alike in
+shape are copies of one part (:func:`alike`: sides of their hulls' smallest boxes within
+:data:`SIZE_RATIO`, hulls turned along those boxes overlapping by :data:`ALIKE`, either flipped: a copy
+turned, lying or mirrored): the first step that draws a shape proposes it, with as many copies as that
+step draws; where that step proposes one part only and prints a callout with a count but no article (no
+hardware: "4x" by a leg's joint), the larger of the two is its count; a step done more than once ("2x"
+by its number) multiplies it. Everything here is a guess for a person to review.
 """
 
 from __future__ import annotations
@@ -66,6 +66,7 @@ SOLID_MM, REACH_MM = 1.5, 5.0
 ENCLOSED = 0.05  # of its hull at least, enclosed by a drawing apart's outlines: no arrow
 FILLED = 0.3  # of its hull on ink: a part drawn filled is an arrow or a pictogram
 APART = 0.5  # of a drawing's box in the assembly's at most: drawn apart from it (beside or above)
+EDGE_PX = 1  # a drawing this near its step region's border is cut by it
 NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
 
@@ -264,6 +265,12 @@ def _inside(box: Box, other: Box) -> float:
     return max(0.0, w) * max(0.0, h) / max(1.0, _area(box))
 
 
+def _cut_by_region(box: Box, shape: tuple[int, ...]) -> bool:
+    """Return whether a drawing's box reaches the border of the step's region (``shape``: its pixels)."""
+    h, w = shape[:2]
+    return box[0] <= EDGE_PX or box[1] <= EDGE_PX or box[2] >= w - 1 - EDGE_PX or box[3] >= h - 1 - EDGE_PX
+
+
 def _touches(box: Box, others: Sequence[Box], slack: float) -> bool:
     return any(box[0] <= o[2] + slack and o[0] <= box[2] + slack and box[1] <= o[3] + slack
                and o[1] <= box[3] + slack for o in others)
@@ -316,6 +323,8 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             longest = max(b[2] - b[0], b[3] - b[1])
             if longest < least or longest < SIDE_SHARE * side:
                 continue
+            if _cut_by_region(b, local.shape):
+                continue  # cut by the step's region: a piece of a drawing that goes on past it
             if b != first and _touches(b, boxes, 2.0):
                 continue  # a piece of a callout's drawing, cut by its circle or frame
             if b != first and straight_share(cut) < STRAIGHT:

@@ -361,3 +361,22 @@ def test_a_drawing_cut_by_the_steps_region_is_no_part() -> None:
     steps[1] = Step(2, 2, steps[1].mark, (0, 0, W, 900))  # the region ends at the next number's top
     bodies = propose_bodies(steps, greys, [[], []], [[], []], DPI)
     assert [(b.first_step, len(b.boxes)) for b in bodies] == [(1, 1), (2, 3)]
+
+
+def test_a_parts_end_face_drawn_upright_is_no_frame_to_blank() -> None:
+    img = page((W, H))
+    d = ImageDraw.Draw(img)
+    # a rail seen from its end: the end face an upright rectangle, its other faces going on up and right
+    d.rectangle([300, 400, 380, 520], outline=0, width=3)
+    d.line([(300, 400), (600, 200), (680, 200), (680, 320), (380, 520)], fill=0, width=3)
+    d.line([(380, 400), (680, 200)], fill=0, width=3)
+    d.line([(320, 470), (360, 470)], fill=0, width=3)  # a screw's tip going into the end face
+    # a detail frame, holding a drawing and sending out one leader
+    d.rectangle([700, 600, 950, 850], outline=0, width=3)
+    leg(d, (820, 830), length=180)
+    d.line([(700, 700), (500, 760)], fill=0, width=2)
+    g = grey(img)
+    face, detail = (Container(FRAME, b, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2), 0.0)
+                    for b in ((300.0, 400.0, 380.0, 520.0), (700.0, 600.0, 950.0, 850.0)))
+    grow = 1.0 * DPI / 25.4
+    assert blanks([face, detail], (), g, DPI) == [(700 - grow, 600 - grow, 950 + grow, 850 + grow)]

@@ -57,7 +57,7 @@ def _a_face(grey: Grey, box: Box, dpi: float) -> bool:
     if not len(xs):
         return False
     past = (xs.min() < bx1 - reach, ys.min() < by1 - reach, xs.max() > bx2 + reach, ys.max() > by2 + reach)
-    return sum(past) >= 2
+    return sum(bool(p) for p in past) >= 2
 
 
 def blanks(containers: Sequence[Container], callouts: Sequence[Callout], grey: Grey, dpi: float) -> list[Box]:

@@ -305,16 +305,6 @@ def test_a_filled_arrow_is_no_part() -> None:
     assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]
 
 
-def test_a_part_held_above_the_assembly_in_a_new_view_is_found_though_their_boxes_overlap() -> None:
-    one, two = page((W, H)), page((W, H))
-    board(ImageDraw.Draw(one), TOP)
-    d = ImageDraw.Draw(two)
-    board(d, TOP, at=(0, 150), turn=25)  # the assembly, turned: a new view
-    # a rail held above it: its box overlaps the board's (the board's box is wide), its ink does not
-    leg(d, (300, 735), turn=90, length=300)
-    assert propose([one, two]) == [(1, 1, 1), (2, 1, 1)]
-
-
 def test_the_first_steps_round_part_is_a_part() -> None:
     # a round seat drawn alone in the first step: no straight lines, still the first part
     one = page((W, H))

@@ -10,8 +10,7 @@ its parts (the largest is the first part itself). A later step's largest drawing
 - where the view is kept from the step before, the ink the previous assembly does not cover once fitted
   onto it (:mod:`.newink`): parts drawn where they go, joined to the assembly (Lack's legs standing on
   the top, its shelf leaning in the frame), cut into pieces (:func:`_pieces`);
-- where the view changed, the pieces apart from the assembly (at most :data:`APART` of their box in
-  the assembly's: a board held above a frame drawn in perspective has its box overlap the frame's);
+- where the view changed, the pieces apart from the assembly;
 - where the previous assembly fits nowhere (less than :data:`NEW_ASSEMBLY` of its ink lands on ink) and
   the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
   base, Agam's legs and rungs): as in the first step, all its drawings.
@@ -65,7 +64,6 @@ HIDDEN_MM = 5.0
 SOLID_MM, REACH_MM = 1.5, 5.0
 ENCLOSED = 0.05  # of its hull at least, enclosed by a drawing apart's outlines: no arrow
 FILLED = 0.3  # of its hull on ink: a part drawn filled is an arrow or a pictogram
-APART = 0.5  # of a drawing's box in the assembly's at most: drawn apart from it (beside or above)
 EDGE_PX = 1  # a drawing this near its step region's border is cut by it
 NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
@@ -258,13 +256,6 @@ def _area(b: Box) -> float:
     return (b[2] - b[0]) * (b[3] - b[1])
 
 
-def _inside(box: Box, other: Box) -> float:
-    """Return the share of ``box``'s area that lies in ``other``."""
-    w = min(box[2], other[2]) - max(box[0], other[0])
-    h = min(box[3], other[3]) - max(box[1], other[1])
-    return max(0.0, w) * max(0.0, h) / max(1.0, _area(box))
-
-
 def _cut_by_region(box: Box, shape: tuple[int, ...]) -> bool:
     """Return whether a drawing's box reaches the border of the step's region (``shape``: its pixels)."""
     h, w = shape[:2]
@@ -312,7 +303,7 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         elif begun:  # the first step, or a new assembly begun: all its drawings are parts
             candidates = _pieces(ink, None, dpi)
         else:  # the drawings apart from the assembly
-            candidates = [p for p in _pieces(ink, None, dpi) if _inside(p[0], largest) < APART]
+            candidates = [p for p in _pieces(ink, None, dpi) if not _touches(p[0], [largest], 0.0)]
         candidates = [p for c in candidates for p in _solids(c, dpi)]
         side = max(largest[2] - largest[0], largest[3] - largest[1])
         # The first step's largest drawing is its first part, even joined to a callout by its leader.

@@ -14,7 +14,7 @@ from PIL import Image, ImageDraw
 from atsg.model import Detection
 from atsg.read.blanking import blanks
 from atsg.read.bodies import Shape, alike, propose_bodies, shape
-from atsg.read.containers import CIRCLE, FRAME, Container
+from atsg.read.containers import CIRCLE, FRAME, Container, rim
 from atsg.read.edges import along_lines
 from atsg.read.glyphs import INK
 from atsg.read.model import Callout, Step
@@ -303,3 +303,70 @@ def test_a_filled_arrow_is_no_part() -> None:
     ImageDraw.Draw(drawn[1]).polygon([(500, 60), (700, 60), (700, 20), (800, 100), (700, 180), (700, 140),
                                       (500, 140)], fill=0)
     assert propose(drawn) == [(1, 1, 1), (2, 3, 3)]
+
+
+def test_the_first_steps_round_part_is_a_part() -> None:
+    # a round seat drawn alone in the first step: no straight lines, still the first part
+    one = page((W, H))
+    d = ImageDraw.Draw(one)
+    for r in (300, 312):
+        d.ellipse([550 - r, 600 - r // 3, 550 + r, 600 + r // 3], outline=0, width=4)
+    assert propose([one]) == [(1, 1, 1)]
+
+
+def turn_arrow(d: ImageDraw.ImageDraw, at: Point) -> None:
+    """Draw a curved arrow (turn the assembly over): an open arc of ~17 mm and its filled head."""
+    x, y = at
+    d.arc([x, y, x + 100, y + 60], 200, 340, fill=0, width=4)
+    d.polygon([(x + 88, y + 8), (x + 104, y + 30), (x + 76, y + 26)], fill=0)
+
+
+def test_a_curved_arrow_apart_from_the_assembly_is_no_part() -> None:
+    one, two = page((W, H)), page((W, H))
+    board(ImageDraw.Draw(one), TOP)
+    d = ImageDraw.Draw(two)
+    board(d, TOP, at=(0, 150), turn=25)  # a new view: only drawings apart are new
+    turn_arrow(d, (850, 120))
+    assert propose([one, two]) == [(1, 1, 1)]
+
+
+@pytest.mark.parametrize(("centre", "drawn"), [((550, 500), 1.0), ((40, 500), 0.75), ((1060, 960), 0.5)])
+def test_a_circles_rim_is_measured_in_a_crop_round_it_even_at_the_pages_edge(centre: Point, drawn: float) -> None:
+    img = page((W, H))
+    d = ImageDraw.Draw(img)
+    x, y = centre
+    d.ellipse([x - 80, y - 80, x + 80, y + 80], outline=0, width=3)
+    board(d, TOP, at=(-100, 300))  # ink elsewhere on the page is not looked at
+    found = Container(CIRCLE, (x - 83, y - 83, x + 77, y + 77), (x - 3, y - 3), 80.0)  # found a little off
+    on, beside = rim(grey(img), found, DPI)
+    # the share of the rim inside the page (a circle cut by the page's edge keeps the rest)
+    assert drawn - 0.12 <= on <= drawn + 0.02
+    assert beside <= 0.1
+
+
+def test_a_drawing_cut_by_the_steps_region_is_no_part() -> None:
+    drawn = first_and_second(list(LEGS))
+    leg(ImageDraw.Draw(drawn[1]), (560, 990))  # a leg of the next step's drawing, reaching up past the cut
+    steps, greys = steps_of(*drawn)
+    steps[1] = Step(2, 2, steps[1].mark, (0, 0, W, 900))  # the region ends at the next number's top
+    bodies = propose_bodies(steps, greys, [[], []], [[], []], DPI)
+    assert [(b.first_step, len(b.boxes)) for b in bodies] == [(1, 1), (2, 3)]
+
+
+def test_a_parts_end_face_drawn_upright_is_no_frame_to_blank() -> None:
+    img = page((W, H))
+    d = ImageDraw.Draw(img)
+    # a rail seen from its end: the end face an upright rectangle, its other faces going on up and right
+    d.rectangle([300, 400, 380, 520], outline=0, width=3)
+    d.line([(300, 400), (600, 200), (680, 200), (680, 320), (380, 520)], fill=0, width=3)
+    d.line([(380, 400), (680, 200)], fill=0, width=3)
+    d.line([(320, 470), (360, 470)], fill=0, width=3)  # a screw's tip going into the end face
+    # a detail frame, holding a drawing and sending out one leader
+    d.rectangle([700, 600, 950, 850], outline=0, width=3)
+    leg(d, (820, 830), length=180)
+    d.line([(700, 700), (500, 760)], fill=0, width=2)
+    g = grey(img)
+    face, detail = (Container(FRAME, b, ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2), 0.0)
+                    for b in ((300.0, 400.0, 380.0, 520.0), (700.0, 600.0, 950.0, 850.0)))
+    grow = 1.0 * DPI / 25.4
+    assert blanks([face, detail], (), g, DPI) == [(700 - grow, 600 - grow, 950 + grow, 850 + grow)]

@@ -15,21 +15,24 @@ its parts (the largest is the first part itself). A later step's largest drawing
   the largest drawing is no copy of an earlier assembly at any size, a new assembly is begun (a chair's
   base, Agam's legs and rungs): as in the first step, all its drawings.
 
-Each piece is cut into the solids it draws (:func:`_solids`: parts drawn touching meet over lines,
-pins or leaders thinner than a part). A piece is kept if it is large (longest side at least
+Each piece is cut into the solids it draws (:func:`_solids`: parts drawn touching meet over lines, pins
+or leaders thinner than a part). A piece is kept if it is large (longest side at least
 :data:`MIN_SIDE_MM` and :data:`SIDE_SHARE` of the assembly's), no line (:data:`MIN_THICK_MM` across),
-not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight
-lines (at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands
-and arrows are not),
-no piece of a callout (touching a zoom circle's or frame's box) and, lying apart from the assembly, no
-copy of an earlier assembly at any size (a turn-over pictogram: Hu's moment invariants of the hulls
-within :data:`ASSEMBLY_HU`). Pieces alike in shape are copies of one part (:func:`alike`: sides of their
-hulls' smallest boxes within :data:`SIZE_RATIO`, hulls turned along those boxes overlapping by
-:data:`ALIKE`, either flipped: a copy turned, lying or mirrored): the first step that draws a shape
-proposes it, with as many copies as that step draws; where that step proposes one part only and prints
-a callout with a count but no article (no hardware: "4x" by a leg's joint), the larger of the two is
-its count; a step done more than once ("2x" by its number) multiplies it. Everything here is a guess
-for a person to review.
+not drawn filled (at most :data:`FILLED` of its hull on ink: arrows are), drawn mostly in straight lines
+(at least :data:`STRAIGHT` of its ink on straight segments: boards, legs and rails are; hands and arrows
+are not; the first step's largest drawing is its first part, round or not: a stool's seat), drawn whole
+with closed outlines where it is a drawing of its own (apart, or in a first or new assembly: at least
+:data:`ENCLOSED` of its hull enclosed, which a curved turn arrow is not; what a step adds to an assembly
+is a part's visible rest and need not close), no piece of a callout (touching a zoom circle's or frame's
+box), not cut by the step's region (its box within :data:`EDGE_PX` of the region's border: Agam's step 9
+drew a leg's end cut so) and, lying apart from the assembly, no copy of an earlier assembly at any size
+(a turn-over pictogram: Hu's moment invariants of the hulls within :data:`ASSEMBLY_HU`). Pieces alike in
+shape are copies of one part (:func:`alike`: sides of their hulls' smallest boxes within
+:data:`SIZE_RATIO`, hulls turned along those boxes overlapping by :data:`ALIKE`, either flipped: a copy
+turned, lying or mirrored): the first step that draws a shape proposes it, with as many copies as that
+step draws; where that step proposes one part only and prints a callout with a count but no article (no
+hardware: "4x" by a leg's joint), the larger of the two is its count; a step done more than once ("2x"
+by its number) multiplies it. Everything here is a guess for a person to review.
 """
 
 from __future__ import annotations
@@ -59,7 +62,9 @@ FRAME_SHARE = 0.7
 PIECE_MM = 1.5  # as the inventory joins a drawing's strokes
 HIDDEN_MM = 5.0
 SOLID_MM, REACH_MM = 1.5, 5.0
+ENCLOSED = 0.05  # of its hull at least, enclosed by a drawing apart's outlines: no arrow
 FILLED = 0.3  # of its hull on ink: a part drawn filled is an arrow or a pictogram
+EDGE_PX = 1  # a drawing this near its step region's border is cut by it
 NEW_ASSEMBLY = 0.2  # the previous assembly fits no better: not in this step
 _SILHOUETTE = 32
 
@@ -199,6 +204,24 @@ def _pieces(ink: Ink, covered: Ink | None, dpi: float) -> list[Piece]:
     return out
 
 
+def _filled(cut: Ink) -> Ink:
+    """Return the ink with the areas its closed outlines enclose filled (lines a pixel apart closed)."""
+    closed = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
+    h, w = closed.shape
+    outside = np.pad(1 - closed, 1, constant_values=1).astype(np.uint8)
+    cv2.floodFill(outside, np.zeros((h + 4, w + 4), np.uint8), (0, 0), 2)
+    return np.asarray(outside[1:-1, 1:-1] != 2, np.uint8)
+
+
+def enclosed(cut: Ink, hull_area: float) -> float:
+    """Return the share of a drawing's hull (of area ``hull_area``) that its closed outlines enclose
+    without ink: a part drawn whole closes its outline round its faces; an arrow, a leader or a
+    bracket of lines encloses nothing."""
+    filled = _filled(cut)
+    grown = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
+    return float(filled.sum() - grown.sum()) / max(1.0, hull_area)
+
+
 def _solids(piece: Piece, dpi: float) -> list[Piece]:
     """Return a piece cut into the solids it draws: parts drawn touching (a stool's legs on its seat, a
     backrest in a seat) meet over lines, dowels or leaders thinner than a part (:data:`MIN_THICK_MM`).
@@ -207,12 +230,7 @@ def _solids(piece: Piece, dpi: float) -> list[Piece]:
     dowel or a leader: left out). A piece with fewer than two cores is returned whole."""
     box, cut = piece
     r = max(1, round(SOLID_MM * dpi / 25.4))
-    closed = np.asarray(cv2.dilate(cut, np.ones((3, 3), np.uint8)), np.uint8)
-    h, w = closed.shape
-    outside = np.pad(1 - closed, 1, constant_values=1).astype(np.uint8)
-    mask = np.zeros((h + 4, w + 4), np.uint8)
-    cv2.floodFill(outside, mask, (0, 0), 2)
-    filled = np.asarray(outside[1:-1, 1:-1] != 2, np.uint8)
+    filled = _filled(cut)
     disc = np.asarray(cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)), np.uint8)
     core = np.asarray(cv2.erode(filled, disc), np.uint8)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=8)
@@ -236,6 +254,12 @@ def _solids(piece: Piece, dpi: float) -> list[Piece]:
 
 def _area(b: Box) -> float:
     return (b[2] - b[0]) * (b[3] - b[1])
+
+
+def _cut_by_region(box: Box, shape: tuple[int, ...]) -> bool:
+    """Return whether a drawing's box reaches the border of the step's region (``shape``: its pixels)."""
+    h, w = shape[:2]
+    return box[0] <= EDGE_PX or box[1] <= EDGE_PX or box[2] >= w - 1 - EDGE_PX or box[3] >= h - 1 - EDGE_PX
 
 
 def _touches(box: Box, others: Sequence[Box], slack: float) -> bool:
@@ -273,6 +297,7 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
         begun = previous is None or (fitted is not None and fitted[0] < NEW_ASSEMBLY and not any(
             alike(shape(ink[int(largest[1]):int(largest[3]) + 1, int(largest[0]):int(largest[2]) + 1], largest),
                   a, any_size=True) for a in assemblies))
+        whole = new is None  # drawings apart or a new assembly: drawn whole, not what a step adds to one
         if new is not None:
             candidates, apart = _pieces(new.ink, new.covered, dpi), [new.box]
         elif begun:  # the first step, or a new assembly begun: all its drawings are parts
@@ -289,15 +314,19 @@ def propose_bodies(steps: Sequence[Step], greys: Sequence[Grey], words: Sequence
             longest = max(b[2] - b[0], b[3] - b[1])
             if longest < least or longest < SIDE_SHARE * side:
                 continue
+            if _cut_by_region(b, local.shape):
+                continue  # cut by the step's region: a piece of a drawing that goes on past it
             if b != first and _touches(b, boxes, 2.0):
                 continue  # a piece of a callout's drawing, cut by its circle or frame
-            if straight_share(cut) < STRAIGHT:
+            if b != first and straight_share(cut) < STRAIGHT:
                 continue
             sh = shape(cut, b)
             if sh.sides[0] < MIN_THICK_MM * dpi / 25.4:
                 continue  # a line: no part is drawn so thin
             if cut.sum() > FILLED * cv2.contourArea(sh.outline):
                 continue  # drawn filled: an arrow, not a part's outline
+            if whole and b != first and enclosed(cut, cv2.contourArea(sh.outline)) < ENCLOSED:
+                continue  # a drawing apart that closes no outline: an arrow or a bracket
             inside = _touches(b, apart, 0.0)  # new ink in the assembly is no copy of it
             if inside or not any(alike(sh, a, any_size=True) for a in assemblies):
                 shapes.append(sh)

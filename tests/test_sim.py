@@ -190,6 +190,37 @@ def test_verifier_catches_a_colliding_trajectory(tiny_run: tuple[Any, Any, dict[
     assert any("collides" in v and "table" in v for v in verdict.violations)
 
 
+def test_a_free_motion_goes_on_to_another_ik_branch_where_the_first_is_shut_in() -> None:
+    """A goal branch can be collision-free and yet reached by no search (the steel rack's pick of its
+    7th unit on the single-arm cell: the nearest branch at the bolt's approach had the upper arm down among
+    the trays, shut in by them). Here a planner that never reaches the first branch stands for that: the
+    free motion alone to it gives up (as before), the motion to the pose's branches goes on to the next
+    and reaches it, one retry reported."""
+    from atsg.sim.motion import Planned
+
+    graph, cell, scene, geo, plan = tiny_inputs()
+    prep = prepare(graph, cell, scene, geo, plan)
+    runner = Runner(graph, plan, prep, line_first=False)
+    pose = np.eye(4)
+    pose[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down, over the table
+    pose[:3, 3] = (0.22, 0.0, 0.25)
+    home = runner.arms["arm"].q
+    check = runner._checker("arm", 0.0, set())
+    branches = list(runner._iks("arm", pose, home, 0.0, set()))
+    shut = branches[0]
+    reachable = next(q for q in branches[1:] if direct(lambda x: not check(x), home, q, 0.02))
+
+    def planner(valid: Any, start: np.ndarray, goal: np.ndarray, *rest: Any) -> Planned | None:
+        return None if np.allclose(goal, shut) else Planned((start, goal), 0.0)
+
+    runner.planner = planner
+    with pytest.raises(UnreachableError, match="no collision-free path"):
+        runner._free("arm", 0.0, shut, "the shut-in branch alone", set())
+    end, k = runner._free_to("arm", 0.0, iter([shut, reachable]), "to any branch", set())
+    assert k == 1 and np.allclose(runner.arms["arm"].q, reachable) and end > 0.0
+    assert runner.motions[-1]["what"] == "to any branch" and runner.motions[-1]["retries"] == 1
+
+
 def side_screw_data() -> dict[str, Any]:
     """The tiny product with its screw driven sideways into the block (along +y), made a post (7 cm tall)."""
     data = geometry_data()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -32,8 +33,19 @@ class Coordinated(CellState):
     """The cell's state with the motions that extend it: planned, timed, checked against the other arms."""
 
     def _free(self, arm: str, t0: float, goal: Array, what: str, touching: set[str]) -> float:
-        """Plan, time and record a free motion to ``goal`` from ``t0``; return its end.
+        """Plan, time and record a free motion to ``goal`` from ``t0``; return its end (:meth:`_free_to`)."""
+        return self._free_to(arm, t0, iter((goal,)), what, touching)[0]
 
+    def _free_to(self, arm: str, t0: float, goals: Iterator[Array], what: str,
+                 touching: set[str]) -> tuple[float, int]:
+        """Plan, time and record a free motion from ``t0`` to the first of ``goals`` (joint vectors for one
+        pose of the tool: its IK branches, the preferred first) that a search reaches; return its end and
+        the index of the goal reached.
+
+        A search that fails tries the next goal at the same effort before it searches wider for the first
+        again: a branch can be free but shut in (reached only through a collision: the upper arm down
+        among the trays), where another branch of the same pose is an easy motion away, and no wider
+        search gets into it. ``goals`` is drawn lazily: the others are worked out only when needed.
         While the other arm stands in the way of the start or the goal, or its trajectory crosses the
         timed path, the arm waits (0.2 s at a time; an idle other arm is sent home); a crossing also makes
         the next try plan against every pose the other arm takes during the motion (a re-plan), and so
@@ -41,6 +53,19 @@ class Coordinated(CellState):
         """
         a = self.arms[arm]
         start = a.q
+        known = [next(goals)]
+        gi, goal = 0, known[0]
+
+        def another() -> bool:  # move on to the next goal; False (back to the first) when none is left
+            nonlocal gi, goal
+            if gi + 1 == len(known):
+                nxt = next(goals, None)
+                if nxt is not None:
+                    known.append(nxt)
+            gi = gi + 1 if gi + 1 < len(known) else 0
+            goal = known[gi]
+            return gi > 0
+
         waited, retries, fails, t_plan, resolution, lost = 0.0, 0, 0, 0.0, RESOLUTION, 0
         line = self.line_first  # the straight joint segment first, until one crosses the other arm's path
         for _ in range(WAITS * 6):
@@ -53,7 +78,10 @@ class Coordinated(CellState):
                 if planned is None and window > 0:
                     break  # no way round the other arm's sweep: wait instead
                 if planned is None:
-                    retries, fails = retries + 1, fails + 1
+                    retries += 1
+                    if another():
+                        continue  # the next branch, searched as hard
+                    fails += 1
                     if fails == len(MARGINS):  # last resort: by way of the home pose, two easier motions
                         planned, took = self._via_home(arm, t0, start, goal, touching, resolution)
                         t_plan += took
@@ -63,10 +91,15 @@ class Coordinated(CellState):
                                 self.motions.append({"arm": arm, "what": what, "planner": self.planner_name,
                                                      "planning_time": round(t_plan, 4), "retries": retries,
                                                      "waited": round(waited, 3), "via": "home"})
-                                return self._append(arm, t0, samples)
+                                return self._append(arm, t0, samples), gi
                     if fails >= len(MARGINS):
-                        alone, took = self._plan(arm, t0, start, goal, touching, 0.0, MARGINS[-1], resolution, True)
-                        t_plan += took
+                        alone = None
+                        for k, g in enumerate(known):  # a goal some way reaches, the other arm left out
+                            alone, took = self._plan(arm, t0, start, g, touching, 0.0, MARGINS[-1], resolution, True)
+                            t_plan += took
+                            if alone is not None:
+                                gi, goal = k, g
+                                break
                         if alone is None:
                             lost += 1
                             if lost == SEARCHES:
@@ -82,7 +115,7 @@ class Coordinated(CellState):
                     self.motions.append({"arm": arm, "what": what, "planner": self.planner_name,
                                          "planning_time": round(t_plan, 4), "retries": retries,
                                          "waited": round(waited, 3)})
-                    return self._append(arm, t0, samples)
+                    return self._append(arm, t0, samples), gi
                 if use_line:  # crossed something between its checks: the planner now (not a retry: no search failed)
                     line = False
                     if not self._static(arm, hit):  # the other arm's sweep: plan round all it takes meanwhile
@@ -184,12 +217,15 @@ class Coordinated(CellState):
     def _ik(self, arm: str, target: Array, near: Array, t: float, touching: set[str]) -> Array | None:
         """Return the IK solution nearest ``near`` that is collision-free but for the other arms (which the
         free motion waits for), or None."""
+        return next(self._iks(arm, target, near, t, touching), None)
+
+    def _iks(self, arm: str, target: Array, near: Array, t: float, touching: set[str]) -> Iterator[Array]:
+        """Yield the IK solutions that are collision-free but for the other arms, nearest ``near`` first."""
         place = self.prep.scene.arm(arm)
         length = self.prep.scene.tools[self.arms[arm].tool]
         for q in solve(self.robot, place.base, length, target, near):
             if self._clear(arm, t, q, touching, alone=True):
-                return q
-        return None
+                yield q
 
     def _go(self, arm: str, t0: float, path: list[Array], dense: bool, touching: set[str], what: str) -> float:
         """Time ``path`` from ``t0``, wait while it conflicts with the other arms, record it; return its end."""

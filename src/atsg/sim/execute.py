@@ -27,7 +27,9 @@ The delays are reported.
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -58,10 +60,10 @@ class Runner(Grasping):
             rack = np.eye(4)
             rack[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down
             rack[:3, 3] = self.prep.scene.arm(arm).changer
-            goal = self._ik(arm, rack, a.q, t, set())
-            if goal is None:
+            goals = self._iks(arm, rack, a.q, t, set())
+            if (first := next(goals, None)) is None:
                 raise UnreachableError(f"arm {arm} cannot reach its tool rack at {list(rack[:3, 3])}")
-            t = self._free(arm, t, goal, what, set())
+            t = self._free_to(arm, t, itertools.chain((first,), goals), what, set())[0]
             a.tool = p.tool
             self.tools[arm].append((t, p.tool))
         elif p.kind is Kind.PICK:
@@ -71,11 +73,10 @@ class Runner(Grasping):
             at = self.part_poses(t)[root] @ grasp
             pre = at.copy()
             pre[:3, 3] -= at[:3, 2] * APPROACH
-            entry = self._entry(arm, pre, at, t, group)
-            if entry is None:
+            entries = self._entries(arm, pre, at, t, group)  # each IK branch at the approach, nearest first
+            if (entry := self._free_entry(arm, t, entries, what, group)) is None:
                 raise UnreachableError(f"arm {arm} cannot approach part {root} in a straight line")
-            t = self._free(arm, t, entry[0], what, group)
-            t = self._go(arm, t, list(entry[1]), True, group, what)
+            t = self._go(arm, entry[0], list(entry[1]), True, group, what)
             self._carry(arm, root, t, grasp)
             lift = self._tcp(arm, a.q)
             lift[2, 3] += LIFT
@@ -93,13 +94,13 @@ class Runner(Grasping):
             out[:3, 3] += self.approach[root] * self.inserted[root]
             screw = bool(p.unit) and self.motion_of.get(p.unit) == "screw"
             thread = min(self.inserted[root], self._length_along_axis(root)) if screw else 0.0
-            found = self._nearest_entry(arm, out, place, t, into, (2 * math.pi, -2 * math.pi) if screw else (0.0,),
-                                        thread)
-            if found is None:
+            found = self._nearest_entries(arm, out, place, t, into,
+                                          (2 * math.pi, -2 * math.pi) if screw else (0.0,), thread)
+            entry = self._free_entry(arm, t, found, what, set())  # only the insertion may touch the assembly
+            if entry is None:
                 raise UnreachableError(f"arm {arm} cannot reach the slot of part {root} "
                                        f"(instance {self.prep.assignment.instance(root)}) along its axis")
-            self.insertion[arm] = found[1]
-            t = self._free(arm, t, found[0], what, set())  # only the insertion may touch the assembly
+            t, self.insertion[arm] = entry
         elif p.kind is Kind.MOTION:
             root = a.held or ""
             parent = self.prep.geometry.slot(root).parent
@@ -140,26 +141,45 @@ class Runner(Grasping):
                                    "scheduled": [seconds(p.start), seconds(p.end)], "start": round(start, 4),
                                    "end": round(a.t, 4), "busy_until": round(t, 4)})
 
-    def _nearest_entry(self, arm: str, out: Array, place: Array, t: float, into: set[str],
-                       spins: tuple[float, ...], thread: float) -> tuple[Array, tuple[Array, ...]] | None:
-        """Return the insertion's start joints and path (:meth:`_entries`, turning by the first of ``spins``
-        that has one): the first IK branch whose straight joint segment from where the arm stands is free
-        (its free motion needs no search; a nearer branch may lie across the table, through a search that
-        fails), else the nearest."""
+    def _nearest_entries(self, arm: str, out: Array, place: Array, t: float, into: set[str],
+                         spins: tuple[float, ...], thread: float) -> Iterator[tuple[Array, tuple[Array, ...]]]:
+        """Yield the insertion's start joints and path (:meth:`_entries`) for each IK branch and each turn
+        of ``spins`` in turn: first the first branch whose straight joint segment from where the arm stands
+        is free (its free motion needs no search; a nearer branch may lie across the table, through a
+        search that fails), then the others, nearest first."""
         check = self._checker(arm, t, set())
 
         def valid(q: Array) -> bool:
             return not self._others_out(arm, check(q))
 
         for spin in spins:
-            first = None
-            for entry in self._entries(arm, out, place, t, into, spin, thread=thread):
+            nearer = []
+            rest = self._entries(arm, out, place, t, into, spin, thread=thread)
+            for entry in rest:
                 if direct(valid, self.arms[arm].q, entry[0], RESOLUTION):
-                    return entry
-                first = first or entry
-            if first is not None:
-                return first
-        return None
+                    yield entry
+                    break
+                nearer.append(entry)
+            yield from nearer
+            yield from rest
+
+    def _free_entry(self, arm: str, t: float, entries: Iterator[tuple[Array, tuple[Array, ...]]], what: str,
+                    touching: set[str]) -> tuple[float, tuple[Array, ...]] | None:
+        """Make the free motion to the start of the first of ``entries`` (joints, straight path on from
+        there) that a search reaches (:meth:`_free_to`); return its end and that entry's path, or None when
+        there is no entry at all."""
+        taken: list[tuple[Array, ...]] = []
+
+        def goals() -> Iterator[Array]:
+            for q, path in entries:
+                taken.append(path)
+                yield q
+
+        starts = goals()
+        if (first := next(starts, None)) is None:
+            return None
+        end, k = self._free_to(arm, t, itertools.chain((first,), starts), what, touching)
+        return end, taken[k]
 
     def _ready(self, arm: str, p: Primitive) -> float:
         """Return the earliest start of ``p``: its scheduled start, or later once every primitive of the other

@@ -3,14 +3,15 @@
 A free motion is planned by a planner of :data:`~atsg.sim.motion.PLANNERS` against the other arm where it
 stands; every timed motion is then checked against the other arm's trajectory over the same time, and a
 conflict is resolved by waiting (0.2 s at a time), by planning again against all the poses the other arm
-takes meanwhile, by sending an idle other arm home, or, after wider searches fail, by way of the home pose.
+takes meanwhile, by sending an idle other arm out of the way (home, or where it leaves the path free), or,
+after wider searches fail, by way of the home pose.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
@@ -26,6 +27,8 @@ PLAN_TIME = 0.5  # seconds a free motion may search at its first try (TRY_TIME t
 TRY_TIME = (1, 4, 10)  # RRT-Connect stops on time, so a loaded machine needs the longer tries
 RESOLUTION = 0.04  # radians between the checks along a planned edge (halved when the timed path collides)
 MARGINS = (1.6, 3.2, 2 * math.pi)  # radians round start and goal searched, by try
+PARK_TURNS = (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150, 180)  # degrees about the base from home
+PARK_LEANS = (0, 30, -30, 60, -60)  # degrees the upper arm of a parked arm leans from home
 SEARCHES = 3  # times the widest search (with the other arm, by way of home, alone) may fail before giving up
 
 
@@ -46,8 +49,10 @@ class Coordinated(CellState):
         again: a branch can be free but shut in (reached only through a collision: the upper arm down
         among the trays), where another branch of the same pose is an easy motion away, and no wider
         search gets into it. ``goals`` is drawn lazily: the others are worked out only when needed.
-        While the other arm stands in the way of the start or the goal, or its trajectory crosses the
-        timed path, the arm waits (0.2 s at a time; an idle other arm is sent home); a crossing also makes
+        A goal in the way of an arm that stands idle (it will not move on) gives way to the first goal that
+        is not. While the other arm stands in the way of the start or the goal, or its trajectory crosses
+        the timed path, the arm waits (0.2 s at a time; an idle other arm is sent out of the way,
+        :meth:`_park_idle`); a crossing also makes
         the next try plan against every pose the other arm takes during the motion (a re-plan), and so
         does the first search when the straight joint segment tried before it crossed the other arm.
         """
@@ -66,10 +71,21 @@ class Coordinated(CellState):
             goal = known[gi]
             return gi > 0
 
+        def unblocked() -> None:  # the goal in an idle arm's way: the first goal that is not, if any
+            nonlocal gi, goal
+            if self._clear(arm, t0, goal, touching) or any(o.busy > t0 + 1e-9 for o in self.arms.values()
+                                                           if o.name != arm):
+                return  # free, or in the way of an arm that moves on: wait for it
+            known.extend(goals)  # the rest of them, a handful of branches
+            k = next((k for k, g in enumerate(known) if self._clear(arm, t0, g, touching)), None)
+            if k is not None:
+                gi, goal = k, known[k]
+
         waited, retries, fails, t_plan, resolution, lost = 0.0, 0, 0, 0.0, RESOLUTION, 0
         line = self.line_first  # the straight joint segment first, until one crosses the other arm's path
         for _ in range(WAITS * 6):
             window = 0.0
+            unblocked()
             while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
                 use_line = line and window == 0 and fails == 0
                 planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)],
@@ -133,7 +149,7 @@ class Coordinated(CellState):
                 if window > 0:
                     break  # re-planned round the other arm and still crossing it: wait
                 window = samples[-1][0]  # re-plan against the other arm's poses over the motion's time
-            self._park_idle(arm, t0)
+            self._park_idle(arm, t0, (start, goal), frozenset(touching))
             t0 += WAIT
             waited += WAIT
             self._hold(arm, t0)
@@ -162,14 +178,21 @@ class Coordinated(CellState):
             raise UnreachableError(f"arm {arm}: {what}: {c.a} would collide with {c.b} ({c.depth * 1000:.1f} mm) "
                                    f"at {t0 + hit[0]:.2f} s")
 
-    def _park_idle(self, arm: str, t: float) -> None:
-        """Send every other arm that stands idle at ``t`` (its last motion done, holding nothing) away from
-        its home pose back home, so that ``arm`` can pass: the re-planning half of conflict resolution."""
+    def _park_idle(self, arm: str, t: float, keep: Sequence[Array] = (),
+                   touching: frozenset[str] = frozenset()) -> None:
+        """Send every other arm that stands idle at ``t`` (its last motion done, holding nothing) to where it
+        leaves ``arm`` free at each of the joints ``keep`` (what it waits to go through), so that it can
+        pass: the re-planning half of conflict resolution. That is its home pose where home leaves them
+        free (or nothing is to be kept), else the nearest pose of :meth:`_park_poses` that does (an arm at
+        home can still be in the way: the tall rack's tray beside the right arm, which the left arm
+        reaches into past the right upper arm); an arm already there stays."""
         if self._parking:
             return
         for name, other in self.arms.items():
-            home = np.array(self.prep.scene.arm(name).home)
-            if name == arm or other.busy > t + 1e-9 or other.held or float(np.abs(other.q - home).max()) < 1e-3:
+            if name == arm or other.busy > t + 1e-9 or other.held:
+                continue
+            spot = self._park_spot(arm, name, t, keep, touching)
+            if float(np.abs(other.q - spot).max()) < 1e-3:
                 continue
             saved = (list(other.times), list(other.qs), other.q, other.busy, len(self.motions))
             while other.times[-1] > t:  # it only stands there until its next primitive: go home instead
@@ -178,14 +201,43 @@ class Coordinated(CellState):
             self._hold(name, t)
             self._parking = True  # the arm it makes way for stands still: nothing to wait for
             try:
-                other.t = max(other.t, self._free(name, t, home, "park (out of the other arm's way)", set()))
+                other.t = max(other.t, self._free(name, t, spot, "park (out of the other arm's way)", set()))
                 self.parks += 1
-            except UnreachableError:  # no way home from there: it stays, and the other arm waits on
+            except UnreachableError:  # no way there: it stays, and the other arm waits on
                 other.times, other.qs, other.q, other.busy = saved[0], saved[1], saved[2], saved[3]
                 del self.motions[saved[4]:]
             finally:
                 self._parking = False
             self._hold(name, other.t)
+
+    def _park_spot(self, arm: str, name: str, t: float, keep: Sequence[Array], touching: frozenset[str]) -> Array:
+        """Return where the idle arm ``name`` parks for ``arm``: the first of :meth:`_park_poses` that is
+        free itself and leaves ``arm`` free at every joint vector of ``keep``; home if none does."""
+        home = np.array(self.prep.scene.arm(name).home)
+        if not keep:
+            return home
+        for spot in self._park_poses(name):
+            if not self._clear(name, t, spot, set()):
+                continue
+            check = self._checker(arm, t, set(touching), {name: spot})
+            if not any(check(q) for q in keep):
+                return spot
+        return home
+
+    def _park_poses(self, name: str) -> list[Array]:
+        """Return the poses an idle arm may park in, nearest its home first: home turned about the base
+        (:data:`PARK_TURNS`), the upper arm leant either way (:data:`PARK_LEANS`, the forearm kept level)."""
+        home = np.array(self.prep.scene.arm(name).home)
+        poses = []
+        for lean in PARK_LEANS:
+            for turn in PARK_TURNS:
+                q = home.copy()
+                q[0] += math.radians(turn)
+                q[1] += math.radians(lean)
+                q[2] -= math.radians(lean)
+                if np.all(q >= np.array(self.robot.lower)) and np.all(q <= np.array(self.robot.upper)):
+                    poses.append(q)
+        return sorted(poses, key=lambda q: float(np.abs(q - home).max()))
 
     def _plan(self, arm: str, t0: float, start: Array, goal: Array, touching: set[str],
               window: float, margin: float = 1.6, resolution: float = 0.04,
@@ -244,7 +296,7 @@ class Coordinated(CellState):
             if k == 3 * WAITS:
                 raise UnreachableError(f"arm {arm}: {what}: still colliding with the other arm after waiting "
                                        f"{3 * WAITS * WAIT:.0f} s")
-            self._park_idle(arm, t0)
+            self._park_idle(arm, t0, [q for _, q in samples[::10]] + [samples[-1][1]], frozenset(touching))
             self._hold(arm, t0 + WAIT)
             t0 += WAIT
         return self._append(arm, t0, samples)

@@ -221,19 +221,24 @@ def test_a_free_motion_goes_on_to_another_ik_branch_where_the_first_is_shut_in()
     assert runner.motions[-1]["what"] == "to any branch" and runner.motions[-1]["retries"] == 1
 
 
+def _dual_tiny_runner(at: tuple[float, float, float]) -> tuple[Runner, np.ndarray]:
+    """Return a runner of the tiny product on the dual-arm cell, both arms home, and a tool pose pointing
+    down at ``at``."""
+    raw = yaml.safe_load((ROOT / "cells" / "dual-arm.yaml").read_text())
+    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
+    pose = np.eye(4)
+    pose[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    pose[:3, 3] = at
+    return Runner(graph, plan, prepare(graph, cell, scene, geo, plan)), pose
+
+
 def test_an_idle_arm_at_home_still_in_the_way_parks_where_it_leaves_the_other_free() -> None:
     """The tall rack's dual-arm run stopped at the pick of its 51st unit: the left arm's wrist, reaching
     into the tray beside the right arm, met the right upper arm, and the right arm, idle at home, was
     never sent anywhere (before, an arm in the way was only sent home). Here the left arm reaches over
     the table past the right arm's base: at home the right arm is in its way; it parks, leant away, where
     the left arm's pose is free."""
-    raw = yaml.safe_load((ROOT / "cells" / "dual-arm.yaml").read_text())
-    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
-    prep = prepare(graph, cell, scene, geo, plan)
-    runner = Runner(graph, plan, prep)
-    pose = np.eye(4)
-    pose[:3, :3] = np.diag([1.0, -1.0, -1.0])
-    pose[:3, 3] = (0.44, 0.0, 0.25)
+    runner, pose = _dual_tiny_runner((0.44, 0.0, 0.25))
     reach = next(q for q in runner._iks("left", pose, runner.arms["left"].q, 0.0, set())
                  if "arm/right/" in runner._why("left", 0.0, q, set()))
     home = runner.arms["right"].q.copy()
@@ -250,12 +255,7 @@ def test_a_goal_in_an_idle_arms_way_gives_way_to_a_branch_that_is_free() -> None
     """The same pose the right arm at home is in the way of, one IK branch of it: among the pose's
     branches, the free motion takes one the idle right arm leaves free, and nothing parks (before, the
     left arm waited for the right arm, which did not move, until it gave up)."""
-    raw = yaml.safe_load((ROOT / "cells" / "dual-arm.yaml").read_text())
-    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
-    runner = Runner(graph, plan, prepare(graph, cell, scene, geo, plan))
-    pose = np.eye(4)
-    pose[:3, :3] = np.diag([1.0, -1.0, -1.0])
-    pose[:3, 3] = (0.36, 0.0, 0.10)  # the wrist low beside the right arm's base
+    runner, pose = _dual_tiny_runner((0.36, 0.0, 0.10))  # the wrist low beside the right arm's base
     branches = list(runner._iks("left", pose, runner.arms["left"].q, 0.0, set()))
     blocked = [q for q in branches if "arm/right/" in runner._why("left", 0.0, q, set())]
     free = [q for q in branches if runner._why("left", 0.0, q, set()) == "clear"]

@@ -252,16 +252,18 @@ def test_an_idle_arm_at_home_still_in_the_way_parks_where_it_leaves_the_other_fr
 
 
 def test_a_goal_in_an_idle_arms_way_gives_way_to_a_branch_that_is_free() -> None:
-    """The same pose the right arm at home is in the way of, one IK branch of it: among the pose's
-    branches, the free motion takes one the idle right arm leaves free, and nothing parks (before, the
-    left arm waited for the right arm, which did not move, until it gave up)."""
+    """A pose one IK branch of which the right arm at home is in the way of, the right arm idle with
+    nowhere to park that frees it (no park pose here): the left arm waits once (the right arm's chance to
+    move), then takes a branch the right arm leaves free (before, it waited for the right arm, which did
+    not move, until it gave up)."""
     runner, pose = _dual_tiny_runner((0.36, 0.0, 0.10))  # the wrist low beside the right arm's base
+    runner._park_poses = lambda name: []  # type: ignore[method-assign]
     branches = list(runner._iks("left", pose, runner.arms["left"].q, 0.0, set()))
     blocked = [q for q in branches if "arm/right/" in runner._why("left", 0.0, q, set())]
     free = [q for q in branches if runner._why("left", 0.0, q, set()) == "clear"]
     assert blocked and free
     end, k = runner._free_to("left", 0.0, iter([blocked[0], *free]), "to the pose", set())
-    assert k >= 1 and runner.parks == 0
+    assert k >= 1 and runner.parks == 0 and runner.motions[-1]["waited"] == pytest.approx(0.2)
     assert runner._why("left", end, runner.arms["left"].q, set()) == "clear"
 
 

@@ -49,12 +49,12 @@ class Coordinated(CellState):
         again: a branch can be free but shut in (reached only through a collision: the upper arm down
         among the trays), where another branch of the same pose is an easy motion away, and no wider
         search gets into it. ``goals`` is drawn lazily: the others are worked out only when needed.
-        A goal in the way of an arm that stands idle (it will not move on) gives way to the first goal that
-        is not. While the other arm stands in the way of the start or the goal, or its trajectory crosses
-        the timed path, the arm waits (0.2 s at a time; an idle other arm is sent out of the way,
-        :meth:`_park_idle`); a crossing also makes
-        the next try plan against every pose the other arm takes during the motion (a re-plan), and so
-        does the first search when the straight joint segment tried before it crossed the other arm.
+        While the other arm stands in the way of the start or the goal, or its trajectory crosses the
+        timed path, the arm waits (0.2 s at a time; an idle other arm is sent out of the way,
+        :meth:`_park_idle`); a goal still in the way of an idle arm once it had that chance gives way to
+        the first goal that is not. A crossing also makes the next try plan against every pose the other
+        arm takes during the motion (a re-plan), and so does the first search when the straight joint
+        segment tried before it crossed the other arm.
         """
         a = self.arms[arm]
         start = a.q
@@ -85,7 +85,8 @@ class Coordinated(CellState):
         line = self.line_first  # the straight joint segment first, until one crosses the other arm's path
         for _ in range(WAITS * 6):
             window = 0.0
-            unblocked()
+            if waited > 0:  # the idle arm had its chance to park out of the way, and it is still in the way
+                unblocked()
             while self._clear(arm, t0, goal, touching) and self._clear(arm, t0, start, touching):
                 use_line = line and window == 0 and fails == 0
                 planned, took = self._plan(arm, t0, start, goal, touching, window, MARGINS[min(fails, 2)],

@@ -190,6 +190,83 @@ def test_verifier_catches_a_colliding_trajectory(tiny_run: tuple[Any, Any, dict[
     assert any("collides" in v and "table" in v for v in verdict.violations)
 
 
+def test_a_free_motion_goes_on_to_another_ik_branch_where_the_first_is_shut_in() -> None:
+    """A goal branch can be collision-free and yet reached by no search (the steel rack's pick of its
+    7th unit on the single-arm cell: the nearest branch at the bolt's approach had the upper arm down among
+    the trays, shut in by them). Here a planner that never reaches the first branch stands for that: the
+    free motion alone to it gives up (as before), the motion to the pose's branches goes on to the next
+    and reaches it, one retry reported."""
+    from atsg.sim.motion import Planned
+
+    graph, cell, scene, geo, plan = tiny_inputs()
+    prep = prepare(graph, cell, scene, geo, plan)
+    runner = Runner(graph, plan, prep, line_first=False)
+    pose = np.eye(4)
+    pose[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down, over the table
+    pose[:3, 3] = (0.22, 0.0, 0.25)
+    home = runner.arms["arm"].q
+    check = runner._checker("arm", 0.0, set())
+    branches = list(runner._iks("arm", pose, home, 0.0, set()))
+    shut = branches[0]
+    reachable = next(q for q in branches[1:] if direct(lambda x: not check(x), home, q, 0.02))
+
+    def planner(valid: Any, start: np.ndarray, goal: np.ndarray, *rest: Any) -> Planned | None:
+        return None if np.allclose(goal, shut) else Planned((start, goal), 0.0)
+
+    runner.planner = planner
+    with pytest.raises(UnreachableError, match="no collision-free path"):
+        runner._free("arm", 0.0, shut, "the shut-in branch alone", set())
+    end, k = runner._free_to("arm", 0.0, iter([shut, reachable]), "to any branch", set())
+    assert k == 1 and np.allclose(runner.arms["arm"].q, reachable) and end > 0.0
+    assert runner.motions[-1]["what"] == "to any branch" and runner.motions[-1]["retries"] == 1
+
+
+def _dual_tiny_runner(at: tuple[float, float, float]) -> tuple[Runner, np.ndarray]:
+    """Return a runner of the tiny product on the dual-arm cell, both arms home, and a tool pose pointing
+    down at ``at``."""
+    raw = yaml.safe_load((ROOT / "cells" / "dual-arm.yaml").read_text())
+    graph, cell, scene, geo, plan = tiny_inputs(cell=raw)
+    pose = np.eye(4)
+    pose[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    pose[:3, 3] = at
+    return Runner(graph, plan, prepare(graph, cell, scene, geo, plan)), pose
+
+
+def test_an_idle_arm_at_home_still_in_the_way_parks_where_it_leaves_the_other_free() -> None:
+    """The tall rack's dual-arm run stopped at the pick of its 51st unit: the left arm's wrist, reaching
+    into the tray beside the right arm, met the right upper arm, and the right arm, idle at home, was
+    never sent anywhere (before, an arm in the way was only sent home). Here the left arm reaches over
+    the table past the right arm's base: at home the right arm is in its way; it parks, leant away, where
+    the left arm's pose is free."""
+    runner, pose = _dual_tiny_runner((0.44, 0.0, 0.25))
+    reach = next(q for q in runner._iks("left", pose, runner.arms["left"].q, 0.0, set())
+                 if "arm/right/" in runner._why("left", 0.0, q, set()))
+    home = runner.arms["right"].q.copy()
+    runner._park_idle("left", 0.0)  # as before: nothing to keep clear, and it is home already
+    assert runner.parks == 0 and np.allclose(runner.arms["right"].q, home)
+    runner._park_idle("left", 0.0, [reach])
+    assert runner.parks == 1 and not np.allclose(runner.arms["right"].q, home)
+    end = runner.arms["right"].t
+    assert runner._why("left", end, reach, set()) == "clear"
+    assert runner.motions[-1]["arm"] == "right" and runner.motions[-1]["what"].startswith("park")
+
+
+def test_a_goal_in_an_idle_arms_way_gives_way_to_a_branch_that_is_free() -> None:
+    """A pose one IK branch of which the right arm at home is in the way of, the right arm idle with
+    nowhere to park that frees it (no park pose here): the left arm waits once (the right arm's chance to
+    move), then takes a branch the right arm leaves free (before, it waited for the right arm, which did
+    not move, until it gave up)."""
+    runner, pose = _dual_tiny_runner((0.36, 0.0, 0.10))  # the wrist low beside the right arm's base
+    runner._park_poses = lambda name: []  # type: ignore[method-assign]
+    branches = list(runner._iks("left", pose, runner.arms["left"].q, 0.0, set()))
+    blocked = [q for q in branches if "arm/right/" in runner._why("left", 0.0, q, set())]
+    free = [q for q in branches if runner._why("left", 0.0, q, set()) == "clear"]
+    assert blocked and free
+    end, k = runner._free_to("left", 0.0, iter([blocked[0], *free]), "to the pose", set())
+    assert k >= 1 and runner.parks == 0 and runner.motions[-1]["waited"] == pytest.approx(0.2)
+    assert runner._why("left", end, runner.arms["left"].q, set()) == "clear"
+
+
 def side_screw_data() -> dict[str, Any]:
     """The tiny product with its screw driven sideways into the block (along +y), made a post (7 cm tall)."""
     data = geometry_data()

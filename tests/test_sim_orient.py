@@ -15,19 +15,7 @@ pytest.importorskip("mujoco")
 from atsg.plan.cell import parse_cell
 from atsg.sim.assign import Assignment, by_arm, matching
 from atsg.sim.geometry import parse_geometry
-from atsg.sim.orient import (
-    BASE_CLEAR,
-    YAWS,
-    Turn,
-    choose_turns,
-    clear_of_arms,
-    clear_of_trays,
-    footprint,
-    score,
-    table_places,
-    turned,
-    unreached,
-)
+from atsg.sim.orient import Turn, choose_turns, score, turned
 from atsg.sim.scene import parse_scene, station_poses
 
 from .test_sim import geometry_data
@@ -89,63 +77,3 @@ def test_matching_is_the_largest() -> None:
     ok = {(0, "a"), (0, "b"), (1, "a")}
     assert matching([0, 1], ["a", "b"], lambda w, s: (w, s) in ok) == {0: "b", 1: "a"}
     assert len(matching([1, 1], ["a", "b"], lambda w, s: (w, s) in ok)) == 1
-
-
-def _two_sided(at: tuple[float, float]) -> Any:
-    """A plate with a screw driven into each end along +x and -x (a drawer's sides), its station at ``at``
-    on the single-arm cell; and the scene."""
-    raw = yaml.safe_load((ROOT / "cells" / "single-arm.yaml").read_text())
-    raw["scene"]["stations"] = [[at[0], at[1], 0.09]]
-    data = geometry_data()
-    data["parts"]["plate"] = [{"box": [0.03, 0.06, 0.005], "pos": [0, 0, 0.005]}]
-    data["slots"][2].update({"pos": [0.03, 0.0, 0.012], "quat": [0.7071068, 0, 0.7071068, 0], "axis": [1, 0, 0]})
-    data["slots"].append({"id": "screw.1", "type": "screw", "pos": [-0.03, 0.0, 0.012], "axis": [-1, 0, 0],
-                          "quat": [0.7071068, 0, -0.7071068, 0], "parent": "plate.0"})
-    data["mates"] = []
-    return parse_geometry(data, lambda name: ()), parse_scene(parse_cell(raw), raw["scene"])
-
-
-def test_an_assembly_no_turn_at_its_station_suits_gets_a_place_of_its_own() -> None:
-    # at the station 0.5 m out, the arm cannot drive the screw pointing away from it at any turn (its driver
-    # would come from beyond its reach); a fixture nearer the arm, off the trays, suits both screws
-    geo, scene = _two_sided((0.5, 0.0))
-    stations = station_poses(geo, scene)
-    driven = frozenset({"screw"})
-    assert unreached(geo, scene, stations, "plate.0", driven) == {"screw.0"}
-    for yaw in YAWS:
-        assert score(geo, scene, turned(geo, stations, {"plate.0": Turn(yaw)}), "plate.0", driven)[0] > 0
-    turns = choose_turns(geo, scene, stations, driven)
-    at = turned(geo, stations, turns)
-    assert score(geo, scene, at, "plate.0", driven) == (0, 0)
-    moved = float(np.linalg.norm(at["plate.0"][:2, 3] - stations["plate.0"][:2, 3]))
-    assert 0.04 < moved < 0.3  # a place nearer the arm, the nearest the grid offers
-    assert clear_of_trays(scene, footprint(geo, at, "plate.0")) and clear_of_arms(scene, geo, at, "plate.0")
-    assert at["plate.0"][2, 3] == pytest.approx(stations["plate.0"][2, 3])  # on its pedestal as at the station
-    # where a turn at the station suits it, it stays there
-    geo, scene = _two_sided((0.3, 0.0))
-    stations = station_poses(geo, scene)
-    near = turned(geo, stations, choose_turns(geo, scene, stations, driven))
-    assert float(np.linalg.norm(near["plate.0"][:2, 3] - stations["plate.0"][:2, 3])) < 0.01
-
-
-def test_table_places_are_within_reach_and_nearest_first() -> None:
-    scene = _dual()
-    places = table_places(scene, np.array([0.25, 0.08]))
-    assert places[0] == pytest.approx((0.25, 0.1))
-    dist = [float(np.hypot(x - 0.25, y - 0.08)) for x, y in places]
-    assert dist == sorted(dist)
-    for p in places:
-        d = [float(np.linalg.norm(a.base[:2, 3] - p)) for a in scene.arms]
-        assert BASE_CLEAR < min(d) < scene.robot.reach
-
-
-def test_a_sub_assemblys_footprint_is_where_it_is_built() -> None:
-    # the block roots an assembly of its own (a screw joins it) at the second station: its footprint is
-    # there, not in its slot on the plate at the first
-    data = geometry_data()
-    data["slots"][2]["parent"] = "block.0"
-    data["mates"] = [["block.0", "screw.0"]]
-    geo, scene = parse_geometry(data, lambda name: ()), _dual()
-    stations = station_poses(geo, scene)
-    pts = footprint(geo, stations, "block.0")
-    assert np.allclose((pts.min(axis=0) + pts.max(axis=0)) / 2, [0.25, 0.08], atol=0.03)

@@ -1,22 +1,17 @@
-"""How each assembly stands: its turn about the vertical at its station, or a place of its own on the table,
-chosen so that the arms reach every slot of it.
+"""Each assembly's turn about the vertical at its station, chosen so that the arms reach every slot of it.
 
 An assembly stands at its station in its build orientation; turned about the vertical it is built the
 same way, but its slots face the arms differently. A screw is driven along its own axis, so a screw whose
 axis points at an arm's base from beside the other arm cannot be driven by either (one would reach across
-its own base, inside its inner limit; the other beyond its reach). A part whose slot is inside an arm's
-inner limit (the bookshelf's end dowels, 0.09 m from the left arm's base axis) cannot be reached by that arm.
+its own base, inside its inner limit; the other beyond its reach): the colour box's drawer, whose side
+screws lie along the line between the dual-arm cell's bases. A part whose slot is inside an arm's inner
+limit (the bookshelf's end dowels, 0.09 m from the left arm's base axis) cannot be reached by that arm.
 
 :func:`choose_turns` leaves an assembly as it is where some arm reaches each of its slots (a product that
 runs stays as it was); else it tries the turns of :data:`YAWS` (about the centre of its footprint, where
 it is, then with that centre moved onto the station: the bookshelf's root has its frame at one end) and
 keeps the first that leaves no slot that no arm reaches (else the one that leaves fewest, then fewest
-(slot, arm) pairs that an arm does not reach). Where no turn at a station leaves none (the colour box's
-drawer, its side screws driven along +x and -x: one side faces the box beside it or the trays, or the
-driver's wrist comes inside an arm's inner limit or beyond its reach), :func:`_on_table` gives it a fixture
-of its own: the nearest place of a grid over the arms' reach (:func:`table_places`) and turn where every
-slot is reached, off the trays and the other assemblies, clear of the arms' bases, racks and home poses
-with the way each part comes in (:func:`clear_of_arms`), and, for a sub-assembly, where an arm picks it up.
+(slot, arm) pairs that an arm does not reach).
 Reaching is kinematics only (an IK solution within the joint limits, no collisions): for a part a driver
 or wrench turns, the tool along the slot's axis at the slot and 4 cm out along it, at any of eight turns
 about it; for any other part, the tool pointing down at the part's centre in its slot and 4 cm out along
@@ -26,7 +21,6 @@ way (the grasp is kept from the tray to the slot).
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -50,12 +44,6 @@ TRAY_MARGIN = 0.005  # metres an assembly's footprint keeps off a tray region
 KEEP_MARGIN = 0.02  # metres a wrist keeps, beyond its links' radius, off another assembly (its joints stand
 # for its links, whose capsules reach beyond them: a 0.4 mm graze of the colour box by a wrist at the drawer)
 ASSEMBLY_GAP = 0.06  # metres a turned assembly keeps from another (or as far as it was unturned, if nearer)
-RAISES = (0.05, 0.1, 0.15)  # metres a pedestal is raised by, tried in turn at an assembly's station
-PLACE_STEP = 0.05  # metres between the table places tried for an assembly that no station suits
-PLACES = 40  # table places tried at most (the nearest its station): the search's cost stays bounded
-BASE_CLEAR = 0.1  # metres a table place keeps off an arm's base axis (its shoulder turns there) and tool rack
-HOME_CLEAR = 0.065  # metres a table place keeps off an arm's links at home (their radius, 2 cm more)
-HOME_STEP = 0.02  # metres between the points of an arm's links at home that are kept off
 
 
 @overload
@@ -74,8 +62,7 @@ def footprint(geometry: Geometry, stations: Mapping[str, Array], root: str,
     for s in geometry.slots:
         if s.id == root or s.parent == root:
             lo, hi = geometry.extent(s.type)
-            at = stations[root] if s.id == root else targets[s.id]  # a sub-assembly's root at its station
-            pts += [(at @ np.array([x, y, z, 1.0]))[:3] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+            pts += [(targets[s.id] @ np.array([x, y, z, 1.0]))[:3] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
                     for z in (lo[2], hi[2])]
     arr = np.array(pts)
     return (arr[:, :2], float(arr[:, 2].max())) if heights else arr[:, :2]
@@ -207,18 +194,16 @@ def _known(got: Mapping[tuple[int, str], bool], k: int, sid: str) -> bool:
 
 
 def score(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root: str, driven: frozenset[str],
-          over: Mapping[str, float] | None = None, demand: Sequence[Demand] = (), worst: int = 1 << 30,
-          first: frozenset[str] = frozenset()) -> tuple[int, int]:
+          over: Mapping[str, float] | None = None, demand: Sequence[Demand] = (), worst: int = 1 << 30
+          ) -> tuple[int, int]:
     """Return (the slots of the assembly rooted at ``root`` that no arm reaches, or with ``demand`` (the plan's
     dealing: :func:`assign.interchangeable` by arm) the instances that get no slot their arm reaches;
     the (slot, arm) pairs not reached) with the assemblies standing at ``stations``. Once the first exceeds
-    ``worst`` the count stops there (no better than a placement already tried); the groups holding a slot
-    of ``first`` (those no arm reached elsewhere) are counted first, so that a bad placement stops soon."""
+    ``worst`` the count stops there (no better than a placement already tried)."""
     reach = reacher(geometry, scene, stations, driven, over)
     mine = {s.id for s in geometry.slots if s.parent == root}
     arms = range(len(scene.arms))
     groups = [g for g in demand if g[1] and g[1][0] in mine] or [((), (sid,)) for sid in sorted(mine)]
-    groups.sort(key=lambda g: not first.intersection(g[1]))
     unmet = pairs = 0
     for wants, slots in groups:
         got = {(k, sid): reach(k, sid) for sid in slots for k in arms}
@@ -230,72 +215,6 @@ def score(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root:
         if unmet > worst:
             break
     return unmet, pairs
-
-
-def unreached(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root: str, driven: frozenset[str],
-              over: Mapping[str, float] | None = None) -> frozenset[str]:
-    """Return the slots of the assembly rooted at ``root`` that no arm reaches (:func:`reacher`)."""
-    reach = reacher(geometry, scene, stations, driven, over)
-    return frozenset(s.id for s in geometry.slots if s.parent == root
-                     and not any(reach(k, s.id) for k in range(len(scene.arms))))
-
-
-def table_places(scene: Scene, centre: Array) -> list[tuple[float, float]]:
-    """Return the places (x, y) on a grid of ``PLACE_STEP`` that some arm reaches (its base nearer than its
-    reach, and farther than ``BASE_CLEAR``), the ``PLACES`` nearest ``centre`` (an assembly's footprint
-    centre), nearest first: where a fixture of its own may stand when no station suits the assembly."""
-    bases = np.array([a.base[:2, 3] for a in scene.arms])
-    lo = np.floor((bases.min(axis=0) - scene.robot.reach) / PLACE_STEP).astype(int)
-    hi = np.ceil((bases.max(axis=0) + scene.robot.reach) / PLACE_STEP).astype(int)
-    grid = [(round(i * PLACE_STEP, 6), round(j * PLACE_STEP, 6)) for i in range(lo[0], hi[0] + 1)
-            for j in range(lo[1], hi[1] + 1)]  # on the world's grid
-    within = [p for p in grid if BASE_CLEAR < min(np.linalg.norm(bases - p, axis=1)) < scene.robot.reach]
-    return sorted(within, key=lambda p: (math.hypot(p[0] - centre[0], p[1] - centre[1]), p))[:PLACES]
-
-
-def _home_points(scene: Scene) -> Array:
-    """Return points (n x 3, world) ``HOME_STEP`` apart along every arm's links at its home pose (an idle
-    arm waits there), from its base on the table to its longest tool's centre point."""
-    out = []
-    tool = max(scene.tools.values())
-    for place in scene.arms:
-        fs = [place.base @ f for f in frames(scene.robot, place.home)]
-        chain = [place.base[:3, 3], *(f[:3, 3] for f in fs), (fs[-1] @ np.array([0.0, 0.0, tool, 1.0]))[:3]]
-        for a, b in itertools.pairwise(chain):
-            n = max(1, math.ceil(float(np.linalg.norm(b - a)) / HOME_STEP))
-            out += [a + (b - a) * k / n for k in range(n + 1)]
-    return np.array(out)
-
-
-def clear_of_arms(scene: Scene, geometry: Geometry, stations: Mapping[str, Array], root: str) -> bool:
-    """Whether the assembly rooted at ``root``, and the way each of its parts comes in (its box as far
-    out along its slot's axis as it is long, ``OUT`` at least), keeps off every arm at its home pose where
-    an arm waits there while another works (by ``HOME_CLEAR`` round its links, below its top), and the
-    assembly off the arms' base axes (by ``BASE_CLEAR``) and off their tool racks."""
-    targets = target_poses(geometry, stations)
-    axes = approach_axes(geometry, stations)
-    pts = []
-    for s in geometry.slots:
-        if s.id == root or s.parent == root:
-            lo, hi = geometry.extent(s.type)
-            at = stations[root] if s.id == root else targets[s.id]
-            # a part comes in from as far out as it is long along its axis (a drawer's bottom slides in)
-            length = float(np.abs(at[:3, :3].T @ axes[s.id]) @ (hi - lo)) + DRIVEN_OUT
-            for shift in (0.0, max(OUT, length)) if s.id != root else (0.0,):
-                pts += [(at @ np.array([x, y, z, 1.0]))[:3] + axes[s.id] * shift for x in (lo[0], hi[0])
-                        for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
-    arr = np.array(pts)
-    low, high, top = arr[:, :2].min(axis=0), arr[:, :2].max(axis=0), float(arr[:, 2].max())
-    if len(scene.arms) > 1:  # an idle arm waits at home while the other works (one arm alone never idles there)
-        home = _home_points(scene)
-        g = HOME_CLEAR
-        if ((home[:, 0] > low[0] - g) & (home[:, 0] < high[0] + g) & (home[:, 1] > low[1] - g)
-                & (home[:, 1] < high[1] + g) & (home[:, 2] < top + g)).any():
-            return False
-    fixed = footprint(geometry, stations, root)
-    low, high = fixed.min(axis=0), fixed.max(axis=0)
-    keep = [a.base[:2, 3] for a in scene.arms] + [np.array(a.changer[:2]) for a in scene.arms]
-    return all(float(np.linalg.norm(np.clip(c, low, high) - c)) >= BASE_CLEAR for c in keep)
 
 
 def choose_turns(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], driven: frozenset[str],
@@ -329,43 +248,5 @@ def choose_turns(geometry: Geometry, scene: Scene, stations: Mapping[str, Array]
                 best = (got, turn)
             if got[0] == 0:
                 break  # every slot reached by an arm (that picks it): the first such turn, the least
-        if best[0][0] > 0:  # no station suits it: a place of its own on the table
-            best = _on_table(geometry, scene, stations, root, driven, over, demand, others, best)
         turns[root] = best[1]
     return turns
-
-
-def _on_table(geometry: Geometry, scene: Scene, stations: Mapping[str, Array], root: str, driven: frozenset[str],
-              over: Mapping[str, float] | None, demand: Sequence[Demand], others: Sequence[Array],
-              best: tuple[tuple[int, int], Turn]) -> tuple[tuple[int, int], Turn]:
-    """Return the first placement where every slot of the assembly rooted at ``root`` is reached: raised
-    on its station by a step of :data:`RAISES` (a taller pedestal: a driver along a low horizontal screw
-    passes over the assembly beside it) at a turn of :data:`YAWS`, then at a place of :func:`table_places`
-    (on its pedestal as at its station, then raised so) at a turn of the eighths, ``ASSEMBLY_GAP`` from the other
-    assemblies (``others``); each off the trays and clear of the arms (:func:`clear_of_arms`), and, for a
-    sub-assembly, with its root where an arm picks it (pointing down at its centre) to join it; else
-    ``best``. A real cell's fixture for that assembly stands there (the station list is the cell's own)."""
-    pts = footprint(geometry, stations, root)
-    centre = (pts.min(axis=0) + pts.max(axis=0)) / 2
-    room = min([ASSEMBLY_GAP, *(_gap(pts, o) for o in others)])
-    hard = unreached(geometry, scene, stations, root, driven, over)
-    tool = max(scene.tools.values())
-    lo, hi = geometry.extent(geometry.slot(root).type)
-    own = (float(stations[root][0, 3] - centre[0]), float(stations[root][1, 3] - centre[1]))
-    candidates = [(Turn(yaw, (*xy, dz)), room) for dz in RAISES for xy in dict.fromkeys([(0.0, 0.0), own])
-                  for yaw in YAWS]
-    candidates += [(Turn(yaw, (x - float(centre[0]), y - float(centre[1]), dz)), ASSEMBLY_GAP)
-                   for dz in (0.0, *RAISES) for x, y in table_places(scene, centre) for yaw in YAWS[:8]]
-    for turn, gap in candidates:
-        at = turned(geometry, stations, {root: turn})
-        mine = footprint(geometry, at, root)
-        if (not clear_of_trays(scene, mine) or any(_gap(mine, o) < gap - 1e-9 for o in others)
-                or not clear_of_arms(scene, geometry, at, root)):
-            continue
-        if score(geometry, scene, at, root, driven, over, demand, 0, hard)[0] > 0:
-            continue
-        middle = at[root][:3, :3] @ ((lo + hi) / 2) + at[root][:3, 3]
-        if geometry.slot(root).parent is None or any(
-                reaches(scene, k, tool, middle, np.array([0.0, 0.0, 1.0]), False) for k in range(len(scene.arms))):
-            return score(geometry, scene, at, root, driven, over, demand), turn
-    return best

@@ -274,7 +274,6 @@ def parse_product(data: object) -> Product:
         raw = _Product.model_validate(data)
     except ValidationError as exc:
         raise _fail(exc) from None
-    _bounded(raw.model_dump(exclude={"parts": {"__all__": {"shape"}}}), ())  # shapes: as each is built
     # Counted before a part is placed or drawn: a ring of two million screws is refused, not drawn.
     instances = 0
     for i, s in enumerate(raw.steps):
@@ -283,6 +282,8 @@ def parse_product(data: object) -> Product:
                 limits.check(it.ring.n, limits.SYNTH_PARTS, f"steps.{i}.add.{k}.ring.n: parts in a ring")
             instances += it.ring.n if it.ring is not None else (len(it.at) if isinstance(it.at, list) else 1)
     limits.check(instances, limits.SYNTH_PARTS, "part instances in the product")
+    # After the counts, whose limit says more than a range; shapes are bounded as each is built.
+    _bounded(raw.model_dump(exclude={"parts": {"__all__": {"shape"}}}), ())
     parts: dict[str, PartSpec] = {}
     for name, p in raw.parts.items():
         if name == "*":
